@@ -1,0 +1,231 @@
+//! `trisect cast SCENE --rays FILE`: many rays, one line of output per ray, in input order.
+//!
+//! The whole rays file is parsed (in parallel) before anything is cast, so a malformed line
+//! is reported with its number and nothing is printed half.
+
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::fmt::unsign_zero;
+use crate::geom::Ray;
+use crate::scene::bvh::Rules;
+use crate::scene::{Bvh, Hit, Scene};
+
+/// Output formats of a batch cast.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BatchFormat {
+    /// One JSON object per line.
+    Jsonl,
+    /// A header line, then one CSV row per ray.
+    Csv,
+    /// Totals and timings only.
+    Summary,
+}
+
+/// Parses a rays file: one ray per line, six numbers `ox oy oz dx dy dz` separated by spaces
+/// and/or commas; `#` comments and blank lines are skipped. `name` is used in messages.
+pub fn parse_rays(text: &str, name: &str) -> Result<Vec<Ray>> {
+    let lines: Vec<(usize, &str)> = text.lines().enumerate().collect();
+    let parsed: Vec<std::result::Result<Option<Ray>, Error>> = lines
+        .par_iter()
+        .with_min_len(4096)
+        .map(|(i, line)| {
+            parse_line(line)
+                .map_err(|m| Error::BadInput { location: format!("{name}:{}", i + 1), message: m })
+        })
+        .collect();
+    let mut rays = Vec::with_capacity(parsed.len());
+    for p in parsed {
+        if let Some(r) = p? {
+            rays.push(r);
+        }
+    }
+    Ok(rays)
+}
+
+fn parse_line(line: &str) -> std::result::Result<Option<Ray>, String> {
+    let body = match line.find('#') {
+        Some(k) => &line[..k],
+        None => line,
+    };
+    let body = body.trim();
+    if body.is_empty() {
+        return Ok(None);
+    }
+    let mut v = [0.0f64; 6];
+    let mut n = 0;
+    for field in body.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()) {
+        if n == 6 {
+            return Err(format!("expected 6 numbers (ox oy oz dx dy dz), found more: '{}'", clip(body)));
+        }
+        v[n] = field.parse::<f64>().map_err(|_| format!("'{}' is not a number", clip(field)))?;
+        n += 1;
+    }
+    if n != 6 {
+        return Err(format!("expected 6 numbers (ox oy oz dx dy dz), found {n}"));
+    }
+    Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into()).map(Some).map_err(|e| e.to_string())
+}
+
+fn clip(s: &str) -> String {
+    if s.chars().count() > 40 {
+        format!("{}…", s.chars().take(40).collect::<String>())
+    } else {
+        s.to_string()
+    }
+}
+
+/// Timings of one batch run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Timings {
+    /// Reading the rays file.
+    pub read: Duration,
+    /// Loading the scene.
+    pub load: Duration,
+    /// Building the BVH.
+    pub build: Duration,
+    /// Casting.
+    pub cast: Duration,
+}
+
+/// Casts all rays and writes the results.
+pub fn write_results(
+    out: &mut dyn Write,
+    scene: &Scene,
+    bvh: &Bvh,
+    rays: &[Ray],
+    rules: Rules,
+    format: BatchFormat,
+    mut timings: Timings,
+) -> Result<()> {
+    let start = Instant::now();
+    let hits = bvh.cast_many(scene, rays, rules);
+    timings.cast = start.elapsed();
+    let io = |e| Error::io("stdout", e);
+    match format {
+        BatchFormat::Summary => {
+            let n_hits = hits.iter().flatten().count();
+            let sum_t: f64 = hits.iter().flatten().map(|h| h.t).sum();
+            let ms = |d: Duration| d.as_secs_f64() * 1e3;
+            let rate = rays.len() as f64 / timings.cast.as_secs_f64().max(1e-9) / 1e6;
+            writeln!(out, "rays      {}", rays.len()).map_err(io)?;
+            writeln!(out, "hits      {n_hits}").map_err(io)?;
+            writeln!(out, "sum_t     {}", ryu::Buffer::new().format(unsign_zero(sum_t))).map_err(io)?;
+            writeln!(out, "triangles {}", scene.len()).map_err(io)?;
+            writeln!(out, "read_ms   {:.1}", ms(timings.read)).map_err(io)?;
+            writeln!(out, "load_ms   {:.1}", ms(timings.load)).map_err(io)?;
+            writeln!(out, "build_ms  {:.1}", ms(timings.build)).map_err(io)?;
+            writeln!(
+                out,
+                "cast_ms   {:.1}  ({rate:.2} Mrays/s, {} threads)",
+                ms(timings.cast),
+                rayon::current_num_threads()
+            )
+            .map_err(io)?;
+        }
+        BatchFormat::Jsonl | BatchFormat::Csv => {
+            if format == BatchFormat::Csv {
+                writeln!(out, "ray,hit,triangle,t,beta,gamma,px,py,pz").map_err(io)?;
+            }
+            // Format in parallel chunks, write in order.
+            let chunks: Vec<String> = hits
+                .par_chunks(8192)
+                .zip(rays.par_chunks(8192))
+                .enumerate()
+                .map(|(c, (hs, rs))| {
+                    let mut s = String::with_capacity(hs.len() * 96);
+                    for (k, (h, r)) in hs.iter().zip(rs).enumerate() {
+                        match format {
+                            BatchFormat::Csv => csv_line(&mut s, c * 8192 + k, h, r),
+                            _ => json_line(&mut s, h, r),
+                        }
+                    }
+                    s
+                })
+                .collect();
+            for c in chunks {
+                out.write_all(c.as_bytes()).map_err(io)?;
+            }
+        }
+    }
+    out.flush().map_err(io)
+}
+
+fn num(s: &mut String, x: f64) {
+    let mut b = ryu::Buffer::new();
+    s.push_str(b.format(unsign_zero(x)));
+}
+
+fn json_line(s: &mut String, h: &Option<Hit>, r: &Ray) {
+    match h {
+        None => s.push_str(
+            "{\"hit\":false,\"triangle\":null,\"t\":null,\"beta\":null,\"gamma\":null,\"point\":null}\n",
+        ),
+        Some(h) => {
+            let p = r.at(h.t);
+            s.push_str("{\"hit\":true,\"triangle\":");
+            s.push_str(itoa(h.triangle).as_str());
+            for (key, v) in [("t", h.t), ("beta", h.beta), ("gamma", h.gamma)] {
+                s.push_str(",\"");
+                s.push_str(key);
+                s.push_str("\":");
+                num(s, v);
+            }
+            s.push_str(",\"point\":[");
+            num(s, p.x);
+            s.push(',');
+            num(s, p.y);
+            s.push(',');
+            num(s, p.z);
+            s.push_str("]}\n");
+        }
+    }
+}
+
+fn csv_line(s: &mut String, i: usize, h: &Option<Hit>, r: &Ray) {
+    s.push_str(itoa(i).as_str());
+    match h {
+        None => s.push_str(",0,,,,,,,\n"),
+        Some(h) => {
+            let p = r.at(h.t);
+            s.push_str(",1,");
+            s.push_str(itoa(h.triangle).as_str());
+            for v in [h.t, h.beta, h.gamma, p.x, p.y, p.z] {
+                s.push(',');
+                num(s, v);
+            }
+            s.push('\n');
+        }
+    }
+}
+
+fn itoa(n: usize) -> String {
+    n.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_parse_with_commas_spaces_and_comments() {
+        let rays = parse_rays("# header\n0 0 5 0 0 -1\n\n1,2,3, 4,5,6 # note\n", "r.txt").unwrap();
+        assert_eq!(rays.len(), 2);
+        assert_eq!(rays[1].origin, glam::DVec3::new(1.0, 2.0, 3.0));
+    }
+
+    #[test]
+    fn bad_lines_name_their_number() {
+        let e = parse_rays("0 0 5 0 0 -1\n0 0 5 0 0\n", "r.txt").unwrap_err().to_string();
+        assert_eq!(e, "r.txt:2: expected 6 numbers (ox oy oz dx dy dz), found 5");
+        let e = parse_rays("0 0 5 0 0 x\n", "r.txt").unwrap_err().to_string();
+        assert!(e.starts_with("r.txt:1: 'x' is not a number"), "{e}");
+        let e = parse_rays("0 0 5 0 0 0\n", "r.txt").unwrap_err().to_string();
+        assert!(e.contains("direction (0, 0, 0) is zero"), "{e}");
+        let e = parse_rays("0 0 5 0 0 nan\n", "r.txt").unwrap_err().to_string();
+        assert!(e.contains("not finite"), "{e}");
+    }
+}

@@ -1,0 +1,84 @@
+//! The one float formatter: deterministic on every machine, `-0` shown as `0`.
+
+use glam::DVec3;
+
+/// Normalises −0.0 to 0.0 (so that snapshots and JSON never show `-0`).
+pub fn unsign_zero(x: f64) -> f64 {
+    if x == 0.0 { 0.0 } else { x }
+}
+
+/// Shortest text that reads back as the same f64 (`0.125`, `-1.25`, `1e-20`, `3e21`).
+/// Plain notation for 1e−5 ≤ |x| < 1e16, exponent notation outside it.
+pub fn short(x: f64) -> String {
+    let x = unsign_zero(x);
+    if !x.is_finite() {
+        return if x.is_nan() {
+            "NaN".into()
+        } else if x > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        };
+    }
+    let a = x.abs();
+    if a == 0.0 || (1e-5..1e16).contains(&a) { format!("{x}") } else { format!("{x:e}") }
+}
+
+/// Fixed decimals, never `-0.000`: values that round to zero print as `0.000`.
+/// Huge or tiny non-zero magnitudes switch to exponent notation so columns stay narrow.
+pub fn fixed(x: f64, decimals: usize) -> String {
+    if !x.is_finite() {
+        return short(x);
+    }
+    if x.abs() >= 1e9 {
+        return format!("{:.*e}", decimals.min(3), x);
+    }
+    let s = format!("{:.*}", decimals, x);
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') { s[1..].to_string() } else { s }
+}
+
+/// `(x, y, z)` with [`short`] components.
+pub fn vec_short(v: DVec3) -> String {
+    format!("({}, {}, {})", short(v.x), short(v.y), short(v.z))
+}
+
+/// `(x, y, z)` with [`fixed`] components.
+pub fn vec_fixed(v: DVec3, decimals: usize) -> String {
+    format!("({}, {}, {})", fixed(v.x, decimals), fixed(v.y, decimals), fixed(v.z, decimals))
+}
+
+/// A JSON number with full round-trip precision; −0 as 0; non-finite as null.
+pub fn json_num(x: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(unsign_zero(x))
+        .map(serde_json::Value::Number)
+        .unwrap_or(serde_json::Value::Null)
+}
+
+/// A JSON array of three numbers.
+pub fn json_vec(v: DVec3) -> serde_json::Value {
+    serde_json::Value::Array(vec![json_num(v.x), json_num(v.y), json_num(v.z)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn negative_zero_never_shows() {
+        assert_eq!(short(-0.0), "0");
+        assert_eq!(fixed(-0.0, 3), "0.000");
+        assert_eq!(fixed(-0.0001, 3), "0.000");
+        assert_eq!(fixed(-0.0006, 3), "-0.001");
+        assert_eq!(json_num(-0.0).to_string(), "0.0");
+    }
+
+    #[test]
+    fn short_round_trips() {
+        for x in [0.125, -1.25, 1e-20, 3e21, 0.1 + 0.2, 123456.789, -7.0] {
+            assert_eq!(short(x).parse::<f64>().unwrap(), x, "{}", short(x));
+        }
+        assert_eq!(short(1e-20), "1e-20");
+        assert_eq!(short(-1.25), "-1.25");
+        assert_eq!(fixed(2.0f64.powi(40), 3), "1.100e12");
+    }
+}

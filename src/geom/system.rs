@@ -1,0 +1,719 @@
+//! The 3×3 system `A·x = b` with `A = [a−b | a−c | d]`, `b = a − r`, `x = [β, γ, t]`, solved by
+//! Gaussian elimination with partial pivoting on `[A | b]` — the method behind LAPACK's `gesv`
+//! and so `np.linalg.solve` — with every elementary operation recorded as data.
+//!
+//! Outcomes are values: a singular system (ray parallel to the plane, degenerate triangle) is
+//! a [`Status`], never a NaN. Whether a system is singular is judged relative to the scale of
+//! each column, so the verdict does not change when the scene is scaled by 1e-20 or 1e20.
+
+use glam::DVec3;
+
+use super::{Ray, Triangle};
+
+/// Unit roundoff of f64.
+const EPS: f64 = f64::EPSILON / 2.0;
+
+/// A pivot whose magnitude is below this fraction of its column's norm counts as zero.
+///
+/// After elimination, `|pivot_k| / ‖column_k‖` is (up to the bounded growth of partial
+/// pivoting) the sine of the angle between column k and the span of the previous columns, so
+/// this is "parallel or degenerate to within a few hundred roundoffs".
+const SINGULAR_PIVOT: f64 = 256.0 * EPS;
+
+/// Below this relative determinant the system is solvable but ill-conditioned ("grazing").
+const GRAZING_DET: f64 = 1e-6;
+
+/// Factor of the componentwise forward error bound used as tolerance in the inside test.
+const TOLERANCE_FACTOR: f64 = 32.0 * EPS;
+
+/// The system of one ray against one triangle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct System {
+    /// A, row-major: `a[i][j]` is row i, column j (columns are a−b, a−c, d).
+    pub a: [[f64; 3]; 3],
+    /// The right-hand side a − r.
+    pub b: [f64; 3],
+}
+
+impl System {
+    /// Builds `A = [a−b | a−c | d]` and `b = a − r` exactly as the assignment does.
+    pub fn new(tri: &Triangle, ray: &Ray) -> System {
+        let c0 = tri.a - tri.b;
+        let c1 = tri.a - tri.c;
+        let c2 = ray.dir;
+        let rhs = tri.a - ray.origin;
+        System { a: [[c0.x, c1.x, c2.x], [c0.y, c1.y, c2.y], [c0.z, c1.z, c2.z]], b: [rhs.x, rhs.y, rhs.z] }
+    }
+
+    /// Column j of A.
+    pub fn column(&self, j: usize) -> [f64; 3] {
+        [self.a[0][j], self.a[1][j], self.a[2][j]]
+    }
+
+    /// A·x.
+    pub fn apply(&self, x: &[f64; 3]) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (o, row) in out.iter_mut().zip(&self.a) {
+            *o = row[0] * x[0] + row[1] * x[1] + row[2] * x[2];
+        }
+        out
+    }
+
+    /// det A by cofactor expansion along the first row (used as an independent check).
+    pub fn det_cofactor(&self) -> f64 {
+        det3(&self.a)
+    }
+
+    /// The solution by Cramer's rule: `x_j = det(A_j) / det(A)` where `A_j` is A with column
+    /// j replaced by b. `None` when det A is exactly zero.
+    pub fn solve_cramer(&self) -> Option<[f64; 3]> {
+        let det = det3(&self.a);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let mut x = [0.0; 3];
+        for (j, xj) in x.iter_mut().enumerate() {
+            *xj = det3(&self.replaced_column(j)) / det;
+        }
+        Some(x)
+    }
+
+    /// A with column j replaced by b (the matrices of Cramer's rule).
+    pub fn replaced_column(&self, j: usize) -> [[f64; 3]; 3] {
+        let mut m = self.a;
+        for (row, bi) in m.iter_mut().zip(&self.b) {
+            row[j] = *bi;
+        }
+        m
+    }
+}
+
+/// Determinant of a 3×3 matrix by cofactor expansion along the first row.
+pub fn det3(m: &[[f64; 3]; 3]) -> f64 {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+/// Euclidean norm without overflow or underflow for any finite vector.
+pub fn norm3(v: [f64; 3]) -> f64 {
+    let m = v[0].abs().max(v[1].abs()).max(v[2].abs());
+    if m == 0.0 || !m.is_finite() {
+        return m;
+    }
+    let (x, y, z) = (v[0] / m, v[1] / m, v[2] / m);
+    m * (x * x + y * y + z * z).sqrt()
+}
+
+/// One elementary operation of the elimination, in the order performed.
+///
+/// Rows are named two ways: `row`/`target`/`pivot_row` are *positions* (0..3, top to bottom,
+/// as the matrix is printed after the step) and `label` is the original equation the row
+/// came from (0 = R1 = the x equation, 1 = R2 = y, 2 = R3 = z); labels travel with swaps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOp {
+    /// The pivot of column `col` is the entry of largest magnitude at positions `col..3`.
+    Pivot { col: usize, row: usize, label: usize, value: f64 },
+    /// Rows at positions `i` and `j` exchange places (to bring the pivot up).
+    Swap { col: usize, i: usize, j: usize },
+    /// `R_target ← R_target − multiplier · R_pivot_row`, which zeroes entry `(target, col)`.
+    Eliminate { col: usize, target: usize, pivot_row: usize, multiplier: f64 },
+    /// `x_var = (b'_row − Σ_{j>var} U_row,j · x_j) / U_row,var`.
+    BackSubstitute { var: usize, row: usize, numerator: f64, pivot: f64, value: f64 },
+    /// Elimination stopped: the best pivot of column `col` is zero or tiny relative to the
+    /// column (`|value| ≤ threshold`), so A is singular to working precision.
+    Stop { col: usize, value: f64, threshold: f64 },
+}
+
+/// A recorded step: the operation and the augmented matrix `[A | b]` right after it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// What was done.
+    pub op: StepOp,
+    /// `[A | b]` after the operation, rows by position.
+    pub matrix: [[f64; 4]; 3],
+    /// The original equation label (0..3) of the row at each position after the operation.
+    pub labels: [usize; 3],
+}
+
+/// The verdict on A's solvability.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Status {
+    /// Well conditioned.
+    Regular,
+    /// Solvable but ill-conditioned: the ray grazes the triangle's plane (or the triangle is
+    /// a sliver). About `digits_lost` of the 16 significant digits are not trustworthy.
+    Grazing { digits_lost: f64 },
+    /// det A is zero to working precision.
+    Singular(Singularity),
+}
+
+/// Why A is singular.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Singularity {
+    /// a, b and c are collinear or repeated: the columns a−b and a−c are dependent.
+    DegenerateTriangle,
+    /// d lies in the triangle's plane direction, and r is off the plane: no intersection.
+    ParallelRay,
+    /// d lies in the plane direction and r lies in the plane too: the ray runs inside the
+    /// triangle's plane (infinitely many or no solutions, never a single hit point).
+    RayInPlane,
+}
+
+impl Singularity {
+    /// A one-line explanation for the panel.
+    pub fn explain(self) -> &'static str {
+        match self {
+            Singularity::DegenerateTriangle => {
+                "the triangle is degenerate (its vertices are collinear): a−b and a−c are parallel"
+            }
+            Singularity::ParallelRay => {
+                "the ray is parallel to the triangle's plane: d is a combination of a−b and a−c"
+            }
+            Singularity::RayInPlane => {
+                "the ray lies in the triangle's plane: no single intersection point exists"
+            }
+        }
+    }
+}
+
+/// One of the four conditions of the inside test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Condition {
+    /// The value tested (β, γ, β+γ or t).
+    pub value: f64,
+    /// Whether the condition holds, counting values within `tolerance` of the bound as on it.
+    pub holds: bool,
+    /// The rounding tolerance used: the forward error bound of the computed value.
+    pub tolerance: f64,
+}
+
+impl Condition {
+    fn at_least(value: f64, bound: f64, tolerance: f64) -> Condition {
+        Condition { value, holds: value >= bound - tolerance, tolerance }
+    }
+
+    fn at_most(value: f64, bound: f64, tolerance: f64) -> Condition {
+        Condition { value, holds: value <= bound + tolerance, tolerance }
+    }
+
+    /// The condition holds only thanks to the rounding tolerance (the value is on the wrong
+    /// side of the bound by less than the error bound).
+    pub fn holds_by_tolerance(&self, bound: f64, lower: bool) -> bool {
+        self.holds && if lower { self.value < bound } else { self.value > bound }
+    }
+}
+
+/// β ≥ 0, γ ≥ 0, β + γ ≤ 1 and t ≥ 0, each with its value.
+///
+/// The comparisons are inclusive (edges and vertices count as hits) and allow for the
+/// computed values' rounding error, bounded componentwise to first order by
+/// `32u·(|A⁻¹|(|A||x̂| + |b|))`. That tolerance is what keeps a ray through an edge shared by
+/// two triangles from slipping between them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditions {
+    /// β ≥ 0: the point is on c's side of edge ca… precisely, not outside edge ca.
+    pub beta: Condition,
+    /// γ ≥ 0: not outside edge ab.
+    pub gamma: Condition,
+    /// β + γ ≤ 1: not outside edge bc.
+    pub sum: Condition,
+    /// t ≥ 0: the point is not behind the ray's origin.
+    pub t: Condition,
+}
+
+impl Conditions {
+    /// The three barycentric conditions (the assignment's test).
+    pub fn inside(&self) -> bool {
+        self.beta.holds && self.gamma.holds && self.sum.holds
+    }
+
+    /// Hit: inside, and t ≥ 0 unless `assignment_rules` (which ignore t, as the assignment
+    /// did).
+    pub fn hit(&self, assignment_rules: bool) -> bool {
+        self.inside() && (assignment_rules || self.t.holds)
+    }
+
+    /// The first condition that fails, in the order β, γ, β+γ, t (t skipped under assignment
+    /// rules).
+    pub fn first_failure(&self, assignment_rules: bool) -> Option<Failure> {
+        if !self.beta.holds {
+            Some(Failure::Beta)
+        } else if !self.gamma.holds {
+            Some(Failure::Gamma)
+        } else if !self.sum.holds {
+            Some(Failure::Sum)
+        } else if !assignment_rules && !self.t.holds {
+            Some(Failure::T)
+        } else {
+            None
+        }
+    }
+}
+
+/// Which condition failed, with its geometric meaning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    /// β < 0.
+    Beta,
+    /// γ < 0.
+    Gamma,
+    /// β + γ > 1.
+    Sum,
+    /// t < 0.
+    T,
+}
+
+impl Failure {
+    /// The failed inequality, e.g. `γ < 0`.
+    pub fn inequality(self) -> &'static str {
+        match self {
+            Failure::Beta => "β < 0",
+            Failure::Gamma => "γ < 0",
+            Failure::Sum => "β + γ > 1",
+            Failure::T => "t < 0",
+        }
+    }
+
+    /// What it means geometrically.
+    pub fn meaning(self) -> &'static str {
+        match self {
+            Failure::Beta => "the ray passes outside edge ca",
+            Failure::Gamma => "the ray passes outside edge ab",
+            Failure::Sum => "the ray passes outside edge bc",
+            Failure::T => "the triangle is behind the ray's origin",
+        }
+    }
+
+    /// A stable key for JSON.
+    pub fn key(self) -> &'static str {
+        match self {
+            Failure::Beta => "beta",
+            Failure::Gamma => "gamma",
+            Failure::Sum => "sum",
+            Failure::T => "t",
+        }
+    }
+}
+
+/// Everything known about one ray against one triangle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// The system as built.
+    pub system: System,
+    /// The elimination, step by step (empty when solved without recording).
+    pub steps: Vec<Step>,
+    /// det A, as the signed product of the pivots (what LAPACK's LU gives).
+    pub det: f64,
+    /// `|det A| / (‖a−b‖·‖a−c‖·‖d‖)` ∈ [0, 1]: 1 when the columns are orthogonal, 0 when
+    /// singular (Hadamard's bound makes this scale-free).
+    pub det_relative: f64,
+    /// Regular, grazing or singular.
+    pub status: Status,
+    /// x = [β, γ, t]; `None` when singular.
+    pub x: Option<[f64; 3]>,
+    /// The inside test; `None` when singular.
+    pub conditions: Option<Conditions>,
+    /// ‖A·x − b‖₂; `None` when singular.
+    pub residual: Option<f64>,
+    /// Estimated condition number of A with its columns scaled to unit length (κ∞); infinite
+    /// when singular.
+    pub condition: f64,
+}
+
+impl Solution {
+    /// β, γ, t as a tuple, when solvable.
+    pub fn beta_gamma_t(&self) -> Option<(f64, f64, f64)> {
+        self.x.map(|x| (x[0], x[1], x[2]))
+    }
+
+    /// Hit under the given rules; false when singular.
+    pub fn hit(&self, assignment_rules: bool) -> bool {
+        self.conditions.is_some_and(|c| c.hit(assignment_rules))
+    }
+}
+
+/// A sink for elimination steps, so that the recorded and the fast solve run the very same
+/// arithmetic (and so always reach the same verdict).
+trait Recorder {
+    fn record(&mut self, op: StepOp, m: &[[f64; 4]; 3], labels: &[usize; 3]);
+}
+
+impl Recorder for Vec<Step> {
+    fn record(&mut self, op: StepOp, m: &[[f64; 4]; 3], labels: &[usize; 3]) {
+        self.push(Step { op, matrix: *m, labels: *labels });
+    }
+}
+
+struct Discard;
+
+impl Recorder for Discard {
+    #[inline(always)]
+    fn record(&mut self, _: StepOp, _: &[[f64; 4]; 3], _: &[usize; 3]) {}
+}
+
+/// The result of the elimination proper.
+struct Elimination {
+    det: f64,
+    x: Option<[f64; 3]>,
+    /// True when a pivot was tiny relative to its column.
+    tiny_pivot: bool,
+}
+
+fn eliminate<R: Recorder>(sys: &System, col_norms: &[f64; 3], rec: &mut R) -> Elimination {
+    let mut m = [[0.0; 4]; 3];
+    for i in 0..3 {
+        m[i][..3].copy_from_slice(&sys.a[i]);
+        m[i][3] = sys.b[i];
+    }
+    let mut labels = [0, 1, 2];
+    let mut det = 1.0;
+    for col in 0..3 {
+        // Partial pivoting: the largest |entry| at or below the diagonal; ties go to the
+        // upper row, as LAPACK's idamax does.
+        let mut p = col;
+        for r in col + 1..3 {
+            if m[r][col].abs() > m[p][col].abs() {
+                p = r;
+            }
+        }
+        let pivot = m[p][col];
+        let threshold = SINGULAR_PIVOT * col_norms[col];
+        rec.record(StepOp::Pivot { col, row: p, label: labels[p], value: pivot }, &m, &labels);
+        if pivot.abs() <= threshold || !pivot.is_finite() {
+            rec.record(StepOp::Stop { col, value: pivot, threshold }, &m, &labels);
+            return Elimination { det: det * pivot, x: None, tiny_pivot: true };
+        }
+        if p != col {
+            m.swap(p, col);
+            labels.swap(p, col);
+            det = -det;
+            rec.record(StepOp::Swap { col, i: col, j: p }, &m, &labels);
+        }
+        det *= pivot;
+        for r in col + 1..3 {
+            let multiplier = m[r][col] / pivot;
+            // An entry that is already zero needs no operation (LAPACK skips it too).
+            if multiplier == 0.0 {
+                continue;
+            }
+            m[r][col] = 0.0;
+            for k in col + 1..4 {
+                m[r][k] -= multiplier * m[col][k];
+            }
+            rec.record(StepOp::Eliminate { col, target: r, pivot_row: col, multiplier }, &m, &labels);
+        }
+    }
+    let mut x = [0.0; 3];
+    for var in (0..3).rev() {
+        let mut numerator = m[var][3];
+        for j in var + 1..3 {
+            numerator -= m[var][j] * x[j];
+        }
+        let pivot = m[var][var];
+        x[var] = numerator / pivot;
+        rec.record(StepOp::BackSubstitute { var, row: var, numerator, pivot, value: x[var] }, &m, &labels);
+    }
+    Elimination { det, x: Some(x), tiny_pivot: false }
+}
+
+/// Solves the system of `tri` and `ray`, recording every step.
+pub fn solve(tri: &Triangle, ray: &Ray) -> Solution {
+    solve_system(System::new(tri, ray), true)
+}
+
+/// Solves without recording the steps (the same arithmetic, for batch use).
+pub fn solve_quiet(tri: &Triangle, ray: &Ray) -> Solution {
+    solve_system(System::new(tri, ray), false)
+}
+
+/// Solves a given system; `record` keeps the elimination steps.
+pub fn solve_system(sys: System, record: bool) -> Solution {
+    let col_norms = [norm3(sys.column(0)), norm3(sys.column(1)), norm3(sys.column(2))];
+    let mut steps = Vec::new();
+    let elim = if record {
+        eliminate(&sys, &col_norms, &mut steps)
+    } else {
+        eliminate(&sys, &col_norms, &mut Discard)
+    };
+    let scale = col_norms[0] * col_norms[1] * col_norms[2];
+    let det_relative = if scale > 0.0 && scale.is_finite() {
+        (elim.det.abs() / scale).min(1.0)
+    } else {
+        relative_det_scaled(&sys, &col_norms)
+    };
+
+    let x = match elim.x {
+        Some(x) if !elim.tiny_pivot && x.iter().all(|v| v.is_finite()) => x,
+        _ => {
+            return Solution {
+                system: sys,
+                steps,
+                det: elim.det,
+                det_relative,
+                status: Status::Singular(classify_singular(&sys, &col_norms)),
+                x: None,
+                conditions: None,
+                residual: None,
+                condition: f64::INFINITY,
+            };
+        }
+    };
+
+    let inv = inverse_scaled(&sys, &col_norms);
+    let condition = condition_estimate(&sys, &col_norms, &inv);
+    let status = if det_relative < GRAZING_DET {
+        Status::Grazing { digits_lost: condition.log10().max(0.0) }
+    } else {
+        Status::Regular
+    };
+    let tol = forward_error_bound(&sys, &x, &col_norms, &inv);
+    let ax = sys.apply(&x);
+    let residual = norm3([ax[0] - sys.b[0], ax[1] - sys.b[1], ax[2] - sys.b[2]]);
+    let conditions = Conditions {
+        beta: Condition::at_least(x[0], 0.0, tol[0]),
+        gamma: Condition::at_least(x[1], 0.0, tol[1]),
+        sum: Condition::at_most(x[0] + x[1], 1.0, tol[0] + tol[1]),
+        t: Condition::at_least(x[2], 0.0, tol[2]),
+    };
+    Solution {
+        system: sys,
+        steps,
+        det: elim.det,
+        det_relative,
+        status,
+        x: Some(x),
+        conditions: Some(conditions),
+        residual: Some(residual),
+        condition,
+    }
+}
+
+/// The relative determinant computed on the column-normalised matrix, for scales whose
+/// product over- or underflows.
+fn relative_det_scaled(sys: &System, col_norms: &[f64; 3]) -> f64 {
+    if col_norms.iter().any(|n| *n == 0.0 || !n.is_finite()) {
+        return 0.0;
+    }
+    let mut m = sys.a;
+    for row in m.iter_mut() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v /= col_norms[j];
+        }
+    }
+    det3(&m).abs().min(1.0)
+}
+
+/// The inverse of A with unit-norm columns, `(A·D⁻¹)⁻¹` where D = diag(‖c_j‖), by the
+/// adjugate. Working with unit columns keeps every entry within f64 range.
+fn inverse_scaled(sys: &System, col_norms: &[f64; 3]) -> [[f64; 3]; 3] {
+    let mut m = sys.a;
+    for row in m.iter_mut() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v /= col_norms[j];
+        }
+    }
+    let det = det3(&m);
+    let mut inv = [[0.0; 3]; 3];
+    for (i, inv_row) in inv.iter_mut().enumerate() {
+        for (j, v) in inv_row.iter_mut().enumerate() {
+            // inv[i][j] = cofactor(j, i) / det
+            let (r0, r1) = others(j);
+            let (c0, c1) = others(i);
+            let minor = m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+            let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+            *v = sign * minor / det;
+        }
+    }
+    inv
+}
+
+fn others(k: usize) -> (usize, usize) {
+    match k {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
+
+/// κ∞ of A·D⁻¹ (columns scaled to unit length).
+fn condition_estimate(sys: &System, col_norms: &[f64; 3], inv: &[[f64; 3]; 3]) -> f64 {
+    let norm_inf =
+        |m: &[[f64; 3]; 3]| m.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let mut scaled = sys.a;
+    for row in scaled.iter_mut() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v /= col_norms[j];
+        }
+    }
+    let k = norm_inf(&scaled) * norm_inf(inv);
+    if k.is_finite() { k } else { f64::INFINITY }
+}
+
+/// First-order componentwise forward error bound of the computed x (Skeel):
+/// `|x − x̂| ≲ c·u·|A⁻¹|(|A||x̂| + |b|)`, evaluated with the column scaling folded in so that
+/// nothing overflows: with A = S·D (S unit columns), A⁻¹ = D⁻¹·S⁻¹.
+fn forward_error_bound(
+    sys: &System,
+    x: &[f64; 3],
+    col_norms: &[f64; 3],
+    inv_scaled: &[[f64; 3]; 3],
+) -> [f64; 3] {
+    // w = |A||x̂| + |b|, a vector in the units of b.
+    let mut w = [0.0; 3];
+    for (i, wi) in w.iter_mut().enumerate() {
+        *wi = sys.a[i][0].abs() * x[0].abs()
+            + sys.a[i][1].abs() * x[1].abs()
+            + sys.a[i][2].abs() * x[2].abs()
+            + sys.b[i].abs();
+    }
+    let mut bound = [0.0; 3];
+    for (j, bj) in bound.iter_mut().enumerate() {
+        let s: f64 = (0..3).map(|i| inv_scaled[j][i].abs() * w[i]).sum();
+        *bj = TOLERANCE_FACTOR * s / col_norms[j];
+        if !bj.is_finite() {
+            *bj = f64::INFINITY;
+        }
+    }
+    bound
+}
+
+/// Why a singular system is singular.
+fn classify_singular(sys: &System, col_norms: &[f64; 3]) -> Singularity {
+    let e1 = DVec3::from_array(sys.column(0));
+    let e2 = DVec3::from_array(sys.column(1));
+    if col_norms[0] == 0.0 || col_norms[1] == 0.0 {
+        return Singularity::DegenerateTriangle;
+    }
+    let u1 = e1 / col_norms[0];
+    let u2 = e2 / col_norms[1];
+    let n = u1.cross(u2);
+    if n.length() <= SINGULAR_PIVOT * 4.0 {
+        return Singularity::DegenerateTriangle;
+    }
+    // The triangle is fine, so d is (nearly) in the plane. Is r in the plane too?
+    let n = n.normalize();
+    let rhs = DVec3::from_array(sys.b);
+    let rhs_norm = norm3(sys.b);
+    if rhs_norm == 0.0 {
+        return Singularity::RayInPlane;
+    }
+    let off_plane = (rhs / rhs_norm).dot(n).abs();
+    if off_plane <= 1e-9 { Singularity::RayInPlane } else { Singularity::ParallelRay }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assignment() -> (Triangle, Ray) {
+        let tri =
+            Triangle::new(DVec3::new(-2.0, -2.0, 1.0), DVec3::new(2.0, -2.0, 1.0), DVec3::new(0.0, 2.0, 1.0));
+        let ray = Ray::new(DVec3::new(0.0, -3.0, 2.0), DVec3::new(4.0, 4.0, 1.0)).unwrap();
+        (tri, ray)
+    }
+
+    #[test]
+    fn assignment_numbers_match_the_spec() {
+        let (tri, ray) = assignment();
+        let s = solve(&tri, &ray);
+        assert_eq!(s.system.a, [[-4.0, -2.0, 4.0], [0.0, -4.0, 4.0], [0.0, 0.0, 1.0]]);
+        assert_eq!(s.system.b, [-2.0, 1.0, -1.0]);
+        assert_eq!(s.x, Some([0.125, -1.25, -1.0]));
+        assert_eq!(s.det, 16.0);
+        assert_eq!(s.status, Status::Regular);
+        let c = s.conditions.unwrap();
+        assert!(c.beta.holds && !c.gamma.holds && c.sum.holds && !c.t.holds);
+        assert_eq!(c.first_failure(false), Some(Failure::Gamma));
+        assert!(!s.hit(false) && !s.hit(true));
+        assert_eq!(s.residual, Some(0.0));
+    }
+
+    #[test]
+    fn straight_down_hits_with_the_spec_numbers() {
+        let (tri, _) = assignment();
+        let ray = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();
+        let s = solve(&tri, &ray);
+        assert_eq!(s.x, Some([0.25, 0.5, 4.0]));
+        assert!(s.hit(false));
+    }
+
+    #[test]
+    fn already_upper_triangular_needs_no_swap_or_elimination() {
+        let (tri, ray) = assignment();
+        let s = solve(&tri, &ray);
+        assert!(!s.steps.iter().any(|st| matches!(st.op, StepOp::Swap { .. })));
+        assert!(!s.steps.iter().any(|st| matches!(st.op, StepOp::Eliminate { .. })));
+        let backs: Vec<usize> = s
+            .steps
+            .iter()
+            .filter_map(|st| match st.op {
+                StepOp::BackSubstitute { var, .. } => Some(var),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(backs, vec![2, 1, 0]);
+    }
+
+    #[test]
+    fn row_swap_keeps_labels() {
+        // A first column whose largest entry is in row 3 forces a swap of rows 1 and 3.
+        let sys = System { a: [[1.0, 2.0, 0.0], [0.0, 1.0, 3.0], [4.0, 0.0, 1.0]], b: [1.0, 2.0, 3.0] };
+        let s = solve_system(sys, true);
+        let swap = s.steps.iter().find(|st| matches!(st.op, StepOp::Swap { .. })).unwrap();
+        assert_eq!(swap.op, StepOp::Swap { col: 0, i: 0, j: 2 });
+        assert_eq!(swap.labels, [2, 1, 0]);
+        assert_eq!(swap.matrix[0], [4.0, 0.0, 1.0, 3.0]);
+        let x = s.x.unwrap();
+        let r = sys.apply(&x);
+        for i in 0..3 {
+            assert!((r[i] - sys.b[i]).abs() < 1e-14, "{r:?} vs {:?}", sys.b);
+        }
+    }
+
+    #[test]
+    fn parallel_ray_is_singular_not_nan() {
+        let (tri, _) = assignment();
+        let ray = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(1.0, 0.5, 0.0)).unwrap();
+        let s = solve(&tri, &ray);
+        assert_eq!(s.status, Status::Singular(Singularity::ParallelRay));
+        assert!(s.x.is_none() && !s.hit(false));
+        assert!(matches!(s.steps.last().unwrap().op, StepOp::Stop { col: 2, .. }));
+    }
+
+    #[test]
+    fn ray_in_plane_and_degenerate_triangle() {
+        let (tri, _) = assignment();
+        let ray = Ray::new(DVec3::new(0.0, -5.0, 1.0), DVec3::new(0.0, 1.0, 0.0)).unwrap();
+        assert_eq!(solve(&tri, &ray).status, Status::Singular(Singularity::RayInPlane));
+        let flat = Triangle::new(DVec3::ZERO, DVec3::X, DVec3::X * 2.0);
+        let ray = Ray::new(DVec3::new(0.5, 0.0, 1.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();
+        assert_eq!(solve(&flat, &ray).status, Status::Singular(Singularity::DegenerateTriangle));
+        let point = Triangle::new(DVec3::ONE, DVec3::ONE, DVec3::ONE);
+        assert_eq!(solve(&point, &ray).status, Status::Singular(Singularity::DegenerateTriangle));
+    }
+
+    #[test]
+    fn verdict_is_scale_invariant() {
+        let (tri, ray) = assignment();
+        for scale in [1e-20, 1e-8, 1.0, 1e8, 1e20] {
+            let t = Triangle::new(tri.a * scale, tri.b * scale, tri.c * scale);
+            let r = Ray::new(ray.origin * scale, ray.dir * scale).unwrap();
+            let s = solve(&t, &r);
+            let x = s.x.unwrap();
+            assert!((x[0] - 0.125).abs() < 1e-12 && (x[1] + 1.25).abs() < 1e-12, "{scale}: {x:?}");
+            assert!((x[2] + 1.0).abs() < 1e-12, "{scale}: {x:?}");
+            assert_eq!(s.status, Status::Regular, "{scale}");
+        }
+    }
+
+    #[test]
+    fn grazing_ray_reports_lost_digits() {
+        let (tri, _) = assignment();
+        let ray = Ray::new(DVec3::new(0.0, -5.0, 1.0 + 1e-9), DVec3::new(0.0, 1.0, -1e-9)).unwrap();
+        let s = solve(&tri, &ray);
+        match s.status {
+            Status::Grazing { digits_lost } => assert!(digits_lost > 6.0, "{digits_lost}"),
+            other => panic!("expected grazing, got {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,617 @@
+//! Reading accessors: buffer views (plain, strided or meshopt-compressed), component types
+//! (float and normalised or plain integers, as KHR_mesh_quantization allows) and sparse
+//! substitution. Every offset and length is checked before it is used; nothing is allocated
+//! from a count in the file until the data behind it has been found to be there.
+
+use gltf::json::accessor::{ComponentType, Type};
+use gltf::json::validation::Checked;
+use gltf::json::{self, Root};
+
+use super::source::BufferData;
+
+/// The bytes behind one buffer view, and their stride.
+pub enum ViewData<'a> {
+    /// A slice of a buffer.
+    Slice { bytes: &'a [u8], stride: Option<usize> },
+    /// Decoded EXT_meshopt_compression data (tightly strided by the extension's byteStride).
+    Decoded { bytes: Vec<u8>, stride: usize },
+}
+
+impl ViewData<'_> {
+    fn bytes(&self) -> &[u8] {
+        match self {
+            ViewData::Slice { bytes, .. } => bytes,
+            ViewData::Decoded { bytes, .. } => bytes,
+        }
+    }
+
+    fn stride(&self) -> Option<usize> {
+        match self {
+            ViewData::Slice { stride, .. } => *stride,
+            ViewData::Decoded { stride, .. } => Some(*stride),
+        }
+    }
+}
+
+/// The resolved buffer views of an asset (only those something needs; the others are `None`).
+pub struct Views<'a> {
+    /// Indexed like `root.buffer_views`.
+    pub views: Vec<Option<ViewData<'a>>>,
+}
+
+/// The meshopt decoder refuses inputs claiming more than this expansion ratio, so that a
+/// few compressed bytes cannot demand gigabytes.
+const MESHOPT_MAX_RATIO: u64 = 256;
+
+impl<'a> Views<'a> {
+    /// Resolves the views in `needed` against the loaded buffers.
+    pub fn resolve(
+        root: &Root,
+        buffers: &'a [Option<BufferData<'a>>],
+        needed: &[bool],
+    ) -> Result<Views<'a>, String> {
+        let mut views = Vec::with_capacity(root.buffer_views.len());
+        for (i, view) in root.buffer_views.iter().enumerate() {
+            if !needed.get(i).copied().unwrap_or(false) {
+                views.push(None);
+                continue;
+            }
+            views.push(Some(resolve_view(root, buffers, i, view)?));
+        }
+        Ok(Views { views })
+    }
+
+    fn get(&self, index: usize, path: &str) -> Result<&ViewData<'a>, String> {
+        self.views
+            .get(index)
+            .and_then(|v| v.as_ref())
+            .ok_or_else(|| format!("{path}: bufferView {index} does not exist"))
+    }
+}
+
+/// The buffer a view reads from, honouring EXT_meshopt_compression (whose own `buffer` is
+/// the compressed source, while the view's `buffer` is a fallback that may hold no data).
+pub fn meshopt_extension(view: &json::buffer::View) -> Option<&serde_json::Map<String, serde_json::Value>> {
+    let others = &view.extensions.as_ref()?.others;
+    others
+        .get("EXT_meshopt_compression")
+        .or_else(|| others.get("KHR_meshopt_compression"))
+        .and_then(|v| v.as_object())
+}
+
+/// The buffers a view needs loaded: its meshopt source if compressed, else its own buffer.
+pub fn view_buffers(view: &json::buffer::View) -> Vec<usize> {
+    let mut out = vec![view.buffer.value()];
+    if let Some(ext) = meshopt_extension(view)
+        && let Some(b) = ext.get("buffer").and_then(|v| v.as_u64())
+    {
+        out = vec![b as usize];
+    }
+    out
+}
+
+fn buffer_bytes<'a>(
+    buffers: &'a [Option<BufferData<'a>>],
+    index: usize,
+    path: &str,
+) -> Result<&'a [u8], String> {
+    match buffers.get(index) {
+        None => Err(format!("{path}: buffer {index} does not exist")),
+        Some(None) => Err(format!("{path}: buffer {index} was not loaded")),
+        Some(Some(data)) => data.bytes().map_err(|why| format!("{path}: {why}")),
+    }
+}
+
+fn slice_range(
+    len: usize,
+    offset: u64,
+    length: u64,
+    path: &str,
+    what: &str,
+) -> Result<std::ops::Range<usize>, String> {
+    let end = offset.checked_add(length).filter(|e| *e <= len as u64).ok_or_else(|| {
+        format!(
+            "{path}: {what} bytes {offset}..{} exceed the buffer's {len} bytes",
+            offset.saturating_add(length)
+        )
+    })?;
+    Ok(offset as usize..end as usize)
+}
+
+fn resolve_view<'a>(
+    root: &Root,
+    buffers: &'a [Option<BufferData<'a>>],
+    index: usize,
+    view: &json::buffer::View,
+) -> Result<ViewData<'a>, String> {
+    let path = format!("bufferViews[{index}]");
+    if let Some(ext) = meshopt_extension(view) {
+        return decode_meshopt(buffers, &path, ext);
+    }
+    let _ = root;
+    let bytes = buffer_bytes(buffers, view.buffer.value(), &path)?;
+    let offset = view.byte_offset.map(|o| o.0).unwrap_or(0);
+    let range = slice_range(bytes.len(), offset, view.byte_length.0, &path, "view")?;
+    let stride = view.byte_stride.map(|s| s.0);
+    if let Some(s) = stride
+        && !(4..=252).contains(&s)
+    {
+        return Err(format!("{path}: byteStride {s} is outside 4..=252"));
+    }
+    Ok(ViewData::Slice { bytes: &bytes[range], stride })
+}
+
+fn decode_meshopt<'a>(
+    buffers: &'a [Option<BufferData<'a>>],
+    path: &str,
+    ext: &serde_json::Map<String, serde_json::Value>,
+) -> Result<ViewData<'a>, String> {
+    let path = format!("{path}.extensions.EXT_meshopt_compression");
+    let field = |name: &str| ext.get(name).and_then(|v| v.as_u64());
+    let buffer = field("buffer").ok_or_else(|| format!("{path}: no 'buffer'"))?;
+    let offset = field("byteOffset").unwrap_or(0);
+    let length = field("byteLength").ok_or_else(|| format!("{path}: no 'byteLength'"))?;
+    let stride = field("byteStride").ok_or_else(|| format!("{path}: no 'byteStride'"))?;
+    let count = field("count").ok_or_else(|| format!("{path}: no 'count'"))?;
+    let mode = ext.get("mode").and_then(|v| v.as_str()).unwrap_or("");
+    let filter = ext.get("filter").and_then(|v| v.as_str()).unwrap_or("NONE");
+    let src_all = buffer_bytes(buffers, buffer as usize, &path)?;
+    let src = &src_all[slice_range(src_all.len(), offset, length, &path, "compressed")?];
+    if stride == 0 || stride > 256 {
+        return Err(format!("{path}: byteStride {stride} is not supported"));
+    }
+    let out_len = count
+        .checked_mul(stride)
+        .filter(|n| *n <= (src.len() as u64).saturating_mul(MESHOPT_MAX_RATIO).saturating_add(1 << 16))
+        .ok_or_else(|| {
+            format!(
+                "{path}: {count} × {stride} decoded bytes from {} compressed bytes is implausible: refused",
+                src.len()
+            )
+        })?;
+    let (count, stride) = (count as usize, stride as usize);
+    let mut out = vec![0u8; out_len as usize];
+    // SAFETY: `out` holds exactly count × stride bytes, the sizes passed; `src` is a valid
+    // slice. The decoders are documented as safe for untrusted input.
+    let rc = unsafe {
+        match mode {
+            "ATTRIBUTES" => {
+                if stride % 4 != 0 {
+                    return Err(format!("{path}: ATTRIBUTES byteStride {stride} is not a multiple of 4"));
+                }
+                meshopt::ffi::meshopt_decodeVertexBuffer(
+                    out.as_mut_ptr().cast(),
+                    count,
+                    stride,
+                    src.as_ptr(),
+                    src.len(),
+                )
+            }
+            "TRIANGLES" | "INDICES" => {
+                if stride != 2 && stride != 4 {
+                    return Err(format!("{path}: {mode} byteStride must be 2 or 4, not {stride}"));
+                }
+                if mode == "TRIANGLES" {
+                    if count % 3 != 0 {
+                        return Err(format!("{path}: TRIANGLES count {count} is not a multiple of 3"));
+                    }
+                    meshopt::ffi::meshopt_decodeIndexBuffer(
+                        out.as_mut_ptr().cast(),
+                        count,
+                        stride,
+                        src.as_ptr(),
+                        src.len(),
+                    )
+                } else {
+                    meshopt::ffi::meshopt_decodeIndexSequence(
+                        out.as_mut_ptr().cast(),
+                        count,
+                        stride,
+                        src.as_ptr(),
+                        src.len(),
+                    )
+                }
+            }
+            other => return Err(format!("{path}: unknown mode '{other}'")),
+        }
+    };
+    if rc != 0 {
+        return Err(format!("{path}: meshopt data is corrupt (decoder error {rc})"));
+    }
+    if mode == "ATTRIBUTES" {
+        // SAFETY: the filters read and write `count` elements of `stride` bytes in `out`.
+        unsafe {
+            match filter {
+                "NONE" => {}
+                "OCTAHEDRAL" if stride == 4 || stride == 8 => {
+                    meshopt::ffi::meshopt_decodeFilterOct(out.as_mut_ptr().cast(), count, stride)
+                }
+                "QUATERNION" if stride == 8 => {
+                    meshopt::ffi::meshopt_decodeFilterQuat(out.as_mut_ptr().cast(), count, stride)
+                }
+                "EXPONENTIAL" if stride % 4 == 0 => {
+                    meshopt::ffi::meshopt_decodeFilterExp(out.as_mut_ptr().cast(), count, stride)
+                }
+                "COLOR" if stride == 4 || stride == 8 => {
+                    meshopt::ffi::meshopt_decodeFilterColor(out.as_mut_ptr().cast(), count, stride)
+                }
+                other => return Err(format!("{path}: filter '{other}' does not fit byteStride {stride}")),
+            }
+        }
+    }
+    Ok(ViewData::Decoded { bytes: out, stride })
+}
+
+/// The layout of one accessor, checked.
+#[derive(Debug, Clone, Copy)]
+pub struct Layout {
+    /// Elements.
+    pub count: usize,
+    /// Component type.
+    pub component: ComponentType,
+    /// Components per element (1 for SCALAR … 16 for MAT4).
+    pub dims: usize,
+    /// Integer components map to [0, 1] or [−1, 1].
+    pub normalized: bool,
+    /// Matrix columns (1 for scalars and vectors).
+    pub columns: usize,
+}
+
+impl Layout {
+    /// Rows per column (the vector length for vectors).
+    pub fn rows(&self) -> usize {
+        self.dims / self.columns
+    }
+
+    /// A short name of the component type, e.g. `f32`, `u16_norm`.
+    pub fn type_name(&self) -> String {
+        component_name(self.component, self.normalized)
+    }
+}
+
+/// `f32`, `u8`, `i16_norm`, …
+pub fn component_name(c: ComponentType, normalized: bool) -> String {
+    let base = match c {
+        ComponentType::I8 => "i8",
+        ComponentType::U8 => "u8",
+        ComponentType::I16 => "i16",
+        ComponentType::U16 => "u16",
+        ComponentType::U32 => "u32",
+        ComponentType::F32 => "f32",
+    };
+    if normalized && c != ComponentType::F32 { format!("{base}_norm") } else { base.to_string() }
+}
+
+fn comp_size(c: ComponentType) -> usize {
+    match c {
+        ComponentType::I8 | ComponentType::U8 => 1,
+        ComponentType::I16 | ComponentType::U16 => 2,
+        ComponentType::U32 | ComponentType::F32 => 4,
+    }
+}
+
+/// (components, matrix columns) of an accessor type.
+fn shape_of(t: Type) -> (usize, usize) {
+    match t {
+        Type::Scalar => (1, 1),
+        Type::Vec2 => (2, 1),
+        Type::Vec3 => (3, 1),
+        Type::Vec4 => (4, 1),
+        Type::Mat2 => (4, 2),
+        Type::Mat3 => (9, 3),
+        Type::Mat4 => (16, 4),
+    }
+}
+
+/// The layout of accessor `index`, or why it is unusable.
+pub fn layout(root: &Root, index: usize) -> Result<Layout, String> {
+    let path = format!("accessors[{index}]");
+    let acc = root.accessors.get(index).ok_or_else(|| format!("{path} does not exist"))?;
+    let component = match acc.component_type {
+        Checked::Valid(c) => c.0,
+        Checked::Invalid => return Err(format!("{path}: componentType is not a valid glTF component type")),
+    };
+    let (dims, columns) = match acc.type_ {
+        Checked::Valid(t) => shape_of(t),
+        Checked::Invalid => return Err(format!("{path}: type is not a valid accessor type")),
+    };
+    let count =
+        usize::try_from(acc.count.0).map_err(|_| format!("{path}: count {} is too large", acc.count.0))?;
+    Ok(Layout { count, component, dims, normalized: acc.normalized, columns })
+}
+
+/// Byte size of one element, including the column padding glTF requires for 1- and 2-byte
+/// matrices (each column starts on a 4-byte boundary).
+fn element_size(l: &Layout) -> usize {
+    let cs = comp_size(l.component);
+    if l.columns > 1 { l.columns * (l.rows() * cs).div_ceil(4) * 4 } else { l.dims * cs }
+}
+
+/// Decodes component `k` of an element as f64 (normalised integers mapped as glTF says).
+#[inline]
+fn decode(c: ComponentType, normalized: bool, b: &[u8]) -> f64 {
+    match c {
+        ComponentType::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        ComponentType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        ComponentType::I8 => {
+            let v = b[0] as i8 as f64;
+            if normalized { (v / 127.0).max(-1.0) } else { v }
+        }
+        ComponentType::U8 => {
+            let v = b[0] as f64;
+            if normalized { v / 255.0 } else { v }
+        }
+        ComponentType::I16 => {
+            let v = i16::from_le_bytes([b[0], b[1]]) as f64;
+            if normalized { (v / 32767.0).max(-1.0) } else { v }
+        }
+        ComponentType::U16 => {
+            let v = u16::from_le_bytes([b[0], b[1]]) as f64;
+            if normalized { v / 65535.0 } else { v }
+        }
+    }
+}
+
+/// Offsets of the components within one element (handles matrix column padding).
+fn component_offsets(l: &Layout) -> Vec<usize> {
+    let cs = comp_size(l.component);
+    let rows = l.rows();
+    let col_stride = if l.columns > 1 { (rows * cs).div_ceil(4) * 4 } else { rows * cs };
+    (0..l.columns).flat_map(|c| (0..rows).map(move |r| c * col_stride + r * cs)).collect()
+}
+
+/// Checks that an accessor's data (dense and sparse) is all there, without reading it.
+pub fn check_extent(root: &Root, views: &Views, index: usize) -> Result<Layout, String> {
+    let l = layout(root, index)?;
+    let path = format!("accessors[{index}]");
+    let acc = &root.accessors[index];
+    dense_source(views, acc, &l, &path)?;
+    sparse_overrides(root, views, acc, &l, &path)?;
+    Ok(l)
+}
+
+/// Calls `f(element, components)` for every element in order, components decoded to f64.
+/// Sparse substitution is applied. `what` names the accessor's role for messages.
+pub fn read_f64(
+    root: &Root,
+    views: &Views,
+    index: usize,
+    what: &str,
+    mut f: impl FnMut(usize, &[f64]),
+) -> Result<Layout, String> {
+    let l = layout(root, index)?;
+    let path = format!("accessors[{index}] ({what})");
+    let acc = &root.accessors[index];
+    let offs = component_offsets(&l);
+    let mut comps = vec![0.0f64; l.dims];
+    let dense = dense_source(views, acc, &l, &path)?;
+    let sparse = sparse_overrides(root, views, acc, &l, &path)?;
+    let mut next_sparse = 0usize;
+    for i in 0..l.count {
+        let source: Option<&[u8]> = match sparse.get(next_sparse) {
+            Some((si, bytes)) if *si == i => {
+                next_sparse += 1;
+                // Duplicate sparse indices: the last one wins.
+                let mut last = *bytes;
+                while let Some((sj, b)) = sparse.get(next_sparse)
+                    && *sj == i
+                {
+                    last = b;
+                    next_sparse += 1;
+                }
+                Some(last)
+            }
+            _ => dense.as_ref().map(|(bytes, stride)| &bytes[i * stride..]),
+        };
+        match source {
+            Some(bytes) => {
+                for (c, off) in comps.iter_mut().zip(&offs) {
+                    *c = decode(l.component, l.normalized, &bytes[*off..]);
+                }
+            }
+            None => comps.iter_mut().for_each(|c| *c = 0.0),
+        }
+        f(i, &comps);
+    }
+    Ok(l)
+}
+
+/// The dense part of an accessor: bytes starting at its first element, and the stride.
+/// `None` for a sparse accessor without a bufferView (all zeros).
+fn dense_source<'v>(
+    views: &'v Views,
+    acc: &json::Accessor,
+    l: &Layout,
+    path: &str,
+) -> Result<Option<(&'v [u8], usize)>, String> {
+    let Some(view_index) = acc.buffer_view else {
+        if acc.sparse.is_none() {
+            return Err(format!("{path}: has neither a bufferView nor sparse data"));
+        }
+        return Ok(None);
+    };
+    let view = views.get(view_index.value(), path)?;
+    let elem = element_size(l);
+    let stride = view.stride().unwrap_or(elem);
+    if stride < elem {
+        return Err(format!("{path}: byteStride {stride} is smaller than an element ({elem} bytes)"));
+    }
+    let offset = acc.byte_offset.map(|o| o.0).unwrap_or(0);
+    let bytes = view.bytes();
+    if l.count > 0 {
+        let need = (l.count as u64 - 1)
+            .checked_mul(stride as u64)
+            .and_then(|n| n.checked_add(elem as u64))
+            .and_then(|n| n.checked_add(offset));
+        match need {
+            Some(n) if n <= bytes.len() as u64 => {}
+            _ => {
+                return Err(format!(
+                    "{path}: {} elements of {elem} bytes (stride {stride}) from byte {offset} need more than the view's {} bytes",
+                    l.count,
+                    bytes.len()
+                ));
+            }
+        }
+    }
+    Ok(Some((&bytes[offset.min(bytes.len() as u64) as usize..], stride)))
+}
+
+/// The sparse substitutions, sorted by element index (stable, so duplicates keep file order).
+fn sparse_overrides<'v>(
+    root: &Root,
+    views: &'v Views,
+    acc: &json::Accessor,
+    l: &Layout,
+    path: &str,
+) -> Result<Vec<(usize, &'v [u8])>, String> {
+    let Some(sparse) = &acc.sparse else { return Ok(Vec::new()) };
+    let _ = root;
+    let n = usize::try_from(sparse.count.0).map_err(|_| format!("{path}: sparse.count is too large"))?;
+    if n > l.count {
+        return Err(format!("{path}: sparse.count {n} exceeds the accessor's count {}", l.count));
+    }
+    let ic = match sparse.indices.component_type {
+        Checked::Valid(c) => c.0,
+        Checked::Invalid => return Err(format!("{path}: sparse.indices.componentType is invalid")),
+    };
+    let isize_ = comp_size(ic);
+    if ic == ComponentType::F32 || ic == ComponentType::I8 || ic == ComponentType::I16 {
+        return Err(format!("{path}: sparse.indices.componentType must be unsigned"));
+    }
+    let iview = views.get(sparse.indices.buffer_view.value(), path)?.bytes();
+    let ioff = sparse.indices.byte_offset.0;
+    let vview = views.get(sparse.values.buffer_view.value(), path)?.bytes();
+    let voff = sparse.values.byte_offset.0;
+    let elem = element_size(l);
+    let ibytes = checked_sub_slice(iview, ioff, n as u64 * isize_ as u64).ok_or_else(|| {
+        format!(
+            "{path}: sparse.indices need {} bytes from byte {ioff}, the view has {}",
+            n * isize_,
+            iview.len()
+        )
+    })?;
+    let vbytes = checked_sub_slice(vview, voff, n as u64 * elem as u64).ok_or_else(|| {
+        format!(
+            "{path}: sparse.values need {} bytes from byte {voff}, the view has {}",
+            n * elem,
+            vview.len()
+        )
+    })?;
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let b = &ibytes[k * isize_..];
+        let idx = match ic {
+            ComponentType::U8 => b[0] as usize,
+            ComponentType::U16 => u16::from_le_bytes([b[0], b[1]]) as usize,
+            _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize,
+        };
+        if idx >= l.count {
+            return Err(format!("{path}: sparse index {idx} out of range for {} elements", l.count));
+        }
+        out.push((idx, &vbytes[k * elem..(k + 1) * elem]));
+    }
+    out.sort_by_key(|(i, _)| *i);
+    Ok(out)
+}
+
+fn checked_sub_slice(bytes: &[u8], offset: u64, len: u64) -> Option<&[u8]> {
+    let end = offset.checked_add(len)?;
+    if end > bytes.len() as u64 {
+        return None;
+    }
+    Some(&bytes[offset as usize..end as usize])
+}
+
+/// Reads an index accessor (SCALAR of u8/u16/u32) into `out`, checking every index against
+/// `vertex_count`. A fast path handles the common tightly-packed, non-sparse case.
+pub fn read_indices(
+    root: &Root,
+    views: &Views,
+    index: usize,
+    what: &str,
+    vertex_count: usize,
+    out: &mut Vec<u32>,
+) -> Result<Layout, String> {
+    let l = layout(root, index)?;
+    let path = what.to_string();
+    if l.dims != 1 || !matches!(l.component, ComponentType::U8 | ComponentType::U16 | ComponentType::U32) {
+        return Err(format!(
+            "{path}: accessors[{index}] is {} with {} components; indices must be scalar u8, u16 or u32",
+            l.type_name(),
+            l.dims
+        ));
+    }
+    let acc = &root.accessors[index];
+    let out_start = out.len();
+    out.try_reserve(l.count).map_err(|_| format!("{path}: cannot allocate {} indices", l.count))?;
+    if acc.sparse.is_none() {
+        let dense = dense_source(views, acc, &l, &format!("{path} (accessors[{index}])"))?;
+        if let Some((bytes, stride)) = dense {
+            let cs = comp_size(l.component);
+            match (l.component, stride == cs) {
+                (ComponentType::U32, true) => out.extend(
+                    bytes[..l.count * 4]
+                        .chunks_exact(4)
+                        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+                ),
+                (ComponentType::U16, true) => out.extend(
+                    bytes[..l.count * 2].chunks_exact(2).map(|b| u16::from_le_bytes([b[0], b[1]]) as u32),
+                ),
+                (ComponentType::U8, true) => out.extend(bytes[..l.count].iter().map(|b| *b as u32)),
+                _ => {
+                    for i in 0..l.count {
+                        let b = &bytes[i * stride..];
+                        out.push(match l.component {
+                            ComponentType::U8 => b[0] as u32,
+                            ComponentType::U16 => u16::from_le_bytes([b[0], b[1]]) as u32,
+                            _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+                        });
+                    }
+                }
+            }
+        }
+    } else {
+        read_f64(root, views, index, what, |_, c| out.push(c[0] as u32))?;
+    }
+    // One pass to validate; the maximum is cheap to find and gives the clearest message.
+    let written = &out[out_start..];
+    if let Some((pos, bad)) = written.iter().enumerate().find(|(_, v)| **v as usize >= vertex_count) {
+        let bad = *bad;
+        return Err(format!(
+            "{path}: index {bad} (at position {pos}) out of range for {vertex_count} vertices"
+        ));
+    }
+    Ok(l)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normalised_integers_decode_as_gltf_says() {
+        assert_eq!(decode(ComponentType::I8, true, &[0x81]), -1.0); // -127
+        assert_eq!(decode(ComponentType::I8, true, &[0x80]), -1.0); // -128 clamps
+        assert_eq!(decode(ComponentType::U8, true, &[255]), 1.0);
+        assert_eq!(decode(ComponentType::I16, true, &32767i16.to_le_bytes()), 1.0);
+        assert_eq!(decode(ComponentType::U16, false, &300u16.to_le_bytes()), 300.0);
+        assert_eq!(decode(ComponentType::F32, false, &1.5f32.to_le_bytes()), 1.5);
+    }
+
+    #[test]
+    fn matrix_columns_are_padded_for_small_components() {
+        let l = Layout { count: 1, component: ComponentType::U8, dims: 9, normalized: false, columns: 3 };
+        assert_eq!(element_size(&l), 12);
+        assert_eq!(component_offsets(&l), vec![0, 1, 2, 4, 5, 6, 8, 9, 10]);
+        let l = Layout { count: 1, component: ComponentType::F32, dims: 16, normalized: false, columns: 4 };
+        assert_eq!(element_size(&l), 64);
+        assert_eq!(component_offsets(&l)[15], 60);
+        let l = Layout { count: 1, component: ComponentType::I16, dims: 3, normalized: true, columns: 1 };
+        assert_eq!(element_size(&l), 6);
+        let l = Layout { count: 1, component: ComponentType::U8, dims: 4, normalized: false, columns: 1 };
+        assert_eq!(element_size(&l), 4);
+        let l = Layout { count: 1, component: ComponentType::U8, dims: 4, normalized: false, columns: 2 };
+        assert_eq!(element_size(&l), 8);
+    }
+}
