@@ -716,4 +716,3 @@ fn checked_in_project_scenes_are_up_to_date() {
         }
     }
 }
-

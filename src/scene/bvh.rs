@@ -246,6 +246,39 @@ impl Bvh {
         });
     }
 
+    /// The first surface along `origin + s·dir` for display (the viewport's primary rays):
+    /// f32 only, no f64 verification, so it may differ from [`Bvh::closest_hit`] at edges.
+    /// Returns the triangle and `s` in units of `dir`. `dir` need not be normalised.
+    pub fn first_hit_f32(&self, origin: DVec3, dir: DVec3) -> Option<(usize, f64)> {
+        if self.tris.is_empty() {
+            return None;
+        }
+        let len = dir.length();
+        if !(len > 0.0 && len.is_finite()) {
+            return None;
+        }
+        let o = self.frame.point(origin);
+        let d = dir / len;
+        let (t_in, t_out) = slab(o, d, self.lo, self.hi)?;
+        if t_out < 0.0 {
+            return None;
+        }
+        let t0 = t_in.max(0.0);
+        let start = o + d * t0;
+        let ob = ObRay::new(
+            Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
+            Vec3A::new(d.x as f32, d.y as f32, d.z as f32),
+            0.0,
+            f32::INFINITY,
+        );
+        let mut hit = RayHit::none();
+        let found = self.cw.ray_traverse(ob, &mut hit, |r, slot| intersect_f32(&self.tris[slot], r));
+        found.then(|| {
+            let id = self.ids[hit.primitive_id as usize] as usize;
+            (id, (t0 + hit.t as f64) * self.frame.scale / len)
+        })
+    }
+
     /// Casts many rays in parallel; results in input order.
     pub fn cast_many(&self, scene: &Scene, rays: &[Ray], rules: Rules) -> Vec<Option<Hit>> {
         rays.par_iter().with_min_len(256).map(|r| self.closest_hit(scene, r, rules)).collect()
@@ -265,6 +298,34 @@ pub fn brute_force(scene: &Scene, ray: &Ray, rules: Rules) -> Option<Hit> {
         best.offer(key, Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
     }
     best.winner()
+}
+
+/// Möller–Trumbore in f32, two-sided, with a hair of slack so that the viewport shows no
+/// cracks between triangles. Returns INFINITY on a miss.
+#[inline(always)]
+fn intersect_f32(t: &Packed, r: &ObRay) -> f32 {
+    let a = Vec3A::from_array(t.v[0]);
+    let e1 = Vec3A::from_array(t.v[1]) - a;
+    let e2 = Vec3A::from_array(t.v[2]) - a;
+    let p = r.direction.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-20 {
+        return f32::INFINITY;
+    }
+    let inv = 1.0 / det;
+    let s = r.origin - a;
+    let u = s.dot(p) * inv;
+    const SLACK: f32 = 1e-5;
+    if !(-SLACK..=1.0 + SLACK).contains(&u) {
+        return f32::INFINITY;
+    }
+    let q = s.cross(e1);
+    let v = r.direction.dot(q) * inv;
+    if v < -SLACK || u + v > 1.0 + SLACK {
+        return f32::INFINITY;
+    }
+    let t = e2.dot(q) * inv;
+    if t > r.tmin && t < r.tmax { t } else { f32::INFINITY }
 }
 
 /// Ray/box slab test in f64: the parameter interval inside the box, if any.
