@@ -2,6 +2,8 @@
 //! sample corpus in `../shared/gltf-samples`.
 #![allow(dead_code)]
 
+pub mod oracle;
+
 use std::path::PathBuf;
 
 use glam::DVec3;
