@@ -484,19 +484,17 @@ fn sparse_overrides<'v>(
     let vview = views.get(sparse.values.buffer_view.value(), path)?.bytes();
     let voff = sparse.values.byte_offset.0;
     let elem = element_size(l);
-    let ibytes = checked_sub_slice(iview, ioff, n as u64 * isize_ as u64).ok_or_else(|| {
+    // n comes from the file: its byte sizes may not fit in u64.
+    let ilen = (n as u64).checked_mul(isize_ as u64);
+    let ibytes = ilen.and_then(|len| checked_sub_slice(iview, ioff, len)).ok_or_else(|| {
         format!(
-            "{path}: sparse.indices need {} bytes from byte {ioff}, the view has {}",
-            n * isize_,
+            "{path}: sparse.indices need {n} × {isize_} bytes from byte {ioff}, the view has {}",
             iview.len()
         )
     })?;
-    let vbytes = checked_sub_slice(vview, voff, n as u64 * elem as u64).ok_or_else(|| {
-        format!(
-            "{path}: sparse.values need {} bytes from byte {voff}, the view has {}",
-            n * elem,
-            vview.len()
-        )
+    let vlen = (n as u64).checked_mul(elem as u64);
+    let vbytes = vlen.and_then(|len| checked_sub_slice(vview, voff, len)).ok_or_else(|| {
+        format!("{path}: sparse.values need {n} × {elem} bytes from byte {voff}, the view has {}", vview.len())
     })?;
     let mut out = Vec::with_capacity(n);
     for k in 0..n {
