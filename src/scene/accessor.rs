@@ -377,6 +377,18 @@ pub fn read_f64(
     views: &Views,
     index: usize,
     what: &str,
+    f: impl FnMut(usize, &[f64]),
+) -> Result<Layout, String> {
+    read_f64_prefix(root, views, index, what, usize::MAX, f)
+}
+
+/// [`read_f64`] for the first `limit` elements only (all of them if there are fewer).
+pub fn read_f64_prefix(
+    root: &Root,
+    views: &Views,
+    index: usize,
+    what: &str,
+    limit: usize,
     mut f: impl FnMut(usize, &[f64]),
 ) -> Result<Layout, String> {
     let l = layout(root, index)?;
@@ -387,7 +399,7 @@ pub fn read_f64(
     let dense = dense_source(views, acc, &l, &path)?;
     let sparse = sparse_overrides(root, views, acc, &l, &path)?;
     let mut next_sparse = 0usize;
-    for i in 0..l.count {
+    for i in 0..l.count.min(limit) {
         let source: Option<&[u8]> = match sparse.get(next_sparse) {
             Some((si, bytes)) if *si == i => {
                 next_sparse += 1;
@@ -494,7 +506,10 @@ fn sparse_overrides<'v>(
     })?;
     let vlen = (n as u64).checked_mul(elem as u64);
     let vbytes = vlen.and_then(|len| checked_sub_slice(vview, voff, len)).ok_or_else(|| {
-        format!("{path}: sparse.values need {n} × {elem} bytes from byte {voff}, the view has {}", vview.len())
+        format!(
+            "{path}: sparse.values need {n} × {elem} bytes from byte {voff}, the view has {}",
+            vview.len()
+        )
     })?;
     let mut out = Vec::with_capacity(n);
     for k in 0..n {

@@ -696,16 +696,16 @@ fn needed_views_and_buffers(
     Ok((views, buffers))
 }
 
-/// Triangles of one primitive, from checked counts.
+/// Triangles of one primitive, from checked counts. POSITION is checked even when indexed:
+/// its count sizes the vertex array.
 fn triangle_count(root: &Root, views: &Views, plan: &Plan) -> std::result::Result<usize, String> {
     let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
     let here = format!("meshes[{}].primitives[{}]", plan.mesh, plan.primitive);
+    let p = position_accessor(prim).expect("planned");
+    let vertices = checked_count(root, views, p).map_err(|e| format!("{here}.attributes.POSITION: {e}"))?;
     let n = match prim.indices {
         Some(i) => checked_count(root, views, i.value()).map_err(|e| format!("{here}.indices: {e}"))?,
-        None => {
-            let p = position_accessor(prim).expect("planned");
-            checked_count(root, views, p).map_err(|e| format!("{here}.attributes.POSITION: {e}"))?
-        }
+        None => vertices,
     };
     Ok(match plan.mode {
         Mode::Triangles => n / 3,
@@ -843,12 +843,12 @@ fn apply_skin(
                 s.joints.len()
             ));
         }
-        accessor::read_f64(root, views, acc, "inverseBindMatrices", |i, c| {
-            if i < ibms.len() {
-                let mut a = [0.0; 16];
-                a.copy_from_slice(c);
-                ibms[i] = DMat4::from_cols_array(&a);
-            }
+        // glTF allows more matrices than joints; only the first joints.len() are used (and a
+        // bufferView-less accessor's count is backed by no data, so it must not drive a loop).
+        accessor::read_f64_prefix(root, views, acc, "inverseBindMatrices", s.joints.len(), |i, c| {
+            let mut a = [0.0; 16];
+            a.copy_from_slice(c);
+            ibms[i] = DMat4::from_cols_array(&a);
         })?;
     }
     for (k, j) in s.joints.iter().enumerate() {
@@ -867,16 +867,17 @@ fn apply_skin(
         ) else {
             continue;
         };
-        let mut joints = Vec::with_capacity(n.min(1 << 20));
-        let lj = accessor::read_f64(root, views, ja, "JOINTS", |_, c| joints.push([c[0], c[1], c[2], c[3]]))?;
-        if lj.count != n || lj.dims != 4 {
-            return Err(format!("JOINTS_{set} (accessors[{ja}]) must be VEC4 with {n} elements"));
-        }
-        let mut bad = None;
-        let lw = accessor::read_f64(root, views, wa, "WEIGHTS", |i, c| {
-            if i >= n {
-                return;
+        // Check the shapes before reading: the counts must not drive the loops below.
+        for (acc, name) in [(ja, "JOINTS"), (wa, "WEIGHTS")] {
+            let l = accessor::layout(root, acc)?;
+            if l.count != n || l.dims != 4 {
+                return Err(format!("{name}_{set} (accessors[{acc}]) must be VEC4 with {n} elements"));
             }
+        }
+        let mut joints = Vec::with_capacity(n);
+        accessor::read_f64(root, views, ja, "JOINTS", |_, c| joints.push([c[0], c[1], c[2], c[3]]))?;
+        let mut bad = None;
+        accessor::read_f64(root, views, wa, "WEIGHTS", |i, c| {
             for k in 0..4 {
                 let w = c[k];
                 if w == 0.0 {
@@ -892,9 +893,6 @@ fn apply_skin(
                 }
             }
         })?;
-        if lw.count != n || lw.dims != 4 {
-            return Err(format!("WEIGHTS_{set} (accessors[{wa}]) must be VEC4 with {n} elements"));
-        }
         if let Some((i, j)) = bad {
             return Err(format!(
                 "JOINTS_{set}: vertex {i} uses joint {j}, but {path} has {} joints",
