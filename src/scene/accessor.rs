@@ -429,19 +429,15 @@ pub fn read_f64_prefix(
 }
 
 /// The dense part of an accessor: bytes starting at its first element, and the stride.
-/// `None` for a sparse accessor without a bufferView (all zeros).
+/// `None` for an accessor without a bufferView, which glTF 2.0 defines as all zeros (before
+/// any sparse substitution).
 fn dense_source<'v>(
     views: &'v Views,
     acc: &json::Accessor,
     l: &Layout,
     path: &str,
 ) -> Result<Option<(&'v [u8], usize)>, String> {
-    let Some(view_index) = acc.buffer_view else {
-        if acc.sparse.is_none() {
-            return Err(format!("{path}: has neither a bufferView nor sparse data"));
-        }
-        return Ok(None);
-    };
+    let Some(view_index) = acc.buffer_view else { return Ok(None) };
     let view = views.get(view_index.value(), path)?;
     let elem = element_size(l);
     let stride = view.stride().unwrap_or(elem);
@@ -560,6 +556,9 @@ pub fn read_indices(
     out.try_reserve(l.count).map_err(|_| format!("{path}: cannot allocate {} indices", l.count))?;
     if acc.sparse.is_none() {
         let dense = dense_source(views, acc, &l, &format!("{path} (accessors[{index}])"))?;
+        if dense.is_none() {
+            out.extend(std::iter::repeat_n(0, l.count)); // no bufferView: all zeros
+        }
         if let Some((bytes, stride)) = dense {
             let cs = comp_size(l.component);
             match (l.component, stride == cs) {

@@ -718,8 +718,8 @@ fn checked_count(root: &Root, views: &Views, index: usize) -> std::result::Resul
     let l = accessor::check_extent(root, views, index)?;
     let acc = &root.accessors[index];
     if acc.buffer_view.is_none() {
-        // An all-zero sparse accessor's count is backed by no data, so cap it by the sparse
-        // data it carries.
+        // An all-zero accessor's count is backed by no data, so cap it by the sparse data it
+        // carries (if any).
         let sparse = acc.sparse.as_ref().map(|s| s.count.0).unwrap_or(0);
         if l.count as u64 > sparse.saturating_mul(1024).max(1 << 20) {
             return Err(format!(
