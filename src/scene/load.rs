@@ -274,26 +274,35 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
     let views = Views::resolve(&root, &buffers, &needed_views)?;
 
     // Count before allocating: every count used here has been checked against its data.
+    // Every instance gets its own world vertices, so they are counted per instance too.
     let mut counts = HashMap::new();
     let mut planned: u64 = 0;
+    let mut planned_vertices: u64 = 0;
     for plan in &plans {
         let key = (plan.mesh, plan.primitive);
-        let n = match counts.get(&key) {
-            Some(n) => *n,
+        let (v, n) = match counts.get(&key) {
+            Some(vn) => *vn,
             None => {
-                let n = triangle_count(&root, &views, plan)?;
-                counts.insert(key, n);
-                n
+                let vn = triangle_count(&root, &views, plan)?;
+                counts.insert(key, vn);
+                vn
             }
         };
         planned += n as u64;
+        planned_vertices += v as u64;
     }
     if planned > MAX_TRIANGLES {
         return Err(format!(
             "the scene expands to {planned} world triangles, more than trisect can index ({MAX_TRIANGLES})"
         ));
     }
-    check_memory(planned)?;
+    if planned_vertices > u32::MAX as u64 {
+        return Err(format!(
+            "the scene expands to {planned_vertices} world vertices, more than trisect can index ({})",
+            u32::MAX
+        ));
+    }
+    check_memory(planned, planned_vertices)?;
 
     let mut vertices: Vec<DVec3> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(planned as usize);
@@ -696,9 +705,9 @@ fn needed_views_and_buffers(
     Ok((views, buffers))
 }
 
-/// Triangles of one primitive, from checked counts. POSITION is checked even when indexed:
-/// its count sizes the vertex array.
-fn triangle_count(root: &Root, views: &Views, plan: &Plan) -> std::result::Result<usize, String> {
+/// (vertices, triangles) of one primitive, from checked counts. POSITION is checked even
+/// when indexed: its count sizes the vertex array.
+fn triangle_count(root: &Root, views: &Views, plan: &Plan) -> std::result::Result<(usize, usize), String> {
     let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
     let here = format!("meshes[{}].primitives[{}]", plan.mesh, plan.primitive);
     let p = position_accessor(prim).expect("planned");
@@ -707,10 +716,11 @@ fn triangle_count(root: &Root, views: &Views, plan: &Plan) -> std::result::Resul
         Some(i) => checked_count(root, views, i.value()).map_err(|e| format!("{here}.indices: {e}"))?,
         None => vertices,
     };
-    Ok(match plan.mode {
+    let triangles = match plan.mode {
         Mode::Triangles => n / 3,
         _ => n.saturating_sub(2),
-    })
+    };
+    Ok((vertices, triangles))
 }
 
 /// An accessor's count after checking that its data really holds that many elements.
@@ -732,15 +742,15 @@ fn checked_count(root: &Root, views: &Views, index: usize) -> std::result::Resul
 }
 
 /// Refuse a scene whose arrays would not fit in the memory available.
-fn check_memory(triangles: u64) -> std::result::Result<(), String> {
-    // Resident cost per triangle after opening: indices 12 B, about one f64 vertex per two
-    // triangles 12 B, the BVH's f32 copy and nodes ≈ 48 B.
-    let need = triangles.saturating_mul(72);
+fn check_memory(triangles: u64, vertices: u64) -> std::result::Result<(), String> {
+    // Resident cost after opening: per triangle its indices 12 B and the BVH's f32 copy and
+    // nodes ≈ 48 B; per world vertex 24 B.
+    let need = triangles.saturating_mul(60).saturating_add(vertices.saturating_mul(24));
     if let Some(avail) = available_memory()
         && need > avail
     {
         return Err(format!(
-            "the scene has {triangles} triangles and needs about {} MiB, more than the {} MiB available",
+            "the scene has {triangles} triangles and {vertices} world vertices and needs about {} MiB, more than the {} MiB available",
             need >> 20,
             avail >> 20
         ));
