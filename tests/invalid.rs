@@ -301,6 +301,12 @@ const FIXTURES: &[(&str, Expect)] = &[
     // glTF 2.0 §3.6.2.1: an accessor without bufferView is all zeros.
     ("indices_without_buffer_view.gltf", Expect::Ok(1, "")),
     ("sparse_positions_without_buffer_view.gltf", Expect::Ok(1, "")),
+    (
+        "instanced_dataless_vertices.gltf",
+        Expect::Err(
+            "the scene expands to 4294967296 world vertices, more than trisect can index (4294967295)",
+        ),
+    ),
 ];
 
 #[test]
