@@ -105,6 +105,14 @@ fn to_f32(p: DVec3) -> [f32; 3] {
     [p.x as f32, p.y as f32, p.z as f32]
 }
 
+/// A direction for obvhs, with zero components as +0.0. obvhs takes a ray's octant from
+/// `d < 0` but inverts −0.0 to −1/ε, so a −0.0 component (a user's `-0`, the negated zero
+/// of the backward half-line, or a tiny f64 that rounds to −0 in f32) puts the two out of
+/// step and the traversal misses every box.
+fn ob_direction(d: DVec3) -> Vec3A {
+    Vec3A::from_array(to_f32(d).map(|c| if c == 0.0 { 0.0 } else { c }))
+}
+
 impl Bvh {
     /// Builds the BVH over every triangle of `scene`.
     pub fn build(scene: &Scene) -> Bvh {
@@ -209,7 +217,7 @@ impl Bvh {
         let to_trav = |t: f64| (t * len / self.frame.scale - t0) as f32;
         let ob = ObRay::new(
             Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
-            Vec3A::new(dir.x as f32, dir.y as f32, dir.z as f32),
+            ob_direction(dir),
             0.0,
             f32::INFINITY,
         );
@@ -267,7 +275,7 @@ impl Bvh {
         let start = o + d * t0;
         let ob = ObRay::new(
             Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
-            Vec3A::new(d.x as f32, d.y as f32, d.z as f32),
+            ob_direction(d),
             0.0,
             f32::INFINITY,
         );
