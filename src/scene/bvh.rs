@@ -271,12 +271,15 @@ impl Bvh {
         if t_out < 0.0 {
             return None;
         }
-        let t0 = t_in.max(0.0);
+        // As in `traverse`: start a little before the entry, because obvhs culls every box
+        // that the ray leaves within its 1e-4 near limit, and the first face may lie on the
+        // bounds. `tmin` keeps the surfaces behind the true origin out.
+        let t0 = t_in.max(0.0) - 4.0 * PAD as f64;
         let start = o + d * t0;
         let ob = ObRay::new(
             Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
             ob_direction(d),
-            0.0,
+            (-t0).max(0.0) as f32,
             f32::INFINITY,
         );
         let mut hit = RayHit::none();
