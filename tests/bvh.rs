@@ -159,3 +159,84 @@ fn tiny_and_huge_scenes_agree_with_brute_force() {
         assert!(hits > 100, "scale {scale}: {hits} hits");
     }
 }
+
+/// Directions with zero components, signed either way, forwards and (under assignment
+/// rules) backwards: obvhs takes the octant from `d < 0` but inverts −0.0 to −1/ε, so a
+/// −0.0 that reached it made the traversal miss everything (`--dir -0,0,-1`, and every
+/// axis-aligned ray's backward half-line under assignment rules).
+#[test]
+fn signed_zero_directions_find_the_same_hits() {
+    let scene = generated("cube.glb", trisect::generate::GenKind::Cube);
+    let bvh = Bvh::build(&scene);
+    let mut rng = Rng::new(3);
+    let mut hits = 0;
+    for k in 0..400 {
+        let axis = k % 3;
+        let mut o = rng.vec_signed() * 0.45;
+        o[axis] = if k % 2 == 0 { 3.0 } else { -3.0 };
+        for sign in [1.0, -1.0] {
+            for zero in [0.0, -0.0] {
+                let mut d = DVec3::splat(zero);
+                d[axis] = sign * (0.5 + rng.f64());
+                let ray = Ray::new(o, d).unwrap();
+                for rules in [Rules::default(), Rules { assignment: true }] {
+                    assert_same(&scene, &bvh, &ray, rules);
+                    hits += bvh.closest_hit(&scene, &ray, rules).is_some() as usize;
+                }
+                // A line through the cube always meets it under assignment rules.
+                assert!(bvh.closest_hit(&scene, &ray, Rules { assignment: true }).is_some(), "{ray:?}");
+            }
+        }
+    }
+    assert!(hits > 2000, "{hits}");
+    // The f32 display path takes the same care.
+    let down = bvh.first_hit_f32(DVec3::new(0.1, 0.2, 3.0), DVec3::new(-0.0, -0.0, -1.0));
+    assert!(down.is_some_and(|(_, s)| (s - 2.5).abs() < 1e-5), "{down:?}");
+}
+
+/// The f32 display path (`first_hit_f32`, the viewport's primary rays) sees the same first
+/// surface as the f64 closest hit wherever the hit is not within rounding of an edge: in
+/// particular the faces that lie on the scene's bounds, which obvhs' 1e-4 near limit used
+/// to cull for rays entering against an axis (a cube seen from +z showed its bottom face).
+#[test]
+fn the_display_path_sees_the_same_first_surface() {
+    let scenes = [
+        generated("cube.glb", trisect::generate::GenKind::Cube),
+        generated("icosphere.glb", trisect::generate::GenKind::Icosphere { subdivisions: 3, radius: 1.0 }),
+        generated("nested.gltf", trisect::generate::GenKind::Nested),
+        generated("terrain.glb", trisect::generate::GenKind::Terrain { cells: 20, extent: 10.0, seed: 3 }),
+    ];
+    for (k, scene) in scenes.iter().enumerate() {
+        let bvh = Bvh::build(scene);
+        let mut compared = 0;
+        let mut rays = seeded_rays(scene, 40 + k as u64, 1000);
+        // Axis-aligned rays from outside, both ways along each axis, onto the bounds' faces.
+        let b = scene.bounds.unwrap();
+        let mut rng = Rng::new(k as u64);
+        for axis in 0..3 {
+            for sign in [1.0, -1.0] {
+                for _ in 0..50 {
+                    let mut o = b.center() + (b.max - b.min) * 0.45 * rng.vec_signed();
+                    o[axis] = b.center()[axis] - sign * (b.max - b.min).max_element() * 2.0;
+                    let mut d = DVec3::ZERO;
+                    d[axis] = sign;
+                    rays.push(Ray::new(o, d).unwrap());
+                }
+            }
+        }
+        for ray in &rays {
+            let Some(h) = bvh.closest_hit(scene, ray, Rules::default()) else { continue };
+            let on_edge = [h.beta, h.gamma, 1.0 - h.beta - h.gamma].iter().any(|v| v.abs() < 1e-3);
+            let t = scene.triangle(h.triangle);
+            let edge = (t.b - t.a).length().min((t.c - t.a).length());
+            if on_edge || h.t * ray.dir.length() < 1e-3 * edge {
+                continue;
+            }
+            let shown = bvh.first_hit_f32(ray.origin, ray.dir);
+            let ok = shown.is_some_and(|(_, s)| (s - h.t).abs() <= 1e-4 * (h.t.abs() + 1.0));
+            assert!(ok, "{}: ray {ray:?}: closest hit {h:?}, display path {shown:?}", scene.name);
+            compared += 1;
+        }
+        assert!(compared > 300, "{}: only {compared} rays compared", scene.name);
+    }
+}
