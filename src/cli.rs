@@ -32,6 +32,49 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
+impl Cli {
+    /// Parses the process arguments. A usage error is printed as one line on stderr
+    /// (`trisect: invalid value 'yaml' for '--format <FORMAT>'; possible values: …`) and
+    /// exits with code 2, as SPEC §2 asks of every error; `--help` and `--version` print
+    /// clap's text and exit 0.
+    pub fn parse_or_exit() -> Cli {
+        match Cli::try_parse() {
+            Ok(cli) => cli,
+            Err(e) if !e.use_stderr() => e.exit(),
+            Err(e) => {
+                eprintln!("trisect: {}", one_line(&e.render().to_string()));
+                std::process::exit(2);
+            }
+        }
+    }
+}
+
+/// clap's multi-line error as one line: the message, then its hints and the usage, joined
+/// with "; " (the "For more information" pointer is dropped).
+fn one_line(text: &str) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        if line.starts_with("For more information") {
+            continue;
+        }
+        let line = line.strip_prefix("error: ").unwrap_or(line);
+        let line = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')).unwrap_or(line);
+        let line = match line.strip_prefix("Usage: ") {
+            Some(usage) => format!("usage: {usage}"),
+            None => line.to_string(),
+        };
+        match parts.last_mut() {
+            // "the following required arguments were not provided:" lists them below.
+            Some(last) if last.ends_with(':') => {
+                last.push(' ');
+                last.push_str(&line);
+            }
+            _ => parts.push(line),
+        }
+    }
+    parts.join("; ")
+}
+
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -324,6 +367,20 @@ mod tests {
         let e = parse_vec3("1,2", "--dir").unwrap_err().to_string();
         assert_eq!(e, "--dir: expected three numbers X,Y,Z, got '1,2'");
         assert!(parse_vec3("1,2,x", "--dir").is_err());
+    }
+
+    #[test]
+    fn usage_errors_are_one_line() {
+        let e = Cli::try_parse_from(["trisect", "inspect", "x.glb", "--format", "yaml"]).unwrap_err();
+        assert_eq!(
+            one_line(&e.render().to_string()),
+            "invalid value 'yaml' for '--format <FORMAT>'; possible values: text, json, markdown"
+        );
+        let e = Cli::try_parse_from(["trisect", "inspect"]).unwrap_err();
+        assert_eq!(
+            one_line(&e.render().to_string()),
+            "the following required arguments were not provided: <SCENE>; usage: trisect inspect <SCENE>"
+        );
     }
 
     #[test]
