@@ -456,11 +456,25 @@ fn negative_scale_instances_are_mirrored() {
             "{file}: {mirrored} of {} mirrored",
             s.primitives.len()
         );
+        let g = Gltf::open(&dir.join(file));
         for p in &s.primitives {
-            let det = s.document.nodes[p.node as usize].world.determinant();
+            let world = s.document.nodes[p.node as usize].world;
+            let det = world.determinant();
             assert_eq!(p.mirrored, det < 0.0, "{file}: node {} has world det {det}", p.node);
-            // A mirrored instance's world winding is reversed: its normals point the other
-            // way relative to the local ones.
+            // Mirrored means the winding flips: the world normal of the first triangle points
+            // against the local normal carried to world space (L⁻ᵀ·n).
+            let prim = &g.json["meshes"][p.mesh as usize]["primitives"][p.primitive as usize];
+            let pos = g.accessor(prim["attributes"]["POSITION"].as_u64().unwrap() as usize);
+            let ix = g.accessor(prim["indices"].as_u64().unwrap() as usize);
+            let v = |k: usize| {
+                let q = &pos[ix[k][0] as usize];
+                DVec3::new(q[0], q[1], q[2])
+            };
+            let local_n = (v(1) - v(0)).cross(v(2) - v(0));
+            let t = s.triangle(p.first as usize);
+            let carried = glam::DMat3::from_mat4(world).inverse().transpose() * local_n;
+            let sign = t.normal().dot(carried);
+            assert!(sign != 0.0 && (sign < 0.0) == p.mirrored, "{file}: node {}: {sign}", p.node);
         }
     }
 }
