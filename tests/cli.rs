@@ -178,6 +178,35 @@ fn cast_json_records_swaps_and_eliminations() {
     assert_eq!(swap["labels"], serde_json::json!([2, 1, 3]));
     let elim = steps.iter().find(|s| s["op"] == "eliminate").expect("an elimination");
     assert!(elim["multiplier"].is_number() && elim["target"].is_number() && elim["matrix"].is_array());
+    // A miss with no focus triangle: "triangle" and "system" are null (SPEC §2).
+    let j = json(&ok(&[
+        "cast",
+        cube.to_str().unwrap(),
+        "--origin",
+        "3,3,3",
+        "--dir",
+        "1,0,0",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(j["hit"], false);
+    assert!(j["triangle"].is_null() && j["system"].is_null() && j["closest"].is_null(), "{j}");
+    assert_eq!(j["steps"], serde_json::json!([]));
+    // With --triangle the miss is explained on that triangle.
+    let j = json(&ok(&[
+        "cast",
+        cube.to_str().unwrap(),
+        "--origin",
+        "3,3,3",
+        "--dir",
+        "1,0,0",
+        "--triangle",
+        "5",
+        "--format",
+        "json",
+    ]));
+    assert_eq!((j["hit"].as_bool(), j["triangle"]["index"].as_u64()), (Some(false), Some(5)));
+    assert!(j["system"]["A"].is_array());
 }
 
 #[test]
