@@ -84,6 +84,8 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Write a generated scene (.glb, or .gltf with an embedded buffer).
     Gen(GenArgs),
+    /// Run the viewer headless on a script of keys and print frames (see the README).
+    Script(crate::headless::ScriptArgs),
 }
 
 /// `trisect cast`.
@@ -204,9 +206,27 @@ pub fn parse_vec3(s: &str, what: &str) -> Result<DVec3> {
     Ok(DVec3::from_array(v))
 }
 
-/// Loads a scene, printing progress to stderr when it takes longer than a moment.
+/// Loads a scene.
 pub fn open_scene(name: &str, opts: &LoadOptions) -> Result<Scene> {
     scene::load(name, opts)
+}
+
+/// Loads a scene and builds its BVH, showing progress on stderr when that takes longer than
+/// a moment (a quarter of a second).
+pub fn open_with_progress(name: &str, opts: &LoadOptions) -> Result<(Scene, Bvh)> {
+    let progress = crate::progress::Progress::start(name);
+    let scene = scene::load(name, opts);
+    let scene = match scene {
+        Ok(s) => s,
+        Err(e) => {
+            progress.finish();
+            return Err(e);
+        }
+    };
+    progress.stage(&format!("building the BVH over {} triangles", scene.len()));
+    let bvh = Bvh::build(&scene);
+    progress.finish();
+    Ok((scene, bvh))
 }
 
 fn load_opts(cli_allow: bool, scene: Option<usize>) -> LoadOptions {
@@ -217,13 +237,11 @@ fn load_opts(cli_allow: bool, scene: Option<usize>) -> LoadOptions {
 pub fn run(cli: Cli) -> Result<()> {
     let opts = load_opts(cli.allow_outside_uris, cli.scene_index);
     match cli.command {
-        None => Err(Error::Usage(format!(
-            "the interactive viewer is not in this build yet ({})",
-            cli.scene.as_deref().unwrap_or("@assignment")
-        ))),
+        None => crate::term::run_interactive(cli.scene.as_deref().unwrap_or("@assignment"), &opts),
         Some(Command::Cast(args)) => cast(args, &opts),
         Some(Command::Inspect(args)) => inspect(args, &opts),
         Some(Command::Gen(args)) => gen_scene(args),
+        Some(Command::Script(args)) => crate::headless::run_script_command(args, &opts),
     }
 }
 

@@ -290,6 +290,50 @@ impl Bvh {
         })
     }
 
+    /// Every triangle the ray crosses (t ≥ 0 within rounding; the whole line under assignment
+    /// rules), decided by the f64 system, sorted by t and then index.
+    pub fn all_hits(&self, scene: &Scene, ray: &Ray, rules: Rules) -> Vec<Hit> {
+        let mut out = Vec::new();
+        if self.tris.is_empty() {
+            return out;
+        }
+        let mut visit = |along: DVec3| {
+            let o = self.frame.point(ray.origin);
+            let len = along.length();
+            let dir = along / len;
+            let Some((t_in, t_out)) = slab(o, dir, self.lo, self.hi) else { return };
+            if t_out < 0.0 {
+                return;
+            }
+            let t0 = t_in.max(0.0) - 4.0 * PAD as f64;
+            let start = o + dir * t0;
+            let ob = ObRay::new(
+                Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
+                ob_direction(dir),
+                0.0,
+                f32::INFINITY,
+            );
+            let filter = Filter::new(&ob);
+            self.cw.ray_traverse_anyhit(ob, |_, slot| {
+                if !filter.may_hit(&self.tris[slot]) {
+                    return;
+                }
+                let id = self.ids[slot] as usize;
+                let s = system::solve_quiet(&scene.triangle(id), ray);
+                if let (Some(x), true) = (s.x, s.hit(rules.assignment)) {
+                    out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
+                }
+            });
+        };
+        visit(ray.dir);
+        if rules.assignment {
+            visit(-ray.dir);
+        }
+        out.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.triangle.cmp(&b.triangle)));
+        out.dedup_by_key(|h| h.triangle);
+        out
+    }
+
     /// Casts many rays in parallel; results in input order.
     pub fn cast_many(&self, scene: &Scene, rays: &[Ray], rules: Rules) -> Vec<Option<Hit>> {
         rays.par_iter().with_min_len(256).map(|r| self.closest_hit(scene, r, rules)).collect()

@@ -1,0 +1,136 @@
+//! Intents, not keys: everything the viewer can do, as data. Keys map to actions through the
+//! keymap table; the command line parses into actions; `update` applies them.
+
+use glam::DVec3;
+
+/// A direction along one of the world axes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    /// ±X.
+    X,
+    /// ±Y (glTF's up).
+    Y,
+    /// ±Z.
+    Z,
+}
+
+/// A direction relative to the camera.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CamDir {
+    /// Screen right.
+    Right,
+    /// Screen left.
+    Left,
+    /// Screen up.
+    Up,
+    /// Screen down.
+    Down,
+    /// Into the screen.
+    Forward,
+    /// Out of the screen.
+    Back,
+}
+
+/// Everything the viewer can do.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Quit the viewer.
+    Quit,
+    /// Rotate d about the world Y axis by one step (positive = counter-clockwise seen from +Y),
+    /// keeping |d|.
+    Yaw(f64),
+    /// Tilt d up (positive) or down by one step, keeping |d| and its heading.
+    Pitch(f64),
+    /// Move r by one step along a world axis (sign gives the direction).
+    MoveWorld(Axis, f64),
+    /// Move r by one step along a camera axis.
+    MoveCamera(CamDir),
+    /// Switch between fine and coarse steps.
+    ToggleStep,
+    /// Put r and d back where they started.
+    ResetRay,
+    /// Point d at the focus triangle's centroid, keeping |d|.
+    AimAtCentroid,
+    /// Focus the next triangle along the ray (by t), wrapping around.
+    CycleAlongRay(i32),
+    /// Focus the triangle with the next (or previous) global index.
+    FocusStep(i64),
+    /// Focus triangle N (global index) and keep it while the ray moves.
+    FocusTriangle(usize),
+    /// Follow the closest hit again (the default focus).
+    FollowHit,
+    /// Ignore (or again require) t ≥ 0, as the assignment did.
+    ToggleAssignmentRules,
+    /// Start or stop the assignment's animation (d rotates about y at 90°/s).
+    ToggleAnimation,
+    /// Advance the animation clock by N ticks (30 ticks per second).
+    Tick(u32),
+    /// Orbit the camera around its target (yaw, pitch in degrees).
+    Orbit(f64, f64),
+    /// Pan the camera (fractions of the view height, right and up).
+    Pan(f64, f64),
+    /// Zoom by a factor (> 1 moves closer).
+    Zoom(f64),
+    /// Frame the whole scene.
+    FrameAll,
+    /// Put the camera back where it started.
+    ResetCamera,
+    /// Look from r along d (and back to the free camera).
+    ToggleViewAlongRay,
+    /// Cycle half-block → braille → ASCII.
+    CycleRenderMode,
+    /// Cycle true colour → 256 → 16 → monochrome.
+    CycleColorMode,
+    /// Show or hide the ground grid.
+    ToggleGrid,
+    /// Show or hide the system panel.
+    TogglePanel,
+    /// Open or close the help screen.
+    ToggleHelp,
+    /// Scroll the help screen or the walkthrough by N lines.
+    Scroll(i32),
+    /// Open the command line.
+    OpenCommand,
+    /// Type a character into the command line.
+    CommandInsert(char),
+    /// Delete the character before the cursor.
+    CommandBackspace,
+    /// Delete the character at the cursor.
+    CommandDelete,
+    /// Move the command-line cursor.
+    CommandCursor(i32),
+    /// Move the cursor to the start (false) or end (true).
+    CommandHomeEnd(bool),
+    /// Recall an older (−1) or newer (+1) command.
+    CommandHistory(i32),
+    /// Run the command line.
+    CommandSubmit,
+    /// Close the command line without running it.
+    CommandCancel,
+    /// Run a command given as text (what the command line does on Enter).
+    Run(String),
+    /// Set the ray exactly.
+    SetRay { origin: DVec3, dir: DVec3 },
+    /// Set the origin r exactly.
+    SetOrigin(DVec3),
+    /// Set the direction d exactly.
+    SetDir(DVec3),
+    /// Set the camera exactly (eye, target, vertical field of view in degrees).
+    SetCamera { eye: DVec3, target: DVec3, fov: Option<f64> },
+    /// Aim the ray from r through the viewport cell (column, row), e.g. a mouse click.
+    AimThroughCell(u16, u16),
+    /// The terminal has a new size.
+    Resize(u16, u16),
+    /// Enter or leave the walkthrough.
+    ToggleWalkthrough,
+    /// Walkthrough: next (+1) or previous (−1) step.
+    WalkStep(i32),
+    /// Walkthrough: jump to the first (false) or last (true) step.
+    WalkJump(bool),
+    /// Walkthrough: switch between decimals and exact fractions.
+    ToggleFractions,
+    /// Walkthrough: switch between elimination and Cramer's rule.
+    ToggleMethod,
+    /// Show a message in the status line (e.g. an error).
+    Message(String),
+}

@@ -1,0 +1,208 @@
+//! The `:` command line: text → actions, with clear errors. Every setting reachable by a key
+//! is reachable here too, with exact values.
+
+use glam::DVec3;
+
+use super::action::Action;
+
+/// What a command asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// Apply these actions in order.
+    Actions(Vec<Action>),
+    /// Focus a triangle by origin (node/mesh/primitive/local), resolved against the scene.
+    TriangleByOrigin([usize; 4]),
+    /// Set a boolean setting (None = toggle).
+    Set(Setting, Option<bool>),
+    /// Select a render mode or colour depth by name.
+    Mode(String),
+    /// Select a colour depth by name.
+    Color(String),
+    /// Export the walkthrough to a file (`!` = overwrite).
+    Export { path: String, force: bool },
+}
+
+/// On/off settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// Assignment rules (true = t ≥ 0 ignored).
+    AssignmentRules,
+    /// The animation.
+    Animation,
+    /// Coarse steps.
+    Coarse,
+    /// The grid.
+    Grid,
+    /// The panel.
+    Panel,
+    /// View along the ray.
+    ViewAlongRay,
+    /// The walkthrough.
+    Walkthrough,
+    /// Exact fractions in the walkthrough.
+    Fractions,
+}
+
+fn vec3(s: &str, what: &str) -> Result<DVec3, String> {
+    crate::cli::parse_vec3(s, what).map_err(|e| e.to_string())
+}
+
+fn on_off(arg: Option<&str>, what: &str) -> Result<Option<bool>, String> {
+    match arg {
+        None => Ok(None),
+        Some("on" | "true" | "yes" | "1") => Ok(Some(true)),
+        Some("off" | "false" | "no" | "0") => Ok(Some(false)),
+        Some(other) => Err(format!(":{what} {other}: expected on or off")),
+    }
+}
+
+/// Parses one command line (without the leading ':').
+pub fn parse(line: &str) -> Result<Command, String> {
+    let line = line.trim();
+    let (name, rest) = match line.split_once(char::is_whitespace) {
+        Some((n, r)) => (n, r.trim()),
+        None => (line, ""),
+    };
+    let args: Vec<&str> = rest.split_whitespace().collect();
+    let one = |what: &str| -> Result<&str, String> {
+        match args.as_slice() {
+            [a] => Ok(a),
+            _ => Err(format!(":{what} takes one argument, e.g. {}", example(what))),
+        }
+    };
+    let act = |a: Action| Ok(Command::Actions(vec![a]));
+    match name {
+        "" => Err("empty command: type :help for the list".into()),
+        "q" | "quit" | "q!" => act(Action::Quit),
+        "help" | "h" => act(Action::ToggleHelp),
+        "ray" => match args.as_slice() {
+            [o, d] => Ok(Command::Actions(vec![Action::SetRay { origin: vec3(o, ":ray origin")?, dir: vec3(d, ":ray direction")? }])),
+            _ => Err(format!(":ray takes an origin and a direction, e.g. {}", example("ray"))),
+        },
+        "origin" | "o" => act(Action::SetOrigin(vec3(one("origin")?, ":origin")?)),
+        "dir" | "d" => act(Action::SetDir(vec3(one("dir")?, ":dir")?)),
+        "tri" | "t" => {
+            let a = one("tri")?;
+            if a.contains('/') {
+                let parts: Vec<&str> = a.split('/').collect();
+                let nums: Result<Vec<usize>, _> = parts.iter().map(|p| p.trim().parse::<usize>()).collect();
+                match nums {
+                    Ok(n) if n.len() == 4 => Ok(Command::TriangleByOrigin([n[0], n[1], n[2], n[3]])),
+                    _ => Err(format!(":tri {a}: expected node/mesh/primitive/local, four whole numbers")),
+                }
+            } else {
+                let n = a.parse::<usize>().map_err(|_| format!(":tri {a}: expected a triangle index"))?;
+                act(Action::FocusTriangle(n))
+            }
+        }
+        "hit" | "follow" => act(Action::FollowHit),
+        "aim" => act(Action::AimAtCentroid),
+        "cam" | "camera" => match args.as_slice() {
+            [e, t] | [e, t, _] => {
+                let fov = match args.get(2) {
+                    Some(f) => {
+                        let v = f.parse::<f64>().map_err(|_| format!(":cam: fov '{f}' is not a number"))?;
+                        if !(v > 0.0 && v < 180.0) {
+                            return Err(format!(":cam: fov {v} must be between 0 and 180 degrees"));
+                        }
+                        Some(v)
+                    }
+                    None => None,
+                };
+                let eye = vec3(e, ":cam eye")?;
+                let target = vec3(t, ":cam target")?;
+                if eye == target {
+                    return Err(":cam: eye and target must differ".into());
+                }
+                act(Action::SetCamera { eye, target, fov })
+            }
+            _ => Err(format!(":cam takes eye and target (and a fov), e.g. {}", example("cam"))),
+        },
+        "frame" => act(Action::FrameAll),
+        "view" => match args.as_slice() {
+            ["ray"] => Ok(Command::Set(Setting::ViewAlongRay, Some(true))),
+            ["free"] => Ok(Command::Set(Setting::ViewAlongRay, Some(false))),
+            _ => Err(":view takes ray or free".into()),
+        },
+        "reset" => match args.as_slice() {
+            [] | ["ray"] => act(Action::ResetRay),
+            ["camera" | "cam"] => act(Action::ResetCamera),
+            ["all"] => Ok(Command::Actions(vec![Action::ResetRay, Action::ResetCamera])),
+            _ => Err(":reset takes ray, camera or all".into()),
+        },
+        "rules" => match args.as_slice() {
+            ["assignment"] => Ok(Command::Set(Setting::AssignmentRules, Some(true))),
+            ["standard"] => Ok(Command::Set(Setting::AssignmentRules, Some(false))),
+            [] => Ok(Command::Set(Setting::AssignmentRules, None)),
+            _ => Err(":rules takes assignment or standard".into()),
+        },
+        "anim" => Ok(Command::Set(Setting::Animation, on_off(args.first().copied(), "anim")?)),
+        "tick" => {
+            let n = one("tick")?;
+            let n: u32 = n.parse().map_err(|_| format!(":tick {n}: expected a whole number of ticks"))?;
+            act(Action::Tick(n.min(crate::input::MAX_TICKS)))
+        }
+        "step" => match args.as_slice() {
+            ["fine"] => Ok(Command::Set(Setting::Coarse, Some(false))),
+            ["coarse"] => Ok(Command::Set(Setting::Coarse, Some(true))),
+            _ => Err(":step takes fine or coarse".into()),
+        },
+        "mode" => Ok(Command::Mode(one("mode")?.to_string())),
+        "color" | "colour" => Ok(Command::Color(one("color")?.to_string())),
+        "grid" => Ok(Command::Set(Setting::Grid, on_off(args.first().copied(), "grid")?)),
+        "panel" => Ok(Command::Set(Setting::Panel, on_off(args.first().copied(), "panel")?)),
+        "walk" | "walkthrough" => Ok(Command::Set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?)),
+        "fractions" => Ok(Command::Set(Setting::Fractions, on_off(args.first().copied(), "fractions")?)),
+        "export" | "export!" => {
+            let path = rest.to_string();
+            if path.is_empty() {
+                return Err(":export takes a file name, e.g. :export notes.md".into());
+            }
+            Ok(Command::Export { path, force: name.ends_with('!') })
+        }
+        other => Err(format!(":{other}: unknown command (type :help for the list)")),
+    }
+}
+
+fn example(what: &str) -> &'static str {
+    match what {
+        "ray" => ":ray 0,-3,2 4,4,1",
+        "origin" => ":origin 0,-3,2",
+        "dir" => ":dir 4,4,1",
+        "tri" => ":tri 17",
+        "cam" => ":cam 0,0,10 0,0,0 60",
+        "tick" => ":tick 30",
+        "mode" => ":mode braille",
+        "color" => ":color 256",
+        _ => ":help",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commands_parse() {
+        assert_eq!(
+            parse("ray 0,-3,2 4,4,1").unwrap(),
+            Command::Actions(vec![Action::SetRay { origin: DVec3::new(0.0, -3.0, 2.0), dir: DVec3::new(4.0, 4.0, 1.0) }])
+        );
+        assert_eq!(parse("tri 17").unwrap(), Command::Actions(vec![Action::FocusTriangle(17)]));
+        assert_eq!(parse("tri 1/0/0/5").unwrap(), Command::TriangleByOrigin([1, 0, 0, 5]));
+        assert_eq!(parse("rules assignment").unwrap(), Command::Set(Setting::AssignmentRules, Some(true)));
+        assert_eq!(
+            parse("cam 0,0,10 0,0,0 60").unwrap(),
+            Command::Actions(vec![Action::SetCamera { eye: DVec3::new(0.0, 0.0, 10.0), target: DVec3::ZERO, fov: Some(60.0) }])
+        );
+    }
+
+    #[test]
+    fn errors_are_clear() {
+        assert_eq!(parse("ray 1,2,3").unwrap_err(), ":ray takes an origin and a direction, e.g. :ray 0,-3,2 4,4,1");
+        assert_eq!(parse("frob").unwrap_err(), ":frob: unknown command (type :help for the list)");
+        assert!(parse("dir 1,2").unwrap_err().contains("expected three numbers"));
+        assert!(parse("cam 1,1,1 1,1,1").unwrap_err().contains("must differ"));
+        assert!(parse("tri x").is_err());
+    }
+}

@@ -1,0 +1,205 @@
+//! The keymap is data: one table maps keys to actions in each input mode, and the help screen
+//! is generated from the same table, so it can never disagree with what the keys do.
+
+use super::action::{Action, Axis, CamDir};
+use crate::input::{Key, KeyCode};
+
+/// One key binding.
+#[derive(Debug, Clone)]
+pub struct Binding {
+    /// The key.
+    pub key: Key,
+    /// What it does.
+    pub action: Action,
+    /// The help line (bindings with the same text are listed together).
+    pub help: &'static str,
+    /// The help section.
+    pub group: &'static str,
+}
+
+fn b(key: Key, action: Action, group: &'static str, help: &'static str) -> Binding {
+    Binding { key, action, help, group }
+}
+
+fn ch(c: char) -> Key {
+    Key::char(c)
+}
+
+fn code(c: KeyCode) -> Key {
+    Key::plain(c)
+}
+
+/// The normal-mode bindings, in help order.
+pub fn normal() -> Vec<Binding> {
+    use Action as A;
+    use KeyCode as K;
+    vec![
+        b(code(K::Left), A::Yaw(1.0), "Aim the ray", "turn d left / right (about the y axis), keeping |d|"),
+        b(code(K::Right), A::Yaw(-1.0), "Aim the ray", "turn d left / right (about the y axis), keeping |d|"),
+        b(code(K::Up), A::Pitch(1.0), "Aim the ray", "tilt d up / down, keeping |d|"),
+        b(code(K::Down), A::Pitch(-1.0), "Aim the ray", "tilt d up / down, keeping |d|"),
+        b(Key::shift(K::Left), A::MoveCamera(CamDir::Left), "Aim the ray", "move r left / right on screen"),
+        b(Key::shift(K::Right), A::MoveCamera(CamDir::Right), "Aim the ray", "move r left / right on screen"),
+        b(Key::shift(K::Up), A::MoveCamera(CamDir::Up), "Aim the ray", "move r up / down on screen"),
+        b(Key::shift(K::Down), A::MoveCamera(CamDir::Down), "Aim the ray", "move r up / down on screen"),
+        b(code(K::PageUp), A::MoveCamera(CamDir::Forward), "Aim the ray", "move r into / out of the screen"),
+        b(code(K::PageDown), A::MoveCamera(CamDir::Back), "Aim the ray", "move r into / out of the screen"),
+        b(ch('x'), A::MoveWorld(Axis::X, 1.0), "Aim the ray", "move r along +x / −x"),
+        b(ch('X'), A::MoveWorld(Axis::X, -1.0), "Aim the ray", "move r along +x / −x"),
+        b(ch('y'), A::MoveWorld(Axis::Y, 1.0), "Aim the ray", "move r along +y / −y"),
+        b(ch('Y'), A::MoveWorld(Axis::Y, -1.0), "Aim the ray", "move r along +y / −y"),
+        b(ch('z'), A::MoveWorld(Axis::Z, 1.0), "Aim the ray", "move r along +z / −z"),
+        b(ch('Z'), A::MoveWorld(Axis::Z, -1.0), "Aim the ray", "move r along +z / −z"),
+        b(ch('f'), A::ToggleStep, "Aim the ray", "fine / coarse steps"),
+        b(ch('r'), A::ResetRay, "Aim the ray", "reset the ray"),
+        b(ch('c'), A::AimAtCentroid, "Aim the ray", "aim d at the focus triangle's centroid"),
+        b(ch('a'), A::ToggleAnimation, "Aim the ray", "animation on / off: d rotates about y at 90°/s"),
+        b(ch('t'), A::ToggleAssignmentRules, "Aim the ray", "assignment rules on / off (t ≥ 0 ignored)"),
+        b(code(K::Tab), A::CycleAlongRay(1), "Focus", "next / previous triangle along the ray"),
+        b(code(K::BackTab), A::CycleAlongRay(-1), "Focus", "next / previous triangle along the ray"),
+        b(ch(']'), A::FocusStep(1), "Focus", "next / previous triangle by index"),
+        b(ch('['), A::FocusStep(-1), "Focus", "next / previous triangle by index"),
+        b(ch('g'), A::FollowHit, "Focus", "follow the closest hit again"),
+        b(ch('h'), A::Orbit(-15.0, 0.0), "Camera", "orbit left / down / up / right"),
+        b(ch('j'), A::Orbit(0.0, -10.0), "Camera", "orbit left / down / up / right"),
+        b(ch('k'), A::Orbit(0.0, 10.0), "Camera", "orbit left / down / up / right"),
+        b(ch('l'), A::Orbit(15.0, 0.0), "Camera", "orbit left / down / up / right"),
+        b(ch('H'), A::Pan(-0.1, 0.0), "Camera", "pan left / down / up / right"),
+        b(ch('J'), A::Pan(0.0, -0.1), "Camera", "pan left / down / up / right"),
+        b(ch('K'), A::Pan(0.0, 0.1), "Camera", "pan left / down / up / right"),
+        b(ch('L'), A::Pan(0.1, 0.0), "Camera", "pan left / down / up / right"),
+        b(ch('+'), A::Zoom(1.25), "Camera", "zoom in / out"),
+        b(ch('='), A::Zoom(1.25), "Camera", "zoom in / out"),
+        b(ch('-'), A::Zoom(0.8), "Camera", "zoom in / out"),
+        b(ch('F'), A::FrameAll, "Camera", "frame the whole scene"),
+        b(ch('R'), A::ResetCamera, "Camera", "reset the camera"),
+        b(ch('v'), A::ToggleViewAlongRay, "Camera", "view along the ray (from r looking along d)"),
+        b(ch('w'), A::ToggleWalkthrough, "Walkthrough", "open / close the step-by-step walkthrough"),
+        b(ch('m'), A::CycleRenderMode, "Display", "half-block / braille / ASCII"),
+        b(ch('M'), A::CycleColorMode, "Display", "true colour / 256 / 16 colours / monochrome"),
+        b(ch('G'), A::ToggleGrid, "Display", "ground grid on / off"),
+        b(ch('p'), A::TogglePanel, "Display", "system panel on / off"),
+        b(ch('?'), A::ToggleHelp, "Display", "this help"),
+        b(ch(':'), A::OpenCommand, "Display", "command line (see Commands)"),
+        b(ch('q'), A::Quit, "Display", "quit"),
+        b(code(K::Esc), A::Quit, "Display", "quit"),
+        b(Key::ctrl(K::Char('c')), A::Quit, "Display", "quit"),
+    ]
+}
+
+/// Bindings while the walkthrough is open (checked before the normal ones).
+pub fn walkthrough() -> Vec<Binding> {
+    use Action as A;
+    use KeyCode as K;
+    vec![
+        b(code(K::Char(' ')), A::WalkStep(1), "Walkthrough", "next / previous step"),
+        b(ch('.'), A::WalkStep(1), "Walkthrough", "next / previous step"),
+        b(code(K::Backspace), A::WalkStep(-1), "Walkthrough", "next / previous step"),
+        b(ch(','), A::WalkStep(-1), "Walkthrough", "next / previous step"),
+        b(code(K::Home), A::WalkJump(false), "Walkthrough", "first / last step"),
+        b(code(K::End), A::WalkJump(true), "Walkthrough", "first / last step"),
+        b(ch('e'), A::ToggleFractions, "Walkthrough", "exact fractions / decimals"),
+        b(ch('C'), A::ToggleMethod, "Walkthrough", "Gaussian elimination / Cramer's rule"),
+        b(code(K::Esc), A::ToggleWalkthrough, "Walkthrough", "close the walkthrough"),
+    ]
+}
+
+/// The action a key triggers in normal mode (with the walkthrough open when `walk`).
+pub fn lookup(key: &Key, walk: bool) -> Option<Action> {
+    let first = if walk { walkthrough() } else { Vec::new() };
+    first.iter().chain(normal().iter()).find(|b| b.key == *key).map(|b| b.action.clone())
+}
+
+/// The action a key triggers in the app's current mode.
+pub fn action_for(app: &super::App, key: &Key) -> Option<Action> {
+    match &app.mode {
+        super::Mode::Command(_) => command_line(key),
+        super::Mode::Help => help(key),
+        super::Mode::Normal => lookup(key, app.walkthrough.is_some()),
+    }
+}
+
+/// The action a key triggers while the command line is open.
+pub fn command_line(key: &Key) -> Option<Action> {
+    use Action as A;
+    let m = key.mods;
+    Some(match key.code {
+        KeyCode::Char('c') | KeyCode::Char('g') if m.ctrl => A::CommandCancel,
+        KeyCode::Char(c) if !m.ctrl && !m.alt => A::CommandInsert(c),
+        KeyCode::Enter => A::CommandSubmit,
+        KeyCode::Esc => A::CommandCancel,
+        KeyCode::Backspace => A::CommandBackspace,
+        KeyCode::Delete => A::CommandDelete,
+        KeyCode::Left => A::CommandCursor(-1),
+        KeyCode::Right => A::CommandCursor(1),
+        KeyCode::Home => A::CommandHomeEnd(false),
+        KeyCode::End => A::CommandHomeEnd(true),
+        KeyCode::Up => A::CommandHistory(-1),
+        KeyCode::Down => A::CommandHistory(1),
+        _ => return None,
+    })
+}
+
+/// The action a key triggers while help is open.
+pub fn help(key: &Key) -> Option<Action> {
+    use Action as A;
+    Some(match key.code {
+        KeyCode::Esc | KeyCode::Char('q') | KeyCode::Char('?') => A::ToggleHelp,
+        KeyCode::Char('c') if key.mods.ctrl => A::Quit,
+        KeyCode::Down | KeyCode::Char('j') => A::Scroll(1),
+        KeyCode::Up | KeyCode::Char('k') => A::Scroll(-1),
+        KeyCode::PageDown | KeyCode::Char(' ') => A::Scroll(10),
+        KeyCode::PageUp => A::Scroll(-10),
+        KeyCode::Home => A::Scroll(i32::MIN / 2),
+        KeyCode::End => A::Scroll(i32::MAX / 2),
+        _ => return None,
+    })
+}
+
+/// The commands of the command line, for help: (syntax, meaning).
+pub const COMMANDS: &[(&str, &str)] = &[
+    (":ray ox,oy,oz dx,dy,dz", "set r and d exactly"),
+    (":origin x,y,z", "set r"),
+    (":dir x,y,z", "set d (kept as given, never normalised)"),
+    (":tri N", "focus triangle N (global index) and keep it"),
+    (":tri node/mesh/primitive/local", "focus a triangle by its origin"),
+    (":hit", "follow the closest hit again"),
+    (":aim", "aim d at the focus triangle's centroid"),
+    (":cam ex,ey,ez tx,ty,tz [fov]", "place the camera (eye, target, vertical fov in degrees)"),
+    (":frame", "frame the whole scene"),
+    (":view ray|free", "look along the ray, or the free camera"),
+    (":reset ray|camera", "reset the ray or the camera"),
+    (":rules assignment|standard", "ignore t ≥ 0 (assignment) or require it"),
+    (":anim on|off", "the assignment's animation"),
+    (":tick N", "advance the animation by N ticks (30 per second)"),
+    (":step fine|coarse", "step size for aiming"),
+    (":mode halfblock|braille|ascii", "render mode"),
+    (":color truecolor|256|16|mono", "colour depth"),
+    (":grid on|off", "ground grid"),
+    (":panel on|off", "system panel"),
+    (":walk [on|off]", "the step-by-step walkthrough"),
+    (":help", "this help"),
+    (":q", "quit"),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_key_is_bound_twice() {
+        let n = normal();
+        for (i, a) in n.iter().enumerate() {
+            for b in &n[i + 1..] {
+                assert_ne!(a.key, b.key, "{} bound to {:?} and {:?}", a.key, a.action, b.action);
+            }
+        }
+    }
+
+    #[test]
+    fn walkthrough_keys_take_precedence() {
+        assert_eq!(lookup(&Key::plain(KeyCode::Esc), true), Some(Action::ToggleWalkthrough));
+        assert_eq!(lookup(&Key::plain(KeyCode::Esc), false), Some(Action::Quit));
+        assert_eq!(lookup(&Key::char('x'), true), Some(Action::MoveWorld(Axis::X, 1.0)));
+    }
+}

@@ -1,0 +1,303 @@
+//! The viewer's state. `update(&mut App, Action)` computes everything — the hit, the system,
+//! the steps, the framebuffer and its cells — and `ui::draw(&App)` only draws.
+
+pub mod action;
+pub mod command;
+pub mod keymap;
+pub mod layout;
+mod update;
+
+pub use action::Action;
+pub use update::update;
+
+use std::time::Duration;
+
+use glam::DVec3;
+
+use crate::geom::{Camera, Ray, Solution};
+use crate::render::{CellGrid, CellMode, ColorMode, Framebuffer, Grid, View};
+use crate::scene::bvh::Rules;
+use crate::scene::{Bvh, Hit, Scene, builtin};
+use crate::walkthrough::Walkthrough;
+
+/// Animation ticks per second (the assignment's 90°/s is 3° per tick).
+pub const TICKS_PER_SECOND: u32 = 30;
+/// Degrees d turns per tick while animating.
+pub const DEGREES_PER_TICK: f64 = 90.0 / TICKS_PER_SECOND as f64;
+
+/// Which triangle the panel shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Focus {
+    /// The closest hit; when the ray misses, the last focus stays so its system can be read.
+    Follow,
+    /// A triangle the user picked; it stays while the ray moves.
+    Pinned(usize),
+}
+
+/// What the keyboard is talking to.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Mode {
+    /// The viewer.
+    Normal,
+    /// The `:` command line.
+    Command(LineEdit),
+    /// The help screen.
+    Help,
+}
+
+/// The command line's text and cursor (in characters).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct LineEdit {
+    /// The text typed after ':'.
+    pub text: String,
+    /// Cursor position in characters, 0..=len.
+    pub cursor: usize,
+}
+
+/// A status-line message.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Message {
+    /// The text.
+    pub text: String,
+    /// An error (drawn in red) rather than information.
+    pub error: bool,
+}
+
+/// The viewer's state.
+pub struct App {
+    /// The scene shown.
+    pub scene: Scene,
+    /// Its BVH.
+    pub bvh: Bvh,
+    /// The scene is the built-in assignment scene.
+    pub assignment: bool,
+    /// The ray r + t·d.
+    pub ray: Ray,
+    /// Where `ResetRay` puts it.
+    pub ray_home: Ray,
+    /// Assignment rules (t ≥ 0 ignored).
+    pub rules: Rules,
+    /// The closest hit.
+    pub hit: Option<Hit>,
+    /// How the focus is chosen.
+    pub focus_mode: Focus,
+    /// The triangle shown in the panel.
+    pub focus: Option<usize>,
+    /// The focus triangle's system, solved with steps.
+    pub solution: Option<Solution>,
+    /// Triangles along the ray (t ≥ 0, or the whole line under assignment rules), by t.
+    pub along: Vec<Hit>,
+    /// Coarse steps (10° / 10% of the scene) instead of fine (1° / 1%).
+    pub coarse: bool,
+    /// The scene's size, for movement steps.
+    pub scale: f64,
+    /// The animation runs.
+    pub animating: bool,
+    /// Ticks elapsed since start (animation clock).
+    pub ticks: u64,
+    /// The free camera.
+    pub camera: Camera,
+    /// Where `ResetCamera` puts it.
+    pub camera_home: Camera,
+    /// Look from r along d instead.
+    pub view_along_ray: bool,
+    /// The ground grid.
+    pub grid: Option<Grid>,
+    /// Show the grid.
+    pub show_grid: bool,
+    /// Terminal size (columns, rows).
+    pub size: (u16, u16),
+    /// Cell encoding.
+    pub cell_mode: CellMode,
+    /// Colour depth.
+    pub color: ColorMode,
+    /// Show the system panel.
+    pub show_panel: bool,
+    /// Keyboard mode.
+    pub mode: Mode,
+    /// Help scroll offset.
+    pub help_scroll: usize,
+    /// Command history, oldest first.
+    pub history: Vec<String>,
+    /// Position while browsing history.
+    pub history_pos: Option<usize>,
+    /// Status-line message.
+    pub message: Option<Message>,
+    /// Show timings (false in scripts, whose output must not depend on the clock).
+    pub clock: bool,
+    /// How long the last hit query + solve took.
+    pub query_time: Option<Duration>,
+    /// The walkthrough, when open.
+    pub walkthrough: Option<Walkthrough>,
+    /// The cached scene render and the view it was made for.
+    pub framebuffer: Option<(View, Framebuffer)>,
+    /// The grid the cached render was made with.
+    pub framebuffer_grid: Option<Grid>,
+    /// The viewport as cells (scene + overlay), ready to draw.
+    pub cells: CellGrid,
+    /// Leave the loop.
+    pub quit: bool,
+    /// Something changed since the last draw.
+    pub dirty: bool,
+}
+
+/// Options for a new viewer.
+#[derive(Debug, Clone, Copy)]
+pub struct AppOptions {
+    /// Terminal size.
+    pub size: (u16, u16),
+    /// Colour depth.
+    pub color: ColorMode,
+    /// Show timings.
+    pub clock: bool,
+}
+
+impl App {
+    /// A viewer on `scene`; `assignment` selects the assignment's camera, ray, grid and
+    /// animation (SPEC §4), otherwise everything is framed on the scene.
+    pub fn new(scene: Scene, bvh: Bvh, assignment: bool, opts: AppOptions) -> App {
+        let (ray, camera, grid, scale) = if assignment {
+            let ray = Ray::new(builtin::ASSIGNMENT_ORIGIN, builtin::ASSIGNMENT_DIR).expect("the assignment ray is valid");
+            let cam = Camera::perspective(builtin::ASSIGNMENT_EYE, builtin::ASSIGNMENT_TARGET, builtin::ASSIGNMENT_FOV_DEGREES);
+            let grid = Grid { axis: 2, offset: 0.0, center: DVec3::ZERO, spacing: 1.0, half_count: 10 };
+            (ray, cam, Some(grid), 5.0)
+        } else {
+            default_view(&scene)
+        };
+        let cell_mode = if opts.color == ColorMode::Mono { CellMode::Ascii } else { CellMode::HalfBlock };
+        let mut app = App {
+            scene,
+            bvh,
+            assignment,
+            ray,
+            ray_home: ray,
+            rules: Rules::default(),
+            hit: None,
+            focus_mode: Focus::Follow,
+            focus: None,
+            solution: None,
+            along: Vec::new(),
+            coarse: false,
+            scale,
+            animating: assignment,
+            ticks: 0,
+            camera,
+            camera_home: camera,
+            view_along_ray: false,
+            grid,
+            show_grid: true,
+            size: opts.size,
+            cell_mode,
+            color: opts.color,
+            show_panel: true,
+            mode: Mode::Normal,
+            help_scroll: 0,
+            history: Vec::new(),
+            history_pos: None,
+            message: None,
+            clock: opts.clock,
+            query_time: None,
+            walkthrough: None,
+            framebuffer: None,
+            framebuffer_grid: None,
+            cells: CellGrid { cols: 0, rows: 0, cells: Vec::new() },
+            quit: false,
+            dirty: true,
+        };
+        if app.scene.len() == 1 {
+            app.focus = Some(0);
+        }
+        update::recompute(&mut app);
+        app
+    }
+
+    /// The camera the viewport uses now (the free camera, or from r along d).
+    pub fn view_camera(&self) -> Camera {
+        if self.view_along_ray {
+            let dir = self.ray.dir.normalize();
+            let mut cam = Camera::perspective(self.ray.origin, self.ray.origin + dir * self.scale.max(1e-30), 60.0);
+            // Keep "up" sensible when d is vertical.
+            if dir.cross(DVec3::Y).length_squared() < 1e-12 {
+                cam.up = DVec3::NEG_Z;
+            }
+            cam
+        } else {
+            self.camera
+        }
+    }
+
+    /// Step for turning d, in degrees.
+    pub fn angle_step(&self) -> f64 {
+        if self.coarse { 10.0 } else { 1.0 }
+    }
+
+    /// Step for moving r, in scene units: a round number near 1% (fine) or 10% (coarse) of the
+    /// scene's size, so that coordinates stay readable.
+    pub fn move_step(&self) -> f64 {
+        nice(self.scale * if self.coarse { 0.1 } else { 0.01 })
+    }
+
+    /// The focus solution is a hit under the current rules.
+    pub fn is_hit(&self) -> bool {
+        self.solution.as_ref().is_some_and(|s| s.hit(self.rules.assignment))
+    }
+}
+
+/// The largest 1, 2 or 5 × 10^k not above `x` (x > 0), or 1 for nonsense input.
+pub fn nice(x: f64) -> f64 {
+    if !(x > 0.0 && x.is_finite()) {
+        return 1.0;
+    }
+    let e = x.log10().floor();
+    let base = 10f64.powf(e);
+    let m = x / base;
+    let n = if m >= 5.0 {
+        5.0
+    } else if m >= 2.0 {
+        2.0
+    } else {
+        1.0
+    };
+    n * base
+}
+
+/// The default ray, camera, grid and size for a file: the camera in front (+z, glTF's
+/// front) and a little above, the ray from the upper left towards the centre (t = 1 at the
+/// centre), a grid on the ground plane y = min.
+fn default_view(scene: &Scene) -> (Ray, Camera, Option<Grid>, f64) {
+    let (center, diag, min_y) = match scene.bounds {
+        Some(b) => (b.center(), b.diagonal(), b.min.y),
+        None => (DVec3::ZERO, 2.0, 0.0),
+    };
+    let diag = if diag > 0.0 && diag.is_finite() { diag } else { 1.0 };
+    let cam = frame_camera(center, diag, DVec3::new(0.35, 0.3, 1.0), 45.0);
+    let origin = center + DVec3::new(-0.55, 0.35, 0.6) * diag;
+    let dir = center - origin;
+    let ray = Ray::new(origin, dir).unwrap_or(Ray { origin, dir: DVec3::NEG_Z });
+    let spacing = nice(diag / 8.0);
+    let grid = Grid { axis: 1, offset: min_y, center: DVec3::new(center.x, min_y, center.z), spacing, half_count: 10 };
+    (ray, cam, Some(grid), diag)
+}
+
+/// A perspective camera looking at `center` from direction `from`, far enough that a sphere
+/// of diameter `diag` fits the vertical field of view.
+pub fn frame_camera(center: DVec3, diag: f64, from: DVec3, fov_degrees: f64) -> Camera {
+    let radius = diag * 0.5;
+    let half = (fov_degrees.to_radians() * 0.5).min(1.5);
+    let dist = (radius / half.sin()).max(1e-30) * 1.05;
+    Camera::perspective(center + from.normalize() * dist, center, fov_degrees)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_numbers() {
+        assert_eq!(nice(0.0566), 0.05);
+        assert_eq!(nice(0.566), 0.5);
+        assert_eq!(nice(3.0), 2.0);
+        assert_eq!(nice(1.0), 1.0);
+        assert_eq!(nice(-1.0), 1.0);
+    }
+}

@@ -1,0 +1,186 @@
+//! The only module that touches the real terminal: raw mode, the alternate screen, mouse
+//! capture, crossterm events, and restoring all of it on quit, on error, on panic and on
+//! SIGTERM/SIGINT/SIGHUP (an SSH connection that drops).
+
+use std::io::{self, IsTerminal, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use ratatui::crossterm::event::{
+    self, DisableMouseCapture, EnableMouseCapture, Event as CtEvent, KeyCode as CtKey, KeyEventKind, KeyModifiers,
+    MouseButton, MouseEventKind,
+};
+use ratatui::crossterm::execute;
+
+use crate::app::{App, AppOptions, TICKS_PER_SECOND};
+use crate::driver::{self, Event, EventSource};
+use crate::error::{Error, Result};
+use crate::input::{Key, KeyCode, Mods};
+use crate::render::ColorMode;
+use crate::scene::LoadOptions;
+
+/// Set once the terminal is in raw mode, so that the signal thread knows to restore it.
+static ACTIVE: AtomicBool = AtomicBool::new(false);
+
+/// Puts the terminal back: mouse capture off, alternate screen left, raw mode off, cursor
+/// shown. Safe to call more than once and from any thread.
+pub fn restore() {
+    if ACTIVE.swap(false, Ordering::SeqCst) {
+        let mut out = io::stdout();
+        let _ = execute!(out, DisableMouseCapture);
+        ratatui::restore();
+        let _ = out.flush();
+    }
+}
+
+/// Restores the terminal and exits when SIGTERM, SIGINT or SIGHUP arrives. A thread blocks
+/// on the signals, so an idle viewer gets no wake-ups.
+fn watch_signals() -> io::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGTERM, SIGINT, SIGHUP])?;
+    std::thread::Builder::new().name("signals".into()).spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            restore();
+            std::process::exit(128 + sig);
+        }
+    })?;
+    Ok(())
+}
+
+/// Terminal events from crossterm, with animation ticks from a clock.
+struct TerminalEvents {
+    last_tick: Instant,
+}
+
+impl TerminalEvents {
+    fn tick_period() -> Duration {
+        Duration::from_secs(1) / TICKS_PER_SECOND
+    }
+
+    fn convert(ev: CtEvent) -> Option<Event> {
+        match ev {
+            CtEvent::Key(k) if k.kind != KeyEventKind::Release => convert_key(k.code, k.modifiers).map(Event::Key),
+            CtEvent::Mouse(m) => match m.kind {
+                MouseEventKind::Down(MouseButton::Left) => Some(Event::Click(m.column, m.row)),
+                MouseEventKind::ScrollUp => Some(Event::Wheel(1)),
+                MouseEventKind::ScrollDown => Some(Event::Wheel(-1)),
+                _ => None,
+            },
+            CtEvent::Resize(w, h) => Some(Event::Resize(w, h)),
+            _ => None,
+        }
+    }
+}
+
+impl EventSource for TerminalEvents {
+    fn next(&mut self, animating: bool) -> io::Result<Option<Event>> {
+        loop {
+            if animating {
+                let period = Self::tick_period();
+                let due = self.last_tick + period;
+                let now = Instant::now();
+                if now >= due {
+                    let n = (now - self.last_tick).as_nanos() / period.as_nanos();
+                    self.last_tick += period * n as u32;
+                    return Ok(Some(Event::Tick(n.min(u32::MAX as u128) as u32)));
+                }
+                if !event::poll(due - now)? {
+                    continue;
+                }
+            } else {
+                self.last_tick = Instant::now();
+            }
+            // Blocks when idle: no timer, no CPU. A terminal that goes away returns an error
+            // here and ends the loop instead of spinning.
+            if let Some(ev) = Self::convert(event::read()?) {
+                return Ok(Some(ev));
+            }
+        }
+    }
+
+    fn pending(&mut self) -> io::Result<Option<Event>> {
+        while event::poll(Duration::ZERO)? {
+            if let Some(ev) = Self::convert(event::read()?) {
+                return Ok(Some(ev));
+            }
+        }
+        Ok(None)
+    }
+}
+
+fn convert_key(code: CtKey, m: KeyModifiers) -> Option<Key> {
+    let mut mods = Mods {
+        ctrl: m.contains(KeyModifiers::CONTROL),
+        alt: m.contains(KeyModifiers::ALT),
+        shift: m.contains(KeyModifiers::SHIFT),
+    };
+    let code = match code {
+        CtKey::Char(c) => {
+            mods.shift = false; // the character already says it
+            KeyCode::Char(c)
+        }
+        CtKey::Enter => KeyCode::Enter,
+        CtKey::Esc => KeyCode::Esc,
+        CtKey::Tab => KeyCode::Tab,
+        CtKey::BackTab => {
+            mods.shift = false;
+            KeyCode::BackTab
+        }
+        CtKey::Backspace => KeyCode::Backspace,
+        CtKey::Delete => KeyCode::Delete,
+        CtKey::Insert => KeyCode::Insert,
+        CtKey::Left => KeyCode::Left,
+        CtKey::Right => KeyCode::Right,
+        CtKey::Up => KeyCode::Up,
+        CtKey::Down => KeyCode::Down,
+        CtKey::Home => KeyCode::Home,
+        CtKey::End => KeyCode::End,
+        CtKey::PageUp => KeyCode::PageUp,
+        CtKey::PageDown => KeyCode::PageDown,
+        CtKey::F(n) => KeyCode::F(n),
+        _ => return None,
+    };
+    Some(Key { code, mods })
+}
+
+/// The colour depth the environment asks for.
+pub fn detect_color() -> ColorMode {
+    let colorterm = std::env::var("COLORTERM").ok();
+    let term = std::env::var("TERM").ok();
+    let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+    ColorMode::detect(colorterm.as_deref(), term.as_deref(), no_color)
+}
+
+/// Opens the scene (progress on stderr when it is slow) and runs the viewer until quit.
+pub fn run_interactive(name: &str, opts: &LoadOptions) -> Result<()> {
+    if !io::stdout().is_terminal() || !io::stdin().is_terminal() {
+        return Err(Error::Usage(
+            "the viewer needs a terminal; use `trisect script` for headless frames or `trisect cast` for numbers".into(),
+        ));
+    }
+    let (scene, bvh) = crate::cli::open_with_progress(name, opts)?;
+    let assignment = name == "@assignment";
+    // A panic restores the terminal before the message is printed.
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        restore();
+        previous(info);
+    }));
+    watch_signals().map_err(|e| Error::io("signals", e))?;
+    let mut terminal = ratatui::try_init().map_err(|e| Error::io("terminal", e))?;
+    ACTIVE.store(true, Ordering::SeqCst);
+    let result = (|| -> io::Result<()> {
+        execute!(io::stdout(), EnableMouseCapture)?;
+        let size = terminal.size()?;
+        let opts = AppOptions { size: (size.width, size.height), color: detect_color(), clock: true };
+        let mut app = App::new(scene, bvh, assignment, opts);
+        if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
+            // A hidden trigger for the terminal-restore tests.
+            panic!("debug panic requested by TRISECT_DEBUG_PANIC");
+        }
+        let mut events = TerminalEvents { last_tick: Instant::now() };
+        driver::run(&mut terminal, &mut app, &mut events, |_, _| {})
+    })();
+    restore();
+    result.map_err(|e| Error::io("terminal", e))
+}

@@ -1,0 +1,212 @@
+//! The system panel (SPEC §3): a, b, c; A with labelled columns; b = a − r; det A; β, γ, t
+//! and α; the four conditions; a large HIT/MISS; the hit point; the residual; on a miss what
+//! failed and what it means.
+
+use ratatui::text::{Line, Span};
+
+use super::theme::Theme;
+use crate::app::App;
+use crate::app::layout::PanelStyle;
+use crate::fmt::fixed;
+use crate::geom::Status;
+use crate::geom::system::Failure;
+
+/// Decimals in the panel.
+pub const DECIMALS: usize = 3;
+
+fn f(x: f64) -> String {
+    fixed(x, DECIMALS)
+}
+
+fn v3(v: glam::DVec3) -> String {
+    format!("({}, {}, {})", f(v.x), f(v.y), f(v.z))
+}
+
+/// The big HIT / MISS banner: three rows of block glyphs.
+pub fn banner(hit: bool) -> [&'static str; 3] {
+    if hit {
+        ["█ █ █ ▀█▀", "█▀█ █  █ ", "▀ ▀ ▀  ▀ "]
+    } else {
+        ["█▄ ▄█ █ ▄▀▀ ▄▀▀", "█ ▀ █ █  ▀▄  ▀▄", "▀   ▀ ▀ ▀▀  ▀▀ "]
+    }
+}
+
+/// The panel's lines for the given width and style.
+pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'static>> {
+    let compact = style == PanelStyle::Compact;
+    let mut out: Vec<Line<'static>> = Vec::new();
+    let text = |s: String| Span::styled(s, th.text);
+    let dim = |s: String| Span::styled(s, th.dim);
+    let Some(focus) = app.focus else {
+        out.push(Line::from(Span::styled("No triangle", th.heading)));
+        out.push(Line::from(dim("The ray hits nothing and no triangle".into())));
+        out.push(Line::from(dim("is focused. Aim at the scene, or".into())));
+        out.push(Line::from(dim("pick one with :tri N or ] / [.".into())));
+        out.push(Line::default());
+        out.extend(banner(false).iter().map(|r| Line::from(Span::styled(r.to_string(), th.bad))));
+        return out;
+    };
+    let o = app.scene.origin(focus);
+    let pinned = matches!(app.focus_mode, crate::app::Focus::Pinned(_));
+    let title = format!(
+        "Triangle {focus}{}",
+        if pinned { " (pinned)" } else if app.hit.map(|h| h.triangle) == Some(focus) { "" } else { " (last focus)" }
+    );
+    out.push(Line::from(Span::styled(title, th.heading)));
+    let node_name = app.scene.document.nodes.get(o.node).and_then(|n| n.name.clone()).unwrap_or_default();
+    if compact {
+        out.push(Line::from(dim(format!("node {} · mesh {} · prim {} · #{}", o.node, o.mesh, o.primitive, o.local))));
+    } else {
+        let mesh_name = app.scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone()).unwrap_or_default();
+        out.push(Line::from(dim(format!("node {} {} · mesh {} {}", o.node, quote(&node_name), o.mesh, quote(&mesh_name)))));
+        out.push(Line::from(dim(format!("primitive {} · triangle {} of the primitive", o.primitive, o.local))));
+    }
+    let tri = app.scene.triangle(focus);
+    for (n, p) in [("a", tri.a), ("b", tri.b), ("c", tri.c)] {
+        out.push(Line::from(vec![Span::styled(format!("{n} "), th.key), text(v3(p))]));
+    }
+    let Some(s) = &app.solution else { return out };
+    if !compact {
+        out.push(Line::default());
+        out.push(Line::from(dim("A = [a−b | a−c | d]   b = a − r".into())));
+    }
+    out.extend(matrix_lines(&s.system.a, &s.system.b, th));
+    out.push(Line::from(vec![dim("det A ".into()), text(short_or_fixed(s.det))]));
+    match s.status {
+        Status::Singular(why) => {
+            out.push(Line::default());
+            out.extend(banner(false).iter().map(|r| Line::from(Span::styled(r.to_string(), th.bad))));
+            out.push(Line::from(Span::styled("singular: det A ≈ 0".to_string(), th.bad)));
+            for l in wrap(why.explain(), width as usize) {
+                out.push(Line::from(text(l)));
+            }
+            return out;
+        }
+        Status::Grazing { digits_lost } => {
+            out.push(Line::from(Span::styled(format!("grazing: ~{digits_lost:.0} digits lost"), th.bad)));
+        }
+        Status::Regular => {}
+    }
+    let (Some(x), Some(c)) = (s.x, s.conditions) else { return out };
+    if !compact {
+        out.push(Line::default());
+    }
+    out.push(Line::from(vec![
+        Span::styled("β ", th.key),
+        text(pad(&f(x[0]), 8)),
+        Span::styled("γ ", th.key),
+        text(pad(&f(x[1]), 8)),
+        Span::styled("t ", th.key),
+        text(f(x[2])),
+    ]));
+    if !compact {
+        out.push(Line::from(vec![
+            Span::styled("α ", th.key),
+            text(pad(&f(1.0 - x[0] - x[1]), 8)),
+            dim(format!("t·|d| {}", f(x[2] * app.ray.dir.length()))),
+        ]));
+    }
+    let rules = app.rules.assignment;
+    let conds = [("β ≥ 0", c.beta), ("γ ≥ 0", c.gamma), ("β + γ ≤ 1", c.sum), ("t ≥ 0", c.t)];
+    if compact {
+        let mut spans = Vec::new();
+        for (i, (label, cond)) in conds.iter().enumerate() {
+            let ignored = i == 3 && rules;
+            let st = if cond.holds || ignored { th.good } else { th.bad };
+            let mark = if cond.holds { "✓" } else { "✗" };
+            spans.push(Span::styled(format!("{mark}{}", label.replace(' ', "")), if ignored { th.dim } else { st }));
+            spans.push(Span::raw(" "));
+        }
+        out.push(Line::from(spans));
+    } else {
+        for (i, (label, cond)) in conds.iter().enumerate() {
+            let ignored = i == 3 && rules;
+            let mark = if cond.holds { "✓" } else { "✗" };
+            let st = if ignored { th.dim } else if cond.holds { th.good } else { th.bad };
+            let mut spans = vec![Span::styled(format!("{mark} {label:<10}"), st), text(pad(&f(cond.value), 9))];
+            if ignored {
+                spans.push(dim(" ignored".into()));
+            }
+            out.push(Line::from(spans));
+        }
+    }
+    let hit = c.hit(rules);
+    out.push(Line::default());
+    let st = if hit { th.good } else { th.bad };
+    out.extend(banner(hit).iter().map(|r| Line::from(Span::styled(r.to_string(), st))));
+    let explain = match c.first_failure(rules) {
+        Some(fail) => format!("{}: {}", fail.inequality(), fail.meaning()),
+        None if rules && !c.t.holds => "inside, but t < 0: behind the origin (a real ray misses)".to_string(),
+        None => format!("at {}", v3(app.ray.at(x[2]))),
+    };
+    for l in wrap(&explain, width as usize) {
+        out.push(Line::from(Span::styled(l, if hit { th.text } else { th.bad })));
+    }
+    if c.first_failure(rules).is_some_and(|f| f != Failure::T) || !hit {
+        let label = if hit { "point " } else { "plane point " };
+        out.push(Line::from(vec![dim(label.into()), text(v3(app.ray.at(x[2])))]));
+    }
+    if let Some(r) = s.residual {
+        out.push(Line::from(vec![dim("residual ‖Ax−b‖ ".into()), text(crate::fmt::short(r))]));
+    }
+    out
+}
+
+fn quote(s: &str) -> String {
+    if s.is_empty() { String::new() } else { format!("\"{s}\"") }
+}
+
+fn pad(s: &str, w: usize) -> String {
+    format!("{s:<w$}")
+}
+
+fn short_or_fixed(x: f64) -> String {
+    if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e9) { format!("{x:.3e}") } else { f(x) }
+}
+
+/// `[A | b]` as four aligned lines: labels, then three bracketed rows.
+pub fn matrix_lines(a: &[[f64; 3]; 3], b: &[f64; 3], th: &Theme) -> Vec<Line<'static>> {
+    let cells: Vec<Vec<String>> = (0..3).map(|i| (0..3).map(|j| f(a[i][j])).chain([f(b[i])]).collect()).collect();
+    let w: Vec<usize> = (0..4).map(|j| cells.iter().map(|r| r[j].chars().count()).max().unwrap_or(1).max(3)).collect();
+    let labels = ["a−b", "a−c", "d", "b"];
+    let head = format!(
+        "  {}   {}",
+        (0..3).map(|j| format!("{:>w$}", labels[j], w = w[j])).collect::<Vec<_>>().join(" "),
+        format_args!("{:>w$}", labels[3], w = w[3])
+    );
+    let mut out = vec![Line::from(Span::styled(head, th.dim))];
+    let br = [("┌", "┐"), ("│", "│"), ("└", "┘")];
+    for i in 0..3 {
+        let (l, r) = br[i];
+        let row = (0..3).map(|j| format!("{:>w$}", cells[i][j], w = w[j])).collect::<Vec<_>>().join(" ");
+        out.push(Line::from(vec![
+            Span::styled(format!("{l} "), th.dim),
+            Span::styled(row, th.text),
+            Span::styled(format!(" {r} {l}"), th.dim),
+            Span::styled(format!("{:>w$}", cells[i][3], w = w[3]), th.text),
+            Span::styled(r.to_string(), th.dim),
+        ]));
+    }
+    out
+}
+
+/// Greedy word wrap to `width` columns.
+pub fn wrap(s: &str, width: usize) -> Vec<String> {
+    let width = width.max(8);
+    let mut out = Vec::new();
+    let mut line = String::new();
+    for word in s.split_whitespace() {
+        let need = line.chars().count() + word.chars().count() + usize::from(!line.is_empty());
+        if need > width && !line.is_empty() {
+            out.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        out.push(line);
+    }
+    out
+}

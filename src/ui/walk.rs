@@ -1,0 +1,106 @@
+//! The walkthrough panel: the current page's blocks as styled lines.
+
+use ratatui::text::{Line, Span};
+
+use super::panel::wrap;
+use super::theme::Theme;
+use crate::walkthrough::{Block, Mark, Walkthrough, text};
+
+/// The lines of the current page (title, content, key hints), wrapped to `width`.
+pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
+    let width = width as usize;
+    let mut out = Vec::new();
+    let Some(page) = w.page() else { return out };
+    let exact = w.exact && w.exact_available;
+    out.push(Line::from(vec![
+        Span::styled(format!("Step {}/{} ", w.index + 1, w.pages.len()), th.key),
+        Span::styled(page.title.clone(), th.heading),
+    ]));
+    let mode = format!(
+        "{} · {}",
+        if w.cramer { "Cramer's rule" } else { "Gaussian elimination" },
+        if exact { "exact fractions" } else if w.exact_available { "decimals" } else { "decimals (inputs not exact)" }
+    );
+    out.push(Line::from(Span::styled(mode, th.dim)));
+    out.push(Line::default());
+    for b in &page.blocks {
+        match b {
+            Block::Text(t) => {
+                out.extend(wrap(t, width).into_iter().map(|l| Line::from(Span::styled(l, th.text))));
+            }
+            Block::Eq { plain, .. } => {
+                out.extend(wrap(plain, width.saturating_sub(2)).into_iter().map(|l| Line::from(Span::styled(format!("  {l}"), th.heading))));
+            }
+            Block::Holds(h) => {
+                out.extend(wrap(&format!("now: {h}"), width).into_iter().map(|l| Line::from(Span::styled(l, th.good))));
+            }
+            Block::Check { label, value, holds, meaning } => {
+                let st = if *holds { th.good } else { th.bad };
+                out.push(Line::from(vec![
+                    Span::styled(format!("{} {label:<10}", if *holds { "✓" } else { "✗" }), st),
+                    Span::styled(text::num(*value, exact), th.text),
+                ]));
+                out.extend(wrap(meaning, width.saturating_sub(4)).into_iter().map(|l| Line::from(Span::styled(format!("    {l}"), th.dim))));
+            }
+            Block::Verdict { hit, text } => {
+                out.push(Line::default());
+                let st = if *hit { th.good } else { th.bad };
+                out.extend(super::panel::banner(*hit).iter().map(|r| Line::from(Span::styled(r.to_string(), st))));
+                out.extend(wrap(text, width).into_iter().map(|l| Line::from(Span::styled(l, st))));
+            }
+            Block::Matrix { .. } => out.extend(matrix(b, th, exact)),
+        }
+        out.push(Line::default());
+    }
+    out
+}
+
+fn matrix(b: &Block, th: &Theme, exact: bool) -> Vec<Line<'static>> {
+    let Block::Matrix { cols, rows, cells, marks, augmented } = b else { return Vec::new() };
+    let n = cells.first().map(|r| r.len()).unwrap_or(0);
+    let strs: Vec<Vec<String>> = cells
+        .iter()
+        .zip(marks)
+        .map(|(r, m)| r.iter().zip(m).map(|(v, mk)| if *mk == Mark::Pending { "·".to_string() } else { text::num(*v, exact) }).collect())
+        .collect();
+    let w: Vec<usize> = (0..n)
+        .map(|j| strs.iter().map(|r| r[j].chars().count()).chain(cols.get(j).map(|c| c.chars().count())).max().unwrap_or(1))
+        .collect();
+    let lab_w = rows.iter().map(|r| r.chars().count()).max().unwrap_or(0);
+    let mut out = Vec::new();
+    let mut head = vec![Span::raw(" ".repeat(lab_w + if lab_w > 0 { 3 } else { 2 }))];
+    for j in 0..n {
+        if *augmented && j + 1 == n {
+            head.push(Span::raw("  "));
+        }
+        let c = cols.get(j).cloned().unwrap_or_default();
+        head.push(Span::styled(format!("{c:>w$}", w = w[j]), th.dim));
+        head.push(Span::raw(" "));
+    }
+    out.push(Line::from(head));
+    let br = [("┌", "┐"), ("│", "│"), ("└", "┘")];
+    for (i, row) in strs.iter().enumerate() {
+        let (l, r) = br[i.min(2)];
+        let mut spans = Vec::new();
+        if lab_w > 0 {
+            spans.push(Span::styled(format!("{:<lab_w$} ", rows.get(i).cloned().unwrap_or_default()), th.key));
+        }
+        spans.push(Span::styled(format!("{l} "), th.dim));
+        for j in 0..n {
+            if *augmented && j + 1 == n {
+                spans.push(Span::styled("│ ".to_string(), th.dim));
+            }
+            let st = match marks[i][j] {
+                Mark::Pivot => th.pivot,
+                Mark::Changed => th.changed,
+                Mark::Pending => th.dim,
+                Mark::None => th.text,
+            };
+            spans.push(Span::styled(format!("{:>w$}", row[j], w = w[j]), st));
+            spans.push(Span::raw(" "));
+        }
+        spans.push(Span::styled(r.to_string(), th.dim));
+        out.push(Line::from(spans));
+    }
+    out
+}

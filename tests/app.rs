@@ -1,0 +1,289 @@
+//! `update`'s effect on the state, action by action, and the drawn screen on exact buffers.
+
+use glam::DVec3;
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use ratatui::buffer::Buffer;
+use ratatui::style::Color;
+use trisect::app::action::{Action, Axis};
+use trisect::app::{App, AppOptions, Focus, Mode, update};
+use trisect::render::{CellMode, ColorMode};
+use trisect::scene::{self, Bvh};
+
+fn assignment(size: (u16, u16)) -> App {
+    let s = scene::load("@assignment", &Default::default()).unwrap();
+    let bvh = Bvh::build(&s);
+    App::new(s, bvh, true, AppOptions { size, color: ColorMode::TrueColor, clock: false })
+}
+
+fn run(app: &mut App, cmd: &str) {
+    update(app, Action::Run(cmd.to_string()));
+}
+
+fn x(app: &App) -> [f64; 3] {
+    app.solution.as_ref().unwrap().x.unwrap()
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+}
+
+#[test]
+fn the_assignment_starts_as_specified() {
+    let app = assignment((100, 30));
+    assert_eq!(app.ray.origin, DVec3::new(0.0, -3.0, 2.0));
+    assert_eq!(app.ray.dir, DVec3::new(4.0, 4.0, 1.0));
+    assert_eq!(app.camera.eye, DVec3::new(0.0, 0.0, 10.0));
+    assert!(app.animating, "the animation starts on for the built-in scene");
+    assert_eq!(app.focus, Some(0));
+    let s = app.solution.as_ref().unwrap();
+    assert_eq!(s.system.a, [[-4.0, -2.0, 4.0], [0.0, -4.0, 4.0], [0.0, 0.0, 1.0]]);
+    assert_eq!(s.system.b, [-2.0, 1.0, -1.0]);
+    assert_eq!(x(&app), [0.125, -1.25, -1.0]);
+    assert!(!app.is_hit() && app.hit.is_none());
+}
+
+#[test]
+fn commands_set_the_ray_exactly_and_errors_are_shown() {
+    let mut app = assignment((100, 30));
+    run(&mut app, "ray 0,0,5 0,0,-1");
+    assert_eq!(x(&app), [0.25, 0.5, 4.0]);
+    assert!(app.is_hit());
+    assert_eq!(app.hit.unwrap().triangle, 0);
+    run(&mut app, "dir 1,2");
+    let m = app.message.clone().unwrap();
+    assert!(m.error && m.text.contains("expected three numbers"), "{m:?}");
+    assert_eq!(app.ray.dir, DVec3::new(0.0, 0.0, -1.0), "a bad command changes nothing");
+    run(&mut app, "origin 1,0,3");
+    assert_eq!(app.ray.origin, DVec3::new(1.0, 0.0, 3.0));
+    run(&mut app, "dir 0,0,0");
+    assert!(app.message.as_ref().unwrap().text.contains("zero"));
+}
+
+#[test]
+fn the_command_line_edits_and_remembers() {
+    let mut app = assignment((100, 30));
+    update(&mut app, Action::OpenCommand);
+    for c in "tri 0".chars() {
+        update(&mut app, Action::CommandInsert(c));
+    }
+    update(&mut app, Action::CommandSubmit);
+    assert_eq!(app.mode, Mode::Normal);
+    assert_eq!(app.focus_mode, Focus::Pinned(0));
+    update(&mut app, Action::OpenCommand);
+    update(&mut app, Action::CommandHistory(-1));
+    match &app.mode {
+        Mode::Command(l) => assert_eq!((l.text.as_str(), l.cursor), ("tri 0", 5)),
+        m => panic!("{m:?}"),
+    }
+    update(&mut app, Action::CommandCancel);
+    assert_eq!(app.mode, Mode::Normal);
+    run(&mut app, "tri 9");
+    assert!(app.message.as_ref().unwrap().error, "triangle 9 does not exist");
+}
+
+#[test]
+fn turning_keeps_the_length_of_d() {
+    let mut app = assignment((100, 30));
+    let len = app.ray.dir.length();
+    for _ in 0..7 {
+        update(&mut app, Action::Yaw(1.0));
+        update(&mut app, Action::Pitch(-1.0));
+    }
+    assert!(close(app.ray.dir.length(), len), "{} vs {len}", app.ray.dir.length());
+    // 36 coarse turns make a full circle.
+    update(&mut app, Action::ResetRay);
+    update(&mut app, Action::ToggleStep);
+    for _ in 0..36 {
+        update(&mut app, Action::Yaw(1.0));
+    }
+    assert!((app.ray.dir - DVec3::new(4.0, 4.0, 1.0)).length() < 1e-12, "{:?}", app.ray.dir);
+    // Pitch stops short of vertical instead of flipping over.
+    for _ in 0..40 {
+        update(&mut app, Action::Pitch(1.0));
+    }
+    assert!(app.ray.dir.y > 0.0 && app.ray.dir.x.hypot(app.ray.dir.z) > 0.0);
+}
+
+#[test]
+fn moving_r_uses_round_steps() {
+    let mut app = assignment((100, 30));
+    update(&mut app, Action::MoveWorld(Axis::X, 1.0));
+    assert_eq!(app.ray.origin, DVec3::new(0.05, -3.0, 2.0));
+    update(&mut app, Action::ToggleStep);
+    update(&mut app, Action::MoveWorld(Axis::Z, -1.0));
+    assert_eq!(app.ray.origin, DVec3::new(0.05, -3.0, 1.5));
+    update(&mut app, Action::ResetRay);
+    assert_eq!(app.ray, app.ray_home);
+}
+
+#[test]
+fn aiming_at_the_centroid_hits_it() {
+    let mut app = assignment((100, 30));
+    run(&mut app, "origin 0,0,5");
+    update(&mut app, Action::AimAtCentroid);
+    let [b, g, t] = x(&app);
+    assert!(close(b, 1.0 / 3.0) && close(g, 1.0 / 3.0) && t > 0.0, "{b} {g} {t}");
+    assert!(app.is_hit());
+    assert!(close(app.ray.dir.length(), DVec3::new(4.0, 4.0, 1.0).length()), "|d| is kept");
+}
+
+#[test]
+fn the_last_focus_stays_when_the_ray_misses_and_pins_hold() {
+    let s = trisect::generate::generate(&trisect::generate::GenKind::SharedEdge).unwrap();
+    let path = std::env::temp_dir().join(format!("trisect-app-{}.gltf", std::process::id()));
+    trisect::generate::write(&s, &path, trisect::generate::Container::GltfEmbedded).unwrap();
+    let scene = scene::load_path(&path, &Default::default()).unwrap();
+    let bvh = Bvh::build(&scene);
+    let mut app = App::new(scene, bvh, false, AppOptions { size: (100, 30), color: ColorMode::TrueColor, clock: false });
+    run(&mut app, "ray 0.8,0.8,1 0,0,-1");
+    assert_eq!(app.focus, Some(1));
+    run(&mut app, "ray 5,5,1 0,0,-1");
+    assert_eq!(app.hit, None);
+    assert_eq!(app.focus, Some(1), "the last focus stays on a miss");
+    update(&mut app, Action::FocusTriangle(0));
+    run(&mut app, "ray 0.8,0.8,1 0,0,-1");
+    assert_eq!(app.focus, Some(0), "a pinned focus stays while the ray moves");
+    update(&mut app, Action::FollowHit);
+    assert_eq!(app.focus, Some(1));
+    update(&mut app, Action::FocusStep(1));
+    assert_eq!(app.focus, Some(0), "stepping wraps around");
+    run(&mut app, "ray 0.5,0.5,1 0,0,-1");
+    update(&mut app, Action::FollowHit);
+    assert_eq!(app.focus, Some(0), "a ray through the shared edge goes to the lower index");
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn assignment_rules_accept_a_triangle_behind_the_origin() {
+    let mut app = assignment((100, 30));
+    run(&mut app, "ray 0,0,-5 0,0,-1");
+    assert!(!app.is_hit());
+    assert_eq!(x(&app)[2], -6.0);
+    update(&mut app, Action::ToggleAssignmentRules);
+    assert!(app.is_hit(), "t ≥ 0 ignored");
+    assert_eq!(app.hit.unwrap().t, -6.0);
+    run(&mut app, "rules standard");
+    assert!(!app.is_hit());
+}
+
+#[test]
+fn the_animation_turns_d_about_y_at_90_degrees_per_second() {
+    let mut app = assignment((100, 30));
+    update(&mut app, Action::Tick(30));
+    let d = app.ray.dir;
+    // 90° about +y maps (x, y, z) to (z, y, −x).
+    assert!((d - DVec3::new(1.0, 4.0, -4.0)).length() < 1e-12, "{d:?}");
+    assert_eq!(app.ticks, 30);
+    update(&mut app, Action::ToggleAnimation);
+    update(&mut app, Action::Tick(30));
+    assert_eq!(app.ray.dir, d, "ticks do nothing while stopped");
+}
+
+#[test]
+fn camera_actions_move_the_camera_and_reset_restores_it() {
+    let mut app = assignment((100, 30));
+    let home = app.camera;
+    update(&mut app, Action::Orbit(15.0, 0.0));
+    assert_ne!(app.camera.eye, home.eye);
+    assert!(close(app.camera.distance(), home.distance()), "orbiting keeps the distance");
+    update(&mut app, Action::Zoom(2.0));
+    assert!(close(app.camera.distance(), home.distance() / 2.0));
+    update(&mut app, Action::Pan(0.1, 0.0));
+    assert_ne!(app.camera.target, home.target);
+    update(&mut app, Action::ResetCamera);
+    assert_eq!(app.camera, home);
+    update(&mut app, Action::ToggleViewAlongRay);
+    assert_eq!(app.view_camera().eye, app.ray.origin);
+    run(&mut app, "cam 0,0,20 0,0,0 30");
+    assert_eq!(app.camera.eye, DVec3::new(0.0, 0.0, 20.0));
+    assert!(!app.view_along_ray);
+}
+
+#[test]
+fn the_viewport_follows_size_and_mode() {
+    let mut app = assignment((100, 30));
+    let w = app.cells.cols;
+    update(&mut app, Action::Resize(160, 48));
+    assert!(app.cells.cols > w, "{} vs {w}", app.cells.cols);
+    update(&mut app, Action::CycleRenderMode);
+    assert_eq!(app.cell_mode, CellMode::Braille);
+    let (view, fb) = app.framebuffer.as_ref().unwrap();
+    assert_eq!(fb.width, app.cells.cols * 2);
+    assert_eq!(view.height, app.cells.rows * 4);
+    update(&mut app, Action::TogglePanel);
+    assert_eq!(app.cells.cols, 160, "without the panel the viewport takes the width");
+}
+
+#[test]
+fn a_click_on_the_triangle_aims_the_ray_there() {
+    let mut app = assignment((100, 30));
+    run(&mut app, "origin 0,0,5");
+    // The triangle is at the centre of the viewport.
+    let cols = app.cells.cols as u16;
+    let rows = app.cells.rows as u16;
+    update(&mut app, Action::AimThroughCell(cols / 2, rows / 2));
+    assert!(app.is_hit(), "ray {:?}", app.ray);
+}
+
+fn draw(app: &App) -> Buffer {
+    let mut t = Terminal::new(TestBackend::new(app.size.0, app.size.1)).unwrap();
+    t.draw(|f| trisect::ui::draw(f, app)).unwrap();
+    t.backend().buffer().clone()
+}
+
+fn text(buf: &Buffer) -> String {
+    trisect::headless::buffer_text(buf)
+}
+
+#[test]
+fn the_panel_shows_the_starting_system_and_why_it_misses() {
+    let app = assignment((100, 30));
+    let t = text(&draw(&app));
+    for want in ["-4.000 -2.000 4.000", "0.000 -4.000 4.000", "0.000  0.000 1.000", "-2.000", "det A 16.000", "β 0.125", "γ -1.250", "t -1.000", "γ < 0: the ray passes outside edge ab", "✗ γ ≥ 0", "✓ β ≥ 0", "█▄ ▄█ █ ▄▀▀ ▄▀▀"] {
+        assert!(t.contains(want), "missing {want:?} in\n{t}");
+    }
+}
+
+#[test]
+fn the_panel_shows_a_hit() {
+    let mut app = assignment((100, 30));
+    run(&mut app, "ray 0,0,5 0,0,-1");
+    let t = text(&draw(&app));
+    for want in ["β 0.250", "γ 0.500", "t 4.000", "✓ t ≥ 0", "█ █ █ ▀█▀", "at (0.000, 0.000, 1.000)"] {
+        assert!(t.contains(want), "missing {want:?} in\n{t}");
+    }
+}
+
+fn reddish(c: Color) -> bool {
+    matches!(c, Color::Rgb(r, g, b) if r > 120 && r > 2 * g.max(b))
+}
+
+fn bluish(c: Color) -> bool {
+    matches!(c, Color::Rgb(r, g, b) if b > 100 && b > r + 40)
+}
+
+#[test]
+fn the_hit_triangle_is_red_and_others_blue() {
+    let mut app = assignment((100, 30));
+    run(&mut app, "ray 3,3,5 0,0,-1"); // misses: the triangle is blue
+    let buf = draw(&app);
+    let vp = trisect::app::layout::layout(100, 30, true).viewport;
+    let cell = |b: &Buffer| b.cell((vp.width / 2, vp.height / 2)).unwrap().clone();
+    let c = cell(&buf);
+    assert!(bluish(c.fg) || bluish(c.bg), "triangle centre {c:?} should be blue before a hit");
+    run(&mut app, "ray 0,0.5,5 0,0,-1");
+    let c = cell(&draw(&app));
+    assert!(reddish(c.fg) || reddish(c.bg), "triangle centre {c:?} should be red on a hit");
+}
+
+#[test]
+fn help_is_generated_from_the_keymap() {
+    let mut app = assignment((100, 40));
+    update(&mut app, Action::ToggleHelp);
+    let t = text(&draw(&app));
+    for b in trisect::app::keymap::normal().iter().take(12) {
+        assert!(t.contains(b.help), "help lacks {:?}", b.help);
+    }
+    assert!(t.contains("<Left> <Right>"), "keys with the same help are listed together:\n{t}");
+}
