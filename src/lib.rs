@@ -23,6 +23,7 @@ pub mod error;
 
 pub mod generate;
 pub mod geom;
+pub mod render;
 pub mod scene;
 
 pub use error::{Error, Result};

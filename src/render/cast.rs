@@ -1,0 +1,154 @@
+//! The expensive pass: one primary ray per pixel through the BVH, rows in parallel.
+//!
+//! Primary rays use [`Bvh::closest_hit`], the f64-verified query, rather than the f32
+//! `first_hit_f32`: the latter starts its traversal exactly at the scene box's entry, where
+//! obvhs' fixed near limit (1e−4 of the scene's half-size) culls leaves, so flat scenes seen
+//! face-on (the assignment's triangle) and faces lying on the bounding box (a cube) vanish or
+//! show their back. The exact query costs about 1.5× as much per ray and gives the same
+//! triangle as the maths panel, ties to the lowest index.
+//!
+//! Each pixel depends only on the view, the scene and its own coordinates, so the result is
+//! the same whatever rayon's split. The grid is found analytically (ray/plane), anti-aliased
+//! by the pixel's footprint on the plane (measured with the neighbouring pixels' rays, like a
+//! GPU's `fwidth`) and faded out where its lines would be closer together than a pixel.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::view::Lens;
+use super::{AMBIENT, Framebuffer, Grid, NO_TRIANGLE, View};
+use crate::geom::Ray;
+use crate::scene::bvh::Rules;
+use crate::scene::{Bvh, Scene};
+
+/// Renders the scene: per pixel the triangle seen, its distance, its shade and the grid's
+/// coverage in front of it. `bvh` must have been built from `scene` (as for
+/// [`Bvh::closest_hit`]). Any size (0×0 included), camera and scene is fine; a size beyond
+/// [`super::MAX_PIXELS`] gives an empty 0×0 framebuffer.
+pub fn render_scene(scene: &Scene, bvh: &Bvh, view: &View, grid: Option<&Grid>) -> Framebuffer {
+    let mut fb = Framebuffer::empty(view.width, view.height);
+    let w = fb.width;
+    if w == 0 || fb.height == 0 {
+        return fb;
+    }
+    let view = View { width: fb.width, height: fb.height, ..*view };
+    let lens = Lens::of(&view);
+    let grid = grid.and_then(GridPlane::new);
+    fb.tri
+        .par_chunks_mut(w)
+        .zip(fb.depth.par_chunks_mut(w))
+        .zip(fb.shade.par_chunks_mut(w))
+        .zip(fb.grid.par_chunks_mut(w))
+        .enumerate()
+        .for_each(|(y, (((tri, depth), shade), cover))| {
+            for x in 0..w {
+                let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                let (origin, dir) = lens.pixel_ray(px, py);
+                let mut far = f64::INFINITY;
+                if let Some((id, s)) = primary_hit(scene, bvh, origin, dir)
+                    && let Ok(id32) = u32::try_from(id)
+                    && id32 != NO_TRIANGLE
+                {
+                    far = s;
+                    tri[x] = id32;
+                    depth[x] = s as f32;
+                    shade[x] = lambert(scene, id, dir);
+                }
+                if let Some(g) = &grid {
+                    cover[x] = g.coverage(&lens, px, py, origin, dir, far);
+                }
+            }
+        });
+    fb
+}
+
+/// The first triangle along `origin + s·dir` (`dir` a unit vector) and its distance `s ≥ 0`.
+fn primary_hit(scene: &Scene, bvh: &Bvh, origin: DVec3, dir: DVec3) -> Option<(usize, f64)> {
+    let ray = Ray::new(origin, dir).ok()?;
+    let hit = bvh.closest_hit(scene, &ray, Rules::default())?;
+    // t is in units of the unit direction: a distance.
+    Some((hit.triangle, hit.t.max(0.0)))
+}
+
+/// Two-sided Lambert shade of triangle `id` seen along the unit direction `dir`, over the
+/// ambient floor; a degenerate triangle gets the floor.
+fn lambert(scene: &Scene, id: usize, dir: DVec3) -> u8 {
+    let cos = scene.triangle(id).normal().try_normalize().map_or(0.0, |n| n.dot(dir).abs().min(1.0));
+    let s = AMBIENT + (1.0 - AMBIENT) * cos;
+    (s * 255.0).round().clamp(0.0, 255.0) as u8
+}
+
+/// A validated grid: the plane axis, the two in-plane axes and the extent in cells.
+struct GridPlane {
+    axis: usize,
+    across: [usize; 2],
+    offset: f64,
+    center: DVec3,
+    spacing: f64,
+    half: f64,
+}
+
+impl GridPlane {
+    fn new(g: &Grid) -> Option<GridPlane> {
+        let across = match g.axis {
+            0 => [1, 2],
+            1 => [0, 2],
+            2 => [0, 1],
+            _ => return None,
+        };
+        let ok = g.spacing.is_finite() && g.spacing > 0.0 && g.offset.is_finite() && g.center.is_finite();
+        ok.then_some(GridPlane {
+            axis: g.axis,
+            across,
+            offset: g.offset,
+            center: g.center,
+            spacing: g.spacing,
+            half: g.half_count as f64,
+        })
+    }
+
+    /// The in-plane coordinates (in cells, relative to the centre) where the ray meets the
+    /// plane, and the distance along the unit ray; `None` when it does not ahead.
+    fn hit(&self, origin: DVec3, dir: DVec3) -> Option<([f64; 2], f64)> {
+        let dk = dir[self.axis];
+        if dk == 0.0 {
+            return None;
+        }
+        let t = (self.offset - origin[self.axis]) / dk;
+        if !(t > 0.0 && t.is_finite()) {
+            return None;
+        }
+        let q = origin + dir * t;
+        let cell = |a: usize| (q[a] - self.center[a]) / self.spacing;
+        Some(([cell(self.across[0]), cell(self.across[1])], t))
+    }
+
+    /// Coverage 0..=255 of the grid at the pixel centred at `(px, py)` whose ray is
+    /// `(origin, dir)`, when the grid is nearer than `far`.
+    fn coverage(&self, lens: &Lens, px: f64, py: f64, origin: DVec3, dir: DVec3, far: f64) -> u8 {
+        let Some((q, t)) = self.hit(origin, dir) else { return 0 };
+        if t >= far {
+            return 0;
+        }
+        // The footprint of the pixel on the plane, in cells, from its neighbours' rays; at
+        // the horizon a neighbour misses the plane and the grid is too dense to draw.
+        let (ox, dx) = lens.pixel_ray(px + 1.0, py);
+        let (oy, dy) = lens.pixel_ray(px, py + 1.0);
+        let (Some((qx, _)), Some((qy, _))) = (self.hit(ox, dx), self.hit(oy, dy)) else { return 0 };
+        let mut best: f64 = 0.0;
+        for k in 0..2 {
+            let other = 1 - k;
+            // Lines of constant coordinate k, spanning the square along the other axis.
+            let fw = (qx[k] - q[k]).abs() + (qy[k] - q[k]).abs();
+            let nearest = q[k].round();
+            if nearest.abs() > self.half || q[other].abs() > self.half || fw.is_nan() || fw <= 0.0 {
+                continue;
+            }
+            let dist = (q[k] - nearest).abs();
+            let line = (1.0 - dist / fw).clamp(0.0, 1.0);
+            let fade = (2.0 - 2.0 * fw).clamp(0.0, 1.0);
+            best = best.max(line * fade);
+        }
+        (best * 255.0).round() as u8
+    }
+}

@@ -1,0 +1,287 @@
+//! Colours: the palette in true colour, the terminal's colour depth, and nearest-colour
+//! mapping to the 256- and 16-colour palettes.
+//!
+//! Nearest means nearest in OKLab (a perceptual space): a dark red stays red instead of
+//! turning into black or grey. The conversion uses basic arithmetic only (the sRGB curve and
+//! the cube roots by Newton's method), so the choice is the same on every machine. The
+//! 256-colour mapping searches the 6×6×6 cube and the grey ramp (16..=255), never the first
+//! 16 entries, whose values depend on the terminal's theme.
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use ratatui::style::Color;
+
+/// A true-colour value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+impl Rgb {
+    /// Each channel times `k / 255`, rounded.
+    pub fn scale(self, k: u8) -> Rgb {
+        let f = |c: u8| ((c as u32 * k as u32 + 127) / 255) as u8;
+        Rgb(f(self.0), f(self.1), f(self.2))
+    }
+
+    /// `self` blended towards `other` by `k / 255` (0 = self, 255 = other), rounded.
+    pub fn mix(self, other: Rgb, k: u8) -> Rgb {
+        let f = |a: u8, b: u8| ((a as u32 * (255 - k as u32) + b as u32 * k as u32 + 127) / 255) as u8;
+        Rgb(f(self.0, other.0), f(self.1, other.1), f(self.2, other.2))
+    }
+
+    /// Relative luminance 0..=255 (Rec. 709 weights on the encoded values).
+    pub fn luma(self) -> u8 {
+        ((self.0 as u32 * 54 + self.1 as u32 * 183 + self.2 as u32 * 19 + 128) >> 8) as u8
+    }
+}
+
+/// Background: very dark grey.
+pub const BACKGROUND: Rgb = Rgb(18, 18, 22);
+/// Triangles other than the hit and the focus: blue, times the shade.
+pub const TRIANGLE: Rgb = Rgb(50, 100, 235);
+/// The hit triangle: red, times the shade.
+pub const HIT: Rgb = Rgb(235, 40, 40);
+/// The focus triangle when it is not the hit: a lighter cyan-blue, times the shade.
+pub const FOCUS: Rgb = Rgb(80, 200, 255);
+/// Grid lines at full coverage: dim grey.
+pub const GRID: Rgb = Rgb(85, 85, 95);
+/// The ray where it is visible: bright green.
+pub const RAY: Rgb = Rgb(40, 240, 40);
+/// The ray behind a surface: dim green.
+pub const RAY_HIDDEN: Rgb = Rgb(20, 105, 20);
+/// The ray origin: bright, pale green.
+pub const ORIGIN: Rgb = Rgb(190, 255, 190);
+/// The arrowhead: a lime yellow, so that the tip stands out from the ray's green.
+pub const ARROW: Rgb = Rgb(215, 255, 60);
+/// The hit point: white.
+pub const HIT_POINT: Rgb = Rgb(255, 255, 255);
+/// Focus triangle edges: yellow.
+pub const FOCUS_EDGE: Rgb = Rgb(250, 220, 50);
+/// The walkthrough's emphasis: magenta.
+pub const EMPHASIS: Rgb = Rgb(255, 60, 255);
+/// Gizmo X: a light red, brighter and paler than the hit red.
+pub const AXIS_X: Rgb = Rgb(255, 140, 140);
+/// Gizmo Y: a muted green, between the hidden and the visible ray's.
+pub const AXIS_Y: Rgb = Rgb(120, 185, 120);
+/// Gizmo Z: a light blue, brighter and paler than the triangles' blue.
+pub const AXIS_Z: Rgb = Rgb(130, 160, 255);
+
+/// Colour depth of the terminal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ColorMode {
+    /// 24-bit colour.
+    #[default]
+    TrueColor,
+    /// The xterm 256-colour palette.
+    Ansi256,
+    /// The 16 named ANSI colours.
+    Ansi16,
+    /// No colour: fg and bg are [`Color::Reset`]; characters carry the picture.
+    Mono,
+}
+
+impl ColorMode {
+    /// From the environment: `no_color` (NO_COLOR set and non-empty) → Mono;
+    /// `COLORTERM` = `truecolor` or `24bit` → TrueColor; `TERM` containing `256color` →
+    /// Ansi256; `TERM` = `dumb` → Mono; otherwise Ansi16.
+    pub fn detect(colorterm: Option<&str>, term: Option<&str>, no_color: bool) -> ColorMode {
+        if no_color {
+            return ColorMode::Mono;
+        }
+        if let Some(ct) = colorterm {
+            let ct = ct.trim().to_ascii_lowercase();
+            if ct == "truecolor" || ct == "24bit" {
+                return ColorMode::TrueColor;
+            }
+        }
+        match term.map(|t| t.trim().to_ascii_lowercase()) {
+            Some(t) if t.contains("256color") => ColorMode::Ansi256,
+            Some(t) if t == "dumb" => ColorMode::Mono,
+            _ => ColorMode::Ansi16,
+        }
+    }
+
+    /// The terminal colour for a true-colour value in this mode.
+    pub fn map(self, c: Rgb) -> Color {
+        match self {
+            ColorMode::TrueColor => Color::Rgb(c.0, c.1, c.2),
+            ColorMode::Ansi256 => Color::Indexed(nearest_256(c)),
+            ColorMode::Ansi16 => nearest_16(c),
+            ColorMode::Mono => Color::Reset,
+        }
+    }
+}
+
+/// [`ColorMode::map`] with a cache, for one encoding pass (a frame has few distinct colours).
+pub(crate) struct Mapper {
+    mode: ColorMode,
+    cache: HashMap<Rgb, Color>,
+}
+
+impl Mapper {
+    pub fn new(mode: ColorMode) -> Mapper {
+        Mapper { mode, cache: HashMap::new() }
+    }
+
+    pub fn map(&mut self, c: Rgb) -> Color {
+        match self.mode {
+            ColorMode::TrueColor | ColorMode::Mono => self.mode.map(c),
+            mode => *self.cache.entry(c).or_insert_with(|| mode.map(c)),
+        }
+    }
+}
+
+/// The xterm value of palette entry 16..=255.
+pub fn xterm_rgb(index: u8) -> Rgb {
+    const LEVELS: [u8; 6] = [0, 95, 135, 175, 215, 255];
+    match index {
+        0..=15 => ANSI16[index as usize].1,
+        16..=231 => {
+            let i = index - 16;
+            Rgb(LEVELS[(i / 36) as usize], LEVELS[(i / 6 % 6) as usize], LEVELS[(i % 6) as usize])
+        }
+        _ => {
+            let g = 8 + 10 * (index - 232);
+            Rgb(g, g, g)
+        }
+    }
+}
+
+/// The 16 named colours with xterm's default values.
+pub const ANSI16: [(Color, Rgb); 16] = [
+    (Color::Black, Rgb(0, 0, 0)),
+    (Color::Red, Rgb(205, 0, 0)),
+    (Color::Green, Rgb(0, 205, 0)),
+    (Color::Yellow, Rgb(205, 205, 0)),
+    (Color::Blue, Rgb(0, 0, 238)),
+    (Color::Magenta, Rgb(205, 0, 205)),
+    (Color::Cyan, Rgb(0, 205, 205)),
+    (Color::Gray, Rgb(229, 229, 229)),
+    (Color::DarkGray, Rgb(127, 127, 127)),
+    (Color::LightRed, Rgb(255, 0, 0)),
+    (Color::LightGreen, Rgb(0, 255, 0)),
+    (Color::LightYellow, Rgb(255, 255, 0)),
+    (Color::LightBlue, Rgb(92, 92, 255)),
+    (Color::LightMagenta, Rgb(255, 0, 255)),
+    (Color::LightCyan, Rgb(0, 255, 255)),
+    (Color::White, Rgb(255, 255, 255)),
+];
+
+type Lab = [f64; 3];
+
+fn nearest_256(c: Rgb) -> u8 {
+    static TABLE: OnceLock<Vec<Lab>> = OnceLock::new();
+    let table = TABLE.get_or_init(|| (16..=255u8).map(|i| oklab(xterm_rgb(i))).collect());
+    16 + argmin(table, oklab(c)) as u8
+}
+
+fn nearest_16(c: Rgb) -> Color {
+    static TABLE: OnceLock<Vec<Lab>> = OnceLock::new();
+    let table = TABLE.get_or_init(|| ANSI16.iter().map(|(_, rgb)| oklab(*rgb)).collect());
+    ANSI16[argmin(table, oklab(c))].0
+}
+
+/// The index of the entry nearest to `p` (the first on a tie).
+fn argmin(table: &[Lab], p: Lab) -> usize {
+    let mut best = (f64::INFINITY, 0);
+    for (i, q) in table.iter().enumerate() {
+        let d = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+        if d < best.0 {
+            best = (d, i);
+        }
+    }
+    best.1
+}
+
+/// sRGB to OKLab (Björn Ottosson's matrices).
+fn oklab(c: Rgb) -> Lab {
+    let lin = linear_table();
+    let (r, g, b) = (lin[c.0 as usize], lin[c.1 as usize], lin[c.2 as usize]);
+    let l = cbrt(0.4122214708 * r + 0.5363325363 * g + 0.0514459929 * b);
+    let m = cbrt(0.2119034982 * r + 0.6806995451 * g + 0.1073969566 * b);
+    let s = cbrt(0.0883024619 * r + 0.2817188376 * g + 0.6299787005 * b);
+    [
+        0.2104542553 * l + 0.7936177850 * m - 0.0040720468 * s,
+        1.9779984951 * l - 2.4285922050 * m + 0.4505937099 * s,
+        0.0259040371 * l + 0.7827717662 * m - 0.8086757660 * s,
+    ]
+}
+
+/// The sRGB transfer curve decoded for each 8-bit value: `((v + 0.055) / 1.055)^2.4`,
+/// computed as `x² · ⁵√(x²)`.
+fn linear_table() -> &'static [f64; 256] {
+    static TABLE: OnceLock<[f64; 256]> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = [0.0; 256];
+        for (i, v) in t.iter_mut().enumerate() {
+            let c = i as f64 / 255.0;
+            *v = if c <= 0.04045 {
+                c / 12.92
+            } else {
+                let x = (c + 0.055) / 1.055;
+                let x2 = x * x;
+                x2 * fifth_root(x2)
+            };
+        }
+        t
+    })
+}
+
+/// The fifth root of `a` in [0, 1] by Newton's method from 1 (monotone convergence).
+fn fifth_root(a: f64) -> f64 {
+    if a <= 0.0 {
+        return 0.0;
+    }
+    let mut y = 1.0f64;
+    for _ in 0..200 {
+        let y2 = y * y;
+        let next = (4.0 * y + a / (y2 * y2)) / 5.0;
+        if next >= y {
+            break;
+        }
+        y = next;
+    }
+    y
+}
+
+/// The cube root of `a` ≥ 0 (an exponent-bits guess, then Newton's method).
+fn cbrt(a: f64) -> f64 {
+    if a <= 0.0 {
+        return 0.0;
+    }
+    let mut y = f64::from_bits(a.to_bits() / 3 + 0x2A9F_7893_782D_A1CE);
+    for _ in 0..6 {
+        y = (2.0 * y + a / (y * y)) / 3.0;
+    }
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arithmetic_roots_match_libm() {
+        for i in 0..=1000 {
+            let a = i as f64 / 1000.0;
+            assert!((cbrt(a) - a.cbrt()).abs() < 1e-14, "cbrt({a}) = {} vs {}", cbrt(a), a.cbrt());
+        }
+        for i in 0..=255 {
+            let c = i as f64 / 255.0;
+            let exact = if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
+            let got = linear_table()[i];
+            assert!((got - exact).abs() < 1e-12, "linear({i}) = {got} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn palette_entries_map_to_themselves() {
+        for i in 16..=255u8 {
+            let c = xterm_rgb(i);
+            assert_eq!(xterm_rgb(nearest_256(c)), c, "entry {i} = {c:?}");
+        }
+        for (color, rgb) in ANSI16 {
+            assert_eq!(nearest_16(rgb), color, "{rgb:?}");
+        }
+    }
+}
