@@ -56,7 +56,11 @@ impl<W: io::Write> Resizable for ratatui::backend::CrosstermBackend<W> {
 }
 
 /// Applies one event to the app (and, for resizes, the backend).
-pub fn apply<B: Backend + Resizable>(terminal: &mut Terminal<B>, app: &mut App, ev: Event) -> Result<(), B::Error> {
+pub fn apply<B: Backend + Resizable>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    ev: Event,
+) -> Result<(), B::Error> {
     match ev {
         Event::Key(k) => {
             if let Some(a) = keymap::action_for(app, &k) {
@@ -92,8 +96,7 @@ where
     let err = io::Error::other;
     terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
     app.dirty = false;
-    loop {
-        let Some(first) = events.next(app.animating)? else { break };
+    while let Some(first) = events.next(app.animating)? {
         let mut next = Some(first);
         // Absorb a burst: apply everything already waiting, then draw once.
         while let Some(ev) = next {

@@ -117,15 +117,20 @@ pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
     let assignment = run.scene == "@assignment";
     let app_opts = AppOptions { size: run.size, color: run.color, clock: false };
     let mut app = App::new(scene, bvh, assignment, app_opts);
-    let mut terminal = Terminal::new(TestBackend::new(run.size.0, run.size.1)).map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
+    let mut terminal = Terminal::new(TestBackend::new(run.size.0, run.size.1))
+        .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
     let mut frames: Vec<String> = Vec::new();
     let format = run.format;
     let mut events = ScriptEvents { items: run.items.clone().into_iter() };
     let dumps = run.items.iter().filter(|i| **i == ScriptItem::Dump).count();
-    driver::run(&mut terminal, &mut app, &mut events, |t, app| frames.push(frame(t.backend().buffer(), app, format, frames.len() + 1)))
-        .map_err(|e| Error::io("script", e))?;
+    driver::run(&mut terminal, &mut app, &mut events, |t, app| {
+        frames.push(frame(t.backend().buffer(), app, format, frames.len() + 1))
+    })
+    .map_err(|e| Error::io("script", e))?;
     if dumps == 0 {
-        terminal.draw(|f| crate::ui::draw(f, &app)).map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
+        terminal
+            .draw(|f| crate::ui::draw(f, &app))
+            .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
         frames.push(frame(terminal.backend().buffer(), &app, format, 1));
     }
     Ok(join_frames(&frames, format))
@@ -159,7 +164,13 @@ fn frame(buf: &Buffer, app: &App, format: ScriptFormat, n: usize) -> String {
 
 /// The state at a dump: `cast --format json`'s object plus the camera and the view.
 pub fn state_json(app: &App) -> serde_json::Value {
-    let report = CastReport { ray: app.ray, rules: app.rules, closest: app.hit, focus: app.focus, solution: app.solution.clone() };
+    let report = CastReport {
+        ray: app.ray,
+        rules: app.rules,
+        closest: app.hit,
+        focus: app.focus,
+        solution: app.solution.clone(),
+    };
     let mut v = report.to_json(&app.scene);
     let cam = app.view_camera();
     let fov = match cam.projection {
@@ -177,7 +188,9 @@ pub fn state_json(app: &App) -> serde_json::Value {
     v["animating"] = serde_json::json!(app.animating);
     v["ticks"] = serde_json::json!(app.ticks);
     v["walkthrough"] = match &app.walkthrough {
-        Some(w) => serde_json::json!({"step": w.index + 1, "steps": w.pages.len(), "title": w.page().map(|p| p.title.clone())}),
+        Some(w) => {
+            serde_json::json!({"step": w.index + 1, "steps": w.pages.len(), "title": w.page().map(|p| p.title.clone())})
+        }
         None => serde_json::Value::Null,
     };
     v
@@ -312,7 +325,8 @@ impl Snapshot {
         };
         let color = parse_color(&field("color", 5)?).map_err(|e: String| bad(5, e.as_str()))?;
         let script = field("script", 6)?;
-        let items = input::parse_script(&script).map_err(|e| bad(6, &format!("script column {}: {}", e.column, e.message)))?;
+        let items = input::parse_script(&script)
+            .map_err(|e| bad(6, &format!("script column {}: {}", e.column, e.message)))?;
         let output: String = lines.collect();
         Ok(Snapshot { run: ScriptRun { scene, items, size, format, color }, output })
     }
@@ -362,7 +376,9 @@ pub fn snapshot_files(args: &[String]) -> Result<Vec<PathBuf>> {
                 .map_err(|e| Error::io(dir.display(), e))?
                 .filter_map(|e| e.ok())
                 .map(|e| e.path())
-                .filter(|p| p.is_file() && p.file_name().is_some_and(|n| glob_match(&pattern, &n.to_string_lossy())))
+                .filter(|p| {
+                    p.is_file() && p.file_name().is_some_and(|n| glob_match(&pattern, &n.to_string_lossy()))
+                })
                 .collect();
             found.sort();
             if found.is_empty() {
@@ -377,8 +393,11 @@ pub fn snapshot_files(args: &[String]) -> Result<Vec<PathBuf>> {
 }
 
 fn collect_dir(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
-    let mut entries: Vec<PathBuf> =
-        std::fs::read_dir(dir).map_err(|e| Error::io(dir.display(), e))?.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| Error::io(dir.display(), e))?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .collect();
     entries.sort();
     for p in entries {
         if p.is_dir() {
@@ -423,16 +442,23 @@ pub fn run_script_command(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
         return check(&args, opts);
     }
     let items = match (&args.keys, &args.script) {
-        (Some(k), _) => input::parse_script(k).map_err(|e| Error::BadInput { location: "--keys".into(), message: e.to_string() })?,
+        (Some(k), _) => input::parse_script(k)
+            .map_err(|e| Error::BadInput { location: "--keys".into(), message: e.to_string() })?,
         (None, Some(f)) => {
-            let text = std::fs::read_to_string(f)
-                .map_err(|e| Error::BadInput { location: f.display().to_string(), message: format!("cannot read: {e}") })?;
+            let text = std::fs::read_to_string(f).map_err(|e| Error::BadInput {
+                location: f.display().to_string(),
+                message: format!("cannot read: {e}"),
+            })?;
             input::parse_script(&text).map_err(|e| Error::BadInput {
                 location: format!("{}:{}:{}", f.display(), e.line, e.column),
                 message: e.message.clone(),
             })?
         }
-        (None, None) => return Err(Error::Usage("script: give --keys KEYS or --script FILE (or --check SNAPSHOT)".into())),
+        (None, None) => {
+            return Err(Error::Usage(
+                "script: give --keys KEYS or --script FILE (or --check SNAPSHOT)".into(),
+            ));
+        }
     };
     let run_spec = ScriptRun {
         scene: args.scene.clone().unwrap_or_else(|| "@assignment".into()),
@@ -451,7 +477,8 @@ pub fn run_script_command(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
     match &args.update {
         Some(path) => {
             let snap = Snapshot { run: run_spec, output };
-            crate::fsx::write_atomic(path, snap.to_text().as_bytes(), true).map_err(|e| Error::io(path.display(), e))?;
+            crate::fsx::write_atomic(path, snap.to_text().as_bytes(), true)
+                .map_err(|e| Error::io(path.display(), e))?;
             eprintln!("wrote {}", path.display());
             Ok(())
         }
@@ -486,9 +513,18 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
         }
     }
     if files.len() > 1 || !failed.is_empty() {
-        eprintln!("checked {} snapshots: {} ok, {} differ", files.len(), files.len() - failed.len(), failed.len());
+        eprintln!(
+            "checked {} snapshots: {} ok, {} differ",
+            files.len(),
+            files.len() - failed.len(),
+            failed.len()
+        );
     }
-    if failed.is_empty() { Ok(()) } else { Err(Error::CheckFailed(format!("snapshot differs: {}", failed.join(", ")))) }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::CheckFailed(format!("snapshot differs: {}", failed.join(", "))))
+    }
 }
 
 #[cfg(test)]

@@ -123,7 +123,9 @@ impl fmt::Display for Key {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let m = self.mods;
         let plain_char = match self.code {
-            KeyCode::Char(c) if !m.ctrl && !m.alt && !m.shift && c != '<' && c != ' ' && !c.is_control() => Some(c),
+            KeyCode::Char(c) if !m.ctrl && !m.alt && !m.shift && c != '<' && c != ' ' && !c.is_control() => {
+                Some(c)
+            }
             _ => None,
         };
         if let Some(c) = plain_char {
@@ -180,8 +182,7 @@ impl FromStr for Key {
 fn parse_bracketed(inner: &str) -> Result<Key, KeyError> {
     let mut mods = Mods::default();
     let mut rest = inner;
-    loop {
-        let Some((prefix, tail)) = rest.split_once('-') else { break };
+    while let Some((prefix, tail)) = rest.split_once('-') {
         if tail.is_empty() {
             break; // `<C-->` is Ctrl and '-'
         }
@@ -279,11 +280,9 @@ pub fn parse_script(text: &str) -> Result<Vec<ScriptItem>, ScriptError> {
             let c = chars[i];
             let err = |col: usize, message: String| ScriptError { line: ln + 1, column: col + 1, message };
             if c == '<' {
-                let close = chars[i..]
-                    .iter()
-                    .position(|&x| x == '>')
-                    .map(|p| p + i)
-                    .ok_or_else(|| err(i, "'<' without a closing '>' (write <lt> for a literal '<')".into()))?;
+                let close = chars[i..].iter().position(|&x| x == '>').map(|p| p + i).ok_or_else(|| {
+                    err(i, "'<' without a closing '>' (write <lt> for a literal '<')".into())
+                })?;
                 // `<C->>` style: a '>' right after a '-' prefix belongs to the key.
                 let close = if close + 1 < chars.len() && chars[close + 1] == '>' && chars[close - 1] == '-' {
                     close + 1
@@ -344,7 +343,26 @@ mod tests {
 
     #[test]
     fn keys_round_trip() {
-        for s in ["a", "A", ":", "<Left>", "<S-Up>", "<C-c>", "<Esc>", "<Enter>", "<Space>", "<Tab>", "<BackTab>", "<A-x>", "<F5>", "<lt>", "<C-minus>", ">", "-", "<C-A-Del>"] {
+        for s in [
+            "a",
+            "A",
+            ":",
+            "<Left>",
+            "<S-Up>",
+            "<C-c>",
+            "<Esc>",
+            "<Enter>",
+            "<Space>",
+            "<Tab>",
+            "<BackTab>",
+            "<A-x>",
+            "<F5>",
+            "<lt>",
+            "<C-minus>",
+            ">",
+            "-",
+            "<C-A-Del>",
+        ] {
             let k: Key = s.parse().unwrap();
             assert_eq!(k.to_string().parse::<Key>().unwrap(), k, "{s} → {k}");
         }
@@ -362,13 +380,17 @@ mod tests {
 
     #[test]
     fn scripts_parse_with_positions() {
-        let items = parse_script("# comment\n:ray 0,0,5 0,0,-1<Enter><dump>\n<tick:3><resize:80x24>a").unwrap();
+        let items =
+            parse_script("# comment\n:ray 0,0,5 0,0,-1<Enter><dump>\n<tick:3><resize:80x24>a").unwrap();
         assert_eq!(items[0], ScriptItem::Key(Key::char(':')));
         assert_eq!(items[4], ScriptItem::Key(Key::char(' ')));
         assert!(items.contains(&ScriptItem::Dump));
         assert!(items.contains(&ScriptItem::Tick(3)));
         assert!(items.contains(&ScriptItem::Resize(80, 24)));
-        assert_eq!(format_script(&items), ":ray<Space>0,0,5<Space>0,0,-1<Enter><dump><tick:3><resize:80x24>a");
+        assert_eq!(
+            format_script(&items),
+            ":ray<Space>0,0,5<Space>0,0,-1<Enter><dump><tick:3><resize:80x24>a"
+        );
         assert_eq!(parse_script(&format_script(&items)).unwrap(), items);
         let e = parse_script("ab\ncd<Nope>").unwrap_err();
         assert_eq!((e.line, e.column), (2, 3));

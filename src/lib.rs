@@ -19,26 +19,24 @@
 //! assert_eq!((hit.beta, hit.gamma, hit.t), (0.25, 0.5, 4.0));
 //! ```
 
-pub mod error;
-
-pub mod generate;
-pub mod geom;
-pub mod render;
-pub mod scene;
-
-pub use error::{Error, Result};
+pub mod app;
 pub mod batch;
 pub mod cli;
+pub mod driver;
+pub mod error;
 pub mod fmt;
+pub mod fsx;
+pub mod generate;
+pub mod geom;
+pub mod headless;
+pub mod input;
 pub mod inspect;
+pub mod progress;
 pub mod render;
 pub mod report;
-pub mod input;
-pub mod app;
-pub mod driver;
-pub mod fsx;
-pub mod headless;
-pub mod progress;
+pub mod scene;
 pub mod term;
 pub mod ui;
 pub mod walkthrough;
+
+pub use error::{Error, Result};

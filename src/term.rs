@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use ratatui::crossterm::event::{
-    self, DisableMouseCapture, EnableMouseCapture, Event as CtEvent, KeyCode as CtKey, KeyEventKind, KeyModifiers,
-    MouseButton, MouseEventKind,
+    self, DisableMouseCapture, EnableMouseCapture, Event as CtEvent, KeyCode as CtKey, KeyEventKind,
+    KeyModifiers, MouseButton, MouseEventKind,
 };
 use ratatui::crossterm::execute;
 
@@ -59,7 +59,9 @@ impl TerminalEvents {
 
     fn convert(ev: CtEvent) -> Option<Event> {
         match ev {
-            CtEvent::Key(k) if k.kind != KeyEventKind::Release => convert_key(k.code, k.modifiers).map(Event::Key),
+            CtEvent::Key(k) if k.kind != KeyEventKind::Release => {
+                convert_key(k.code, k.modifiers).map(Event::Key)
+            }
             CtEvent::Mouse(m) => match m.kind {
                 MouseEventKind::Down(MouseButton::Left) => Some(Event::Click(m.column, m.row)),
                 MouseEventKind::ScrollUp => Some(Event::Wheel(1)),

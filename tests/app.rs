@@ -135,7 +135,12 @@ fn the_last_focus_stays_when_the_ray_misses_and_pins_hold() {
     trisect::generate::write(&s, &path, trisect::generate::Container::GltfEmbedded).unwrap();
     let scene = scene::load_path(&path, &Default::default()).unwrap();
     let bvh = Bvh::build(&scene);
-    let mut app = App::new(scene, bvh, false, AppOptions { size: (100, 30), color: ColorMode::TrueColor, clock: false });
+    let mut app = App::new(
+        scene,
+        bvh,
+        false,
+        AppOptions { size: (100, 30), color: ColorMode::TrueColor, clock: false },
+    );
     run(&mut app, "ray 0.8,0.8,1 0,0,-1");
     assert_eq!(app.focus, Some(1));
     run(&mut app, "ray 5,5,1 0,0,-1");
@@ -240,7 +245,20 @@ fn text(buf: &Buffer) -> String {
 fn the_panel_shows_the_starting_system_and_why_it_misses() {
     let app = assignment((100, 30));
     let t = text(&draw(&app));
-    for want in ["-4.000 -2.000 4.000", "0.000 -4.000 4.000", "0.000  0.000 1.000", "-2.000", "det A 16.000", "β 0.125", "γ -1.250", "t -1.000", "γ < 0: the ray passes outside edge ab", "✗ γ ≥ 0", "✓ β ≥ 0", "█▄ ▄█ █ ▄▀▀ ▄▀▀"] {
+    for want in [
+        "-4.000 -2.000 4.000",
+        "0.000 -4.000 4.000",
+        "0.000  0.000 1.000",
+        "-2.000",
+        "det A 16.000",
+        "β 0.125",
+        "γ -1.250",
+        "t -1.000",
+        "γ < 0: the ray passes outside edge ab",
+        "✗ γ ≥ 0",
+        "✓ β ≥ 0",
+        "█▄ ▄█ █ ▄▀▀ ▄▀▀",
+    ] {
         assert!(t.contains(want), "missing {want:?} in\n{t}");
     }
 }
@@ -250,7 +268,8 @@ fn the_panel_shows_a_hit() {
     let mut app = assignment((100, 30));
     run(&mut app, "ray 0,0,5 0,0,-1");
     let t = text(&draw(&app));
-    for want in ["β 0.250", "γ 0.500", "t 4.000", "✓ t ≥ 0", "█ █ █ ▀█▀", "at (0.000, 0.000, 1.000)"] {
+    for want in ["β 0.250", "γ 0.500", "t 4.000", "✓ t ≥ 0", "█ █ █ ▀█▀", "at (0.000, 0.000, 1.000)"]
+    {
         assert!(t.contains(want), "missing {want:?} in\n{t}");
     }
 }
@@ -260,7 +279,7 @@ fn reddish(c: Color) -> bool {
 }
 
 fn bluish(c: Color) -> bool {
-    matches!(c, Color::Rgb(r, g, b) if b > 100 && b > r + 40)
+    matches!(c, Color::Rgb(r, _, b) if b > 100 && b > r + 40)
 }
 
 #[test]

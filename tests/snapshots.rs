@@ -35,7 +35,10 @@ fn assignment_start_at_three_sizes() {
 
 #[test]
 fn assignment_after_aiming_to_a_hit() {
-    insta::assert_snapshot!("assignment_hit_100x30", text("@assignment", ":ray 0,0,5 0,0,-1<Enter>", (100, 30)));
+    insta::assert_snapshot!(
+        "assignment_hit_100x30",
+        text("@assignment", ":ray 0,0,5 0,0,-1<Enter>", (100, 30))
+    );
 }
 
 #[test]
@@ -64,7 +67,10 @@ fn each_render_mode() {
 
 #[test]
 fn ansi_keeps_the_colours() {
-    insta::assert_snapshot!("assignment_hit_ansi_80x24", shot("@assignment", ":ray 0,0.5,5 0,0,-1<Enter>", (80, 24), ScriptFormat::Ansi));
+    insta::assert_snapshot!(
+        "assignment_hit_ansi_80x24",
+        shot("@assignment", ":ray 0,0.5,5 0,0,-1<Enter>", (80, 24), ScriptFormat::Ansi)
+    );
 }
 
 #[test]
@@ -82,7 +88,10 @@ fn other_scenes() {
 
 #[test]
 fn json_state_at_each_dump() {
-    insta::assert_snapshot!("assignment_json", shot("@assignment", "<dump>:ray 0,0,5 0,0,-1<Enter><dump>", (100, 30), ScriptFormat::Json));
+    insta::assert_snapshot!(
+        "assignment_json",
+        shot("@assignment", "<dump>:ray 0,0,5 0,0,-1<Enter><dump>", (100, 30), ScriptFormat::Json)
+    );
 }
 
 #[test]

@@ -76,7 +76,10 @@ pub fn parse(line: &str) -> Result<Command, String> {
         "q" | "quit" | "q!" => act(Action::Quit),
         "help" | "h" => act(Action::ToggleHelp),
         "ray" => match args.as_slice() {
-            [o, d] => Ok(Command::Actions(vec![Action::SetRay { origin: vec3(o, ":ray origin")?, dir: vec3(d, ":ray direction")? }])),
+            [o, d] => Ok(Command::Actions(vec![Action::SetRay {
+                origin: vec3(o, ":ray origin")?,
+                dir: vec3(d, ":ray direction")?,
+            }])),
             _ => Err(format!(":ray takes an origin and a direction, e.g. {}", example("ray"))),
         },
         "origin" | "o" => act(Action::SetOrigin(vec3(one("origin")?, ":origin")?)),
@@ -151,7 +154,9 @@ pub fn parse(line: &str) -> Result<Command, String> {
         "color" | "colour" => Ok(Command::Color(one("color")?.to_string())),
         "grid" => Ok(Command::Set(Setting::Grid, on_off(args.first().copied(), "grid")?)),
         "panel" => Ok(Command::Set(Setting::Panel, on_off(args.first().copied(), "panel")?)),
-        "walk" | "walkthrough" => Ok(Command::Set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?)),
+        "walk" | "walkthrough" => {
+            Ok(Command::Set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?))
+        }
         "fractions" => Ok(Command::Set(Setting::Fractions, on_off(args.first().copied(), "fractions")?)),
         "export" | "export!" => {
             let path = rest.to_string();
@@ -186,20 +191,30 @@ mod tests {
     fn commands_parse() {
         assert_eq!(
             parse("ray 0,-3,2 4,4,1").unwrap(),
-            Command::Actions(vec![Action::SetRay { origin: DVec3::new(0.0, -3.0, 2.0), dir: DVec3::new(4.0, 4.0, 1.0) }])
+            Command::Actions(vec![Action::SetRay {
+                origin: DVec3::new(0.0, -3.0, 2.0),
+                dir: DVec3::new(4.0, 4.0, 1.0)
+            }])
         );
         assert_eq!(parse("tri 17").unwrap(), Command::Actions(vec![Action::FocusTriangle(17)]));
         assert_eq!(parse("tri 1/0/0/5").unwrap(), Command::TriangleByOrigin([1, 0, 0, 5]));
         assert_eq!(parse("rules assignment").unwrap(), Command::Set(Setting::AssignmentRules, Some(true)));
         assert_eq!(
             parse("cam 0,0,10 0,0,0 60").unwrap(),
-            Command::Actions(vec![Action::SetCamera { eye: DVec3::new(0.0, 0.0, 10.0), target: DVec3::ZERO, fov: Some(60.0) }])
+            Command::Actions(vec![Action::SetCamera {
+                eye: DVec3::new(0.0, 0.0, 10.0),
+                target: DVec3::ZERO,
+                fov: Some(60.0)
+            }])
         );
     }
 
     #[test]
     fn errors_are_clear() {
-        assert_eq!(parse("ray 1,2,3").unwrap_err(), ":ray takes an origin and a direction, e.g. :ray 0,-3,2 4,4,1");
+        assert_eq!(
+            parse("ray 1,2,3").unwrap_err(),
+            ":ray takes an origin and a direction, e.g. :ray 0,-3,2 4,4,1"
+        );
         assert_eq!(parse("frob").unwrap_err(), ":frob: unknown command (type :help for the list)");
         assert!(parse("dir 1,2").unwrap_err().contains("expected three numbers"));
         assert!(parse("cam 1,1,1 1,1,1").unwrap_err().contains("must differ"));

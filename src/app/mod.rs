@@ -157,12 +157,17 @@ impl App {
     /// animation (SPEC §4), otherwise everything is framed on the scene.
     pub fn new(scene: Scene, bvh: Bvh, assignment: bool, opts: AppOptions) -> App {
         let (ray, camera, grid, scale) = if assignment {
-            let ray = Ray::new(builtin::ASSIGNMENT_ORIGIN, builtin::ASSIGNMENT_DIR).expect("the assignment ray is valid");
-            let cam = Camera::perspective(builtin::ASSIGNMENT_EYE, builtin::ASSIGNMENT_TARGET, builtin::ASSIGNMENT_FOV_DEGREES);
+            let ray = Ray::new(builtin::ASSIGNMENT_ORIGIN, builtin::ASSIGNMENT_DIR)
+                .expect("the assignment ray is valid");
+            let cam = Camera::perspective(
+                builtin::ASSIGNMENT_EYE,
+                builtin::ASSIGNMENT_TARGET,
+                builtin::ASSIGNMENT_FOV_DEGREES,
+            );
             let grid = Grid { axis: 2, offset: 0.0, center: DVec3::ZERO, spacing: 1.0, half_count: 10 };
             (ray, cam, Some(grid), 5.0)
         } else {
-            default_view(&scene)
+            default_view(&scene, &bvh)
         };
         let cell_mode = if opts.color == ColorMode::Mono { CellMode::Ascii } else { CellMode::HalfBlock };
         let mut app = App {
@@ -215,7 +220,8 @@ impl App {
     pub fn view_camera(&self) -> Camera {
         if self.view_along_ray {
             let dir = self.ray.dir.normalize();
-            let mut cam = Camera::perspective(self.ray.origin, self.ray.origin + dir * self.scale.max(1e-30), 60.0);
+            let mut cam =
+                Camera::perspective(self.ray.origin, self.ray.origin + dir * self.scale.max(1e-30), 60.0);
             // Keep "up" sensible when d is vertical.
             if dir.cross(DVec3::Y).length_squared() < 1e-12 {
                 cam.up = DVec3::NEG_Z;
@@ -262,9 +268,10 @@ pub fn nice(x: f64) -> f64 {
 }
 
 /// The default ray, camera, grid and size for a file: the camera in front (+z, glTF's
-/// front) and a little above, the ray from the upper left towards the centre (t = 1 at the
-/// centre), a grid on the ground plane y = min.
-fn default_view(scene: &Scene) -> (Ray, Camera, Option<Grid>, f64) {
+/// front) and a little above; the ray from the upper left towards what the camera sees at the
+/// centre of the view (t = 1 there), or the triangle nearest the centre of the bounds; a grid
+/// on the ground plane y = min.
+fn default_view(scene: &Scene, bvh: &Bvh) -> (Ray, Camera, Option<Grid>, f64) {
     let (center, diag, min_y) = match scene.bounds {
         Some(b) => (b.center(), b.diagonal(), b.min.y),
         None => (DVec3::ZERO, 2.0, 0.0),
@@ -272,11 +279,29 @@ fn default_view(scene: &Scene) -> (Ray, Camera, Option<Grid>, f64) {
     let diag = if diag > 0.0 && diag.is_finite() { diag } else { 1.0 };
     let cam = frame_camera(center, diag, DVec3::new(0.35, 0.3, 1.0), 45.0);
     let origin = center + DVec3::new(-0.55, 0.35, 0.6) * diag;
-    let dir = center - origin;
+    let look = cam.target - cam.eye;
+    let aim = match bvh.first_hit_f32(cam.eye, look) {
+        Some((_, s)) => cam.eye + look * s,
+        None => nearest_centroid(scene, center).unwrap_or(center),
+    };
+    let dir = aim - origin;
     let ray = Ray::new(origin, dir).unwrap_or(Ray { origin, dir: DVec3::NEG_Z });
     let spacing = nice(diag / 8.0);
-    let grid = Grid { axis: 1, offset: min_y, center: DVec3::new(center.x, min_y, center.z), spacing, half_count: 10 };
+    let grid = Grid {
+        axis: 1,
+        offset: min_y,
+        center: DVec3::new(center.x, min_y, center.z),
+        spacing,
+        half_count: 10,
+    };
     (ray, cam, Some(grid), diag)
+}
+
+/// The centroid of the triangle whose centroid is nearest to `p`.
+fn nearest_centroid(scene: &Scene, p: DVec3) -> Option<DVec3> {
+    (0..scene.len())
+        .map(|i| scene.triangle(i).centroid())
+        .min_by(|a, b| a.distance_squared(p).total_cmp(&b.distance_squared(p)))
 }
 
 /// A perspective camera looking at `center` from direction `from`, far enough that a sphere

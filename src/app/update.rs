@@ -51,7 +51,14 @@ pub fn update(app: &mut App, action: Action) {
         }
         Action::ToggleStep => {
             app.coarse = !app.coarse;
-            info(app, if app.coarse { "coarse steps: 10°, 10% of the scene" } else { "fine steps: 1°, 1% of the scene" });
+            info(
+                app,
+                if app.coarse {
+                    "coarse steps: 10°, 10% of the scene"
+                } else {
+                    "fine steps: 1°, 1% of the scene"
+                },
+            );
         }
         Action::ResetRay => app.ray = app.ray_home,
         Action::AimAtCentroid => match app.focus {
@@ -95,13 +102,27 @@ pub fn update(app: &mut App, action: Action) {
             if i < app.scene.len() {
                 app.focus_mode = Focus::Pinned(i);
             } else {
-                error(app, &format!(":tri {i}: the scene has {} triangles (0..{})", app.scene.len(), app.scene.len()));
+                error(
+                    app,
+                    &format!(
+                        ":tri {i}: the scene has {} triangles (0..{})",
+                        app.scene.len(),
+                        app.scene.len()
+                    ),
+                );
             }
         }
         Action::FollowHit => app.focus_mode = Focus::Follow,
         Action::ToggleAssignmentRules => {
             app.rules.assignment = !app.rules.assignment;
-            info(app, if app.rules.assignment { "assignment rules: t ≥ 0 is ignored" } else { "standard rules: t ≥ 0 required" });
+            info(
+                app,
+                if app.rules.assignment {
+                    "assignment rules: t ≥ 0 is ignored"
+                } else {
+                    "standard rules: t ≥ 0 required"
+                },
+            );
         }
         Action::ToggleAnimation => app.animating = !app.animating,
         Action::Tick(n) => {
@@ -274,7 +295,12 @@ pub fn update(app: &mut App, action: Action) {
         Action::ToggleWalkthrough => {
             app.walkthrough = match app.walkthrough {
                 Some(_) => None,
-                None => Some(Walkthrough::new()),
+                None => {
+                    // Hold the ray still while the learner steps through its system (`a`
+                    // starts the animation again).
+                    app.animating = false;
+                    Some(Walkthrough::new())
+                }
             };
         }
         Action::WalkStep(d) => {
@@ -377,7 +403,9 @@ fn zoom(cam: Camera, f: f64) -> Camera {
             let offset = cam.eye - cam.target;
             Camera { eye: cam.target + offset / f, ..cam }
         }
-        Projection::Orthographic { ymag } => Camera { projection: Projection::Orthographic { ymag: ymag / f }, ..cam },
+        Projection::Orthographic { ymag } => {
+            Camera { projection: Projection::Orthographic { ymag: ymag / f }, ..cam }
+        }
     }
 }
 
@@ -422,7 +450,12 @@ fn run_command(app: &mut App, text: &str) {
             match app.scene.find(&o) {
                 Some(i) => update(app, Action::FocusTriangle(i)),
                 None => {
-                    error(app, &format!(":tri {node}/{mesh}/{primitive}/{local}: no such triangle in the scene shown"));
+                    error(
+                        app,
+                        &format!(
+                            ":tri {node}/{mesh}/{primitive}/{local}: no such triangle in the scene shown"
+                        ),
+                    );
                     recompute(app);
                 }
             }
@@ -562,7 +595,11 @@ fn refresh_view(app: &mut App) {
         gizmo: true,
     };
     let overlay = render::draw_overlay(fb, view, &input);
-    let palette = Palette { hit: app.hit.map(|h| h.triangle as u32), focus: app.focus.map(|f| f as u32), color: app.color, mode: app.cell_mode };
+    let palette = Palette {
+        hit: app.hit.map(|h| h.triangle as u32),
+        focus: app.focus.map(|f| f as u32),
+        color: app.color,
+        mode: app.cell_mode,
+    };
     app.cells = render::encode(fb, &overlay, &palette);
 }
-

@@ -66,10 +66,16 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
     if style == PanelStyle::Below && app.walkthrough.is_none() {
         // Two columns: the triangle and its system left, the solution and verdict right.
         let half = inner.width / 2;
-        let split = lines.iter().position(|l| l.spans.first().is_some_and(|s| s.content.starts_with("β "))).unwrap_or(lines.len());
+        let split = lines
+            .iter()
+            .position(|l| l.spans.first().is_some_and(|s| s.content.starts_with("β ")))
+            .unwrap_or(lines.len());
         let (left, right) = lines.split_at(split.min(lines.len()));
         frame.render_widget(Paragraph::new(left.to_vec()), Rect { width: half, ..inner });
-        frame.render_widget(Paragraph::new(right.to_vec()), Rect { x: inner.x + half, width: inner.width - half, ..inner });
+        frame.render_widget(
+            Paragraph::new(right.to_vec()),
+            Rect { x: inner.x + half, width: inner.width - half, ..inner },
+        );
     } else {
         frame.render_widget(Paragraph::new(lines).scroll((scroll.min(u16::MAX as usize) as u16, 0)), inner);
     }
@@ -137,7 +143,9 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
                 Span::raw(rest),
             ])
         }
-        (_, Some(m)) => Line::from(Span::styled(format!(" {}", m.text), if m.error { th.bad } else { th.text })),
+        (_, Some(m)) => {
+            Line::from(Span::styled(format!(" {}", m.text), if m.error { th.bad } else { th.text }))
+        }
         _ => hints(app, th),
     };
     Paragraph::new(line).style(th.bar).render(second, buf);
@@ -149,9 +157,28 @@ fn vec(v: glam::DVec3) -> String {
 
 fn hints(app: &App, th: &Theme) -> Line<'static> {
     let items: &[(&str, &str)] = if app.walkthrough.is_some() {
-        &[("Space", "next"), ("Bksp", "back"), ("Home/End", "ends"), ("e", "fractions"), ("C", "Cramer"), ("Esc", "close"), ("?", "help")]
+        &[
+            ("Space", "next"),
+            ("Bksp", "back"),
+            ("Home/End", "ends"),
+            ("e", "fractions"),
+            ("C", "Cramer"),
+            ("Esc", "close"),
+            ("?", "help"),
+        ]
     } else {
-        &[("←→↑↓", "aim"), ("S-←→↑↓", "move r"), ("hjkl", "orbit"), ("+-", "zoom"), ("Tab", "focus"), ("w", "walk"), ("a", "anim"), (":", "cmd"), ("?", "help"), ("q", "quit")]
+        &[
+            ("←→↑↓", "aim"),
+            ("S-←→↑↓", "move r"),
+            ("hjkl", "orbit"),
+            ("+-", "zoom"),
+            ("Tab", "focus"),
+            ("w", "walk"),
+            ("a", "anim"),
+            (":", "cmd"),
+            ("?", "help"),
+            ("q", "quit"),
+        ]
     };
     let mut spans = vec![Span::raw(" ")];
     for (k, what) in items {
@@ -163,7 +190,10 @@ fn hints(app: &App, th: &Theme) -> Line<'static> {
 
 /// The help text, generated from the keymap table itself.
 pub fn help_lines(th: &Theme) -> Vec<Line<'static>> {
-    let mut out = vec![Line::from(Span::styled("trisect — keys (generated from the keymap)", th.heading)), Line::default()];
+    let mut out = vec![
+        Line::from(Span::styled("trisect — keys (generated from the keymap)", th.heading)),
+        Line::default(),
+    ];
     let mut groups: Vec<(&str, Vec<(String, &str)>)> = Vec::new();
     for b in keymap::normal().into_iter().chain(keymap::walkthrough()) {
         let g = match groups.iter_mut().find(|(name, _)| *name == b.group) {
@@ -184,28 +214,41 @@ pub fn help_lines(th: &Theme) -> Vec<Line<'static>> {
     for (name, rows) in groups {
         out.push(Line::from(Span::styled(name.to_string(), th.heading)));
         for (keys, help) in rows {
-            out.push(Line::from(vec![Span::styled(format!("  {keys:<22}"), th.key), Span::styled(help.to_string(), th.text)]));
+            out.push(Line::from(vec![
+                Span::styled(format!("  {keys:<22}"), th.key),
+                Span::styled(help.to_string(), th.text),
+            ]));
         }
         out.push(Line::default());
     }
     out.push(Line::from(Span::styled("Commands (type : then Enter)", th.heading)));
     for (syntax, what) in COMMANDS {
-        out.push(Line::from(vec![Span::styled(format!("  {syntax:<34}"), th.key), Span::styled(what.to_string(), th.text)]));
+        out.push(Line::from(vec![
+            Span::styled(format!("  {syntax:<34}"), th.key),
+            Span::styled(what.to_string(), th.text),
+        ]));
     }
     out.push(Line::default());
     out.push(Line::from(Span::styled("ASCII mode characters", th.heading)));
     for (c, what) in crate::render::ASCII_LEGEND {
-        out.push(Line::from(vec![Span::styled(format!("  {c}  "), th.key), Span::styled(what.to_string(), th.text)]));
+        out.push(Line::from(vec![
+            Span::styled(format!("  {c}  "), th.key),
+            Span::styled(what.to_string(), th.text),
+        ]));
     }
     out.push(Line::default());
-    out.push(Line::from(Span::styled("Mouse (optional): click aims the ray through that pixel; the wheel zooms.", th.dim)));
+    out.push(Line::from(Span::styled(
+        "Mouse (optional): click aims the ray through that pixel; the wheel zooms.",
+        th.dim,
+    )));
     out
 }
 
 fn draw_help(frame: &mut Frame, app: &App, th: &Theme, area: Rect) {
     let w = area.width.min(96).max(area.width.min(20));
     let h = area.height.saturating_sub(2).max(area.height.min(3));
-    let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
+    let rect =
+        Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     frame.render_widget(Clear, rect);
     let lines = help_lines(th);
     let max_scroll = lines.len().saturating_sub(h.saturating_sub(2) as usize);

@@ -50,16 +50,35 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
     let pinned = matches!(app.focus_mode, crate::app::Focus::Pinned(_));
     let title = format!(
         "Triangle {focus}{}",
-        if pinned { " (pinned)" } else if app.hit.map(|h| h.triangle) == Some(focus) { "" } else { " (last focus)" }
+        if pinned {
+            " (pinned)"
+        } else if app.hit.map(|h| h.triangle) == Some(focus) {
+            ""
+        } else {
+            " (last focus)"
+        }
     );
     out.push(Line::from(Span::styled(title, th.heading)));
     let node_name = app.scene.document.nodes.get(o.node).and_then(|n| n.name.clone()).unwrap_or_default();
     if compact {
-        out.push(Line::from(dim(format!("node {} · mesh {} · prim {} · #{}", o.node, o.mesh, o.primitive, o.local))));
+        out.push(Line::from(dim(format!(
+            "node {} · mesh {} · prim {} · #{}",
+            o.node, o.mesh, o.primitive, o.local
+        ))));
     } else {
-        let mesh_name = app.scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone()).unwrap_or_default();
-        out.push(Line::from(dim(format!("node {} {} · mesh {} {}", o.node, quote(&node_name), o.mesh, quote(&mesh_name)))));
-        out.push(Line::from(dim(format!("primitive {} · triangle {} of the primitive", o.primitive, o.local))));
+        let mesh_name =
+            app.scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone()).unwrap_or_default();
+        out.push(Line::from(dim(format!(
+            "node {} {} · mesh {} {}",
+            o.node,
+            quote(&node_name),
+            o.mesh,
+            quote(&mesh_name)
+        ))));
+        out.push(Line::from(dim(format!(
+            "primitive {} · triangle {} of the primitive",
+            o.primitive, o.local
+        ))));
     }
     let tri = app.scene.triangle(focus);
     for (n, p) in [("a", tri.a), ("b", tri.b), ("c", tri.c)] {
@@ -114,7 +133,10 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
             let ignored = i == 3 && rules;
             let st = if cond.holds || ignored { th.good } else { th.bad };
             let mark = if cond.holds { "✓" } else { "✗" };
-            spans.push(Span::styled(format!("{mark}{}", label.replace(' ', "")), if ignored { th.dim } else { st }));
+            spans.push(Span::styled(
+                format!("{mark}{}", label.replace(' ', "")),
+                if ignored { th.dim } else { st },
+            ));
             spans.push(Span::raw(" "));
         }
         out.push(Line::from(spans));
@@ -122,8 +144,15 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         for (i, (label, cond)) in conds.iter().enumerate() {
             let ignored = i == 3 && rules;
             let mark = if cond.holds { "✓" } else { "✗" };
-            let st = if ignored { th.dim } else if cond.holds { th.good } else { th.bad };
-            let mut spans = vec![Span::styled(format!("{mark} {label:<10}"), st), text(pad(&f(cond.value), 9))];
+            let st = if ignored {
+                th.dim
+            } else if cond.holds {
+                th.good
+            } else {
+                th.bad
+            };
+            let mut spans =
+                vec![Span::styled(format!("{mark} {label:<10}"), st), text(pad(&f(cond.value), 9))];
             if ignored {
                 spans.push(dim(" ignored".into()));
             }
@@ -166,8 +195,10 @@ fn short_or_fixed(x: f64) -> String {
 
 /// `[A | b]` as four aligned lines: labels, then three bracketed rows.
 pub fn matrix_lines(a: &[[f64; 3]; 3], b: &[f64; 3], th: &Theme) -> Vec<Line<'static>> {
-    let cells: Vec<Vec<String>> = (0..3).map(|i| (0..3).map(|j| f(a[i][j])).chain([f(b[i])]).collect()).collect();
-    let w: Vec<usize> = (0..4).map(|j| cells.iter().map(|r| r[j].chars().count()).max().unwrap_or(1).max(3)).collect();
+    let cells: Vec<Vec<String>> =
+        (0..3).map(|i| (0..3).map(|j| f(a[i][j])).chain([f(b[i])]).collect()).collect();
+    let w: Vec<usize> =
+        (0..4).map(|j| cells.iter().map(|r| r[j].chars().count()).max().unwrap_or(1).max(3)).collect();
     let labels = ["a−b", "a−c", "d", "b"];
     let head = format!(
         "  {}   {}",

@@ -19,7 +19,13 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
     let mode = format!(
         "{} · {}",
         if w.cramer { "Cramer's rule" } else { "Gaussian elimination" },
-        if exact { "exact fractions" } else if w.exact_available { "decimals" } else { "decimals (inputs not exact)" }
+        if exact {
+            "exact fractions"
+        } else if w.exact_available {
+            "decimals"
+        } else {
+            "decimals (inputs not exact)"
+        }
     );
     out.push(Line::from(Span::styled(mode, th.dim)));
     out.push(Line::default());
@@ -29,10 +35,18 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
                 out.extend(wrap(t, width).into_iter().map(|l| Line::from(Span::styled(l, th.text))));
             }
             Block::Eq { plain, .. } => {
-                out.extend(wrap(plain, width.saturating_sub(2)).into_iter().map(|l| Line::from(Span::styled(format!("  {l}"), th.heading))));
+                out.extend(
+                    wrap(plain, width.saturating_sub(2))
+                        .into_iter()
+                        .map(|l| Line::from(Span::styled(format!("  {l}"), th.heading))),
+                );
             }
             Block::Holds(h) => {
-                out.extend(wrap(&format!("now: {h}"), width).into_iter().map(|l| Line::from(Span::styled(l, th.good))));
+                out.extend(
+                    wrap(&format!("now: {h}"), width)
+                        .into_iter()
+                        .map(|l| Line::from(Span::styled(l, th.good))),
+                );
             }
             Block::Check { label, value, holds, meaning } => {
                 let st = if *holds { th.good } else { th.bad };
@@ -40,12 +54,18 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
                     Span::styled(format!("{} {label:<10}", if *holds { "✓" } else { "✗" }), st),
                     Span::styled(text::num(*value, exact), th.text),
                 ]));
-                out.extend(wrap(meaning, width.saturating_sub(4)).into_iter().map(|l| Line::from(Span::styled(format!("    {l}"), th.dim))));
+                out.extend(
+                    wrap(meaning, width.saturating_sub(4))
+                        .into_iter()
+                        .map(|l| Line::from(Span::styled(format!("    {l}"), th.dim))),
+                );
             }
             Block::Verdict { hit, text } => {
                 out.push(Line::default());
                 let st = if *hit { th.good } else { th.bad };
-                out.extend(super::panel::banner(*hit).iter().map(|r| Line::from(Span::styled(r.to_string(), st))));
+                out.extend(
+                    super::panel::banner(*hit).iter().map(|r| Line::from(Span::styled(r.to_string(), st))),
+                );
                 out.extend(wrap(text, width).into_iter().map(|l| Line::from(Span::styled(l, st))));
             }
             Block::Matrix { .. } => out.extend(matrix(b, th, exact)),
@@ -61,10 +81,21 @@ fn matrix(b: &Block, th: &Theme, exact: bool) -> Vec<Line<'static>> {
     let strs: Vec<Vec<String>> = cells
         .iter()
         .zip(marks)
-        .map(|(r, m)| r.iter().zip(m).map(|(v, mk)| if *mk == Mark::Pending { "·".to_string() } else { text::num(*v, exact) }).collect())
+        .map(|(r, m)| {
+            r.iter()
+                .zip(m)
+                .map(|(v, mk)| if *mk == Mark::Pending { "·".to_string() } else { text::num(*v, exact) })
+                .collect()
+        })
         .collect();
     let w: Vec<usize> = (0..n)
-        .map(|j| strs.iter().map(|r| r[j].chars().count()).chain(cols.get(j).map(|c| c.chars().count())).max().unwrap_or(1))
+        .map(|j| {
+            strs.iter()
+                .map(|r| r[j].chars().count())
+                .chain(cols.get(j).map(|c| c.chars().count()))
+                .max()
+                .unwrap_or(1)
+        })
         .collect();
     let lab_w = rows.iter().map(|r| r.chars().count()).max().unwrap_or(0);
     let mut out = Vec::new();
@@ -83,7 +114,8 @@ fn matrix(b: &Block, th: &Theme, exact: bool) -> Vec<Line<'static>> {
         let (l, r) = br[i.min(2)];
         let mut spans = Vec::new();
         if lab_w > 0 {
-            spans.push(Span::styled(format!("{:<lab_w$} ", rows.get(i).cloned().unwrap_or_default()), th.key));
+            spans
+                .push(Span::styled(format!("{:<lab_w$} ", rows.get(i).cloned().unwrap_or_default()), th.key));
         }
         spans.push(Span::styled(format!("{l} "), th.dim));
         for j in 0..n {

@@ -62,29 +62,29 @@ impl Q {
     }
 
     /// Sum.
-    pub fn add(self, o: Q) -> Option<Q> {
+    pub fn checked_add(self, o: Q) -> Option<Q> {
         let num = self.num.checked_mul(o.den)?.checked_add(o.num.checked_mul(self.den)?)?;
         Q::new(num, self.den.checked_mul(o.den)?)
     }
 
     /// Difference.
-    pub fn sub(self, o: Q) -> Option<Q> {
-        self.add(Q { num: -o.num, den: o.den })
+    pub fn checked_sub(self, o: Q) -> Option<Q> {
+        self.checked_add(Q { num: -o.num, den: o.den })
     }
 
     /// Product.
-    pub fn mul(self, o: Q) -> Option<Q> {
+    pub fn checked_mul(self, o: Q) -> Option<Q> {
         let g1 = gcd(self.num, o.den);
         let g2 = gcd(o.num, self.den);
         Q::new((self.num / g1).checked_mul(o.num / g2)?, (self.den / g2).checked_mul(o.den / g1)?)
     }
 
     /// Quotient; `None` for division by zero.
-    pub fn div(self, o: Q) -> Option<Q> {
+    pub fn checked_div(self, o: Q) -> Option<Q> {
         if o.num == 0 {
             return None;
         }
-        self.mul(Q { num: o.den, den: o.num }).and_then(|q| Q::new(q.num, q.den))
+        self.checked_mul(Q { num: o.den, den: o.num }).and_then(|q| Q::new(q.num, q.den))
     }
 
     /// |q|.
@@ -173,16 +173,16 @@ pub fn solve_q(a: &[[Q; 3]; 3], b: &[Q; 3]) -> Option<ExactSolve> {
             det = Q { num: -det.num, den: det.den };
             matrices.push(m);
         }
-        det = det.mul(m[col][col])?;
+        det = det.checked_mul(m[col][col])?;
         for r in col + 1..3 {
             if m[r][col].is_zero() {
                 continue;
             }
-            let f = m[r][col].div(m[col][col])?;
+            let f = m[r][col].checked_div(m[col][col])?;
             multipliers.push(f);
             m[r][col] = Q::ZERO;
             for k in col + 1..4 {
-                m[r][k] = m[r][k].sub(f.mul(m[col][k])?)?;
+                m[r][k] = m[r][k].checked_sub(f.checked_mul(m[col][k])?)?;
             }
             matrices.push(m);
         }
@@ -191,9 +191,9 @@ pub fn solve_q(a: &[[Q; 3]; 3], b: &[Q; 3]) -> Option<ExactSolve> {
     for var in (0..3).rev() {
         let mut n = m[var][3];
         for j in var + 1..3 {
-            n = n.sub(m[var][j].mul(x[j])?)?;
+            n = n.checked_sub(m[var][j].checked_mul(x[j])?)?;
         }
-        x[var] = n.div(m[var][var])?;
+        x[var] = n.checked_div(m[var][var])?;
         matrices.push(m);
     }
     Some(ExactSolve { matrices, multipliers, x, det })
@@ -230,7 +230,7 @@ mod tests {
         for i in 0..3 {
             let mut acc = Q::ZERO;
             for j in 0..3 {
-                acc = acc.add(Q::from_f64(a[i][j]).unwrap().mul(s.x[j]).unwrap()).unwrap();
+                acc = acc.checked_add(Q::from_f64(a[i][j]).unwrap().checked_mul(s.x[j]).unwrap()).unwrap();
             }
             assert_eq!(acc, Q::from_f64([1.0, 2.0, 3.0][i]).unwrap());
         }

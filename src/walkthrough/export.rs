@@ -74,9 +74,11 @@ fn md_page(out: &mut String, n: usize, p: &Page, exact: bool) {
                 text::num(*value, exact),
                 if *holds { "✓" } else { "✗" }
             )),
-            Block::Verdict { hit, text } => {
-                out.push_str(&format!("\n**{}** — {}\n\n", if *hit { "HIT" } else { "MISS" }, strip_verdict(text)))
-            }
+            Block::Verdict { hit, text } => out.push_str(&format!(
+                "\n**{}** — {}\n\n",
+                if *hit { "HIT" } else { "MISS" },
+                strip_verdict(text)
+            )),
         }
     }
 }

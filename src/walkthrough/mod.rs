@@ -134,7 +134,14 @@ impl Walkthrough {
     }
 
     /// Rebuilds the pages for the focus triangle and ray, keeping the position.
-    pub fn rebuild(&mut self, scene: &Scene, focus: Option<usize>, solution: Option<&Solution>, ray: &Ray, rules: Rules) {
+    pub fn rebuild(
+        &mut self,
+        scene: &Scene,
+        focus: Option<usize>,
+        solution: Option<&Solution>,
+        ray: &Ray,
+        rules: Rules,
+    ) {
         self.pages = match (focus, solution) {
             (Some(f), Some(s)) => {
                 let tri = scene.triangle(f);
@@ -160,17 +167,15 @@ impl Walkthrough {
 /// The exact replay, when every input is a small exact number and it takes the same steps.
 fn exact_for(tri: &Triangle, ray: &Ray, s: &Solution) -> Option<Exact> {
     let inputs = [tri.a, tri.b, tri.c, ray.origin, ray.dir];
-    let qs: Option<Vec<[Q; 3]>> = inputs
-        .iter()
-        .map(|v| Some([Q::from_f64(v.x)?, Q::from_f64(v.y)?, Q::from_f64(v.z)?]))
-        .collect();
+    let qs: Option<Vec<[Q; 3]>> =
+        inputs.iter().map(|v| Some([Q::from_f64(v.x)?, Q::from_f64(v.y)?, Q::from_f64(v.z)?])).collect();
     let qs = qs?;
     let [a, b, c, r, d] = [qs[0], qs[1], qs[2], qs[3], qs[4]];
     let mut m = [[Q::ZERO; 3]; 3];
     let mut rhs = [Q::ZERO; 3];
     for i in 0..3 {
-        m[i] = [a[i].sub(b[i])?, a[i].sub(c[i])?, d[i]];
-        rhs[i] = a[i].sub(r[i])?;
+        m[i] = [a[i].checked_sub(b[i])?, a[i].checked_sub(c[i])?, d[i]];
+        rhs[i] = a[i].checked_sub(r[i])?;
     }
     let solved = exact::solve_q(&m, &rhs)?;
     (solved.matrices.len() == s.steps.len()).then_some(Exact { a: m, b: rhs, solve: solved })
@@ -183,6 +188,8 @@ struct Exact {
 }
 
 const LABELS: [&str; 3] = ["R1", "R2", "R3"];
+/// Column labels of A in matrices.
+const COLS: [&str; 3] = ["a−b", "a−c", "d"];
 const VARS: [&str; 3] = ["β", "γ", "t"];
 const VARS_TEX: [&str; 3] = ["\\beta", "\\gamma", "t"];
 
@@ -190,7 +197,14 @@ fn fmt_vec(v: DVec3) -> String {
     text::vec3(v)
 }
 
-fn build_pages(tri: &Triangle, ray: &Ray, s: &Solution, rules: Rules, ex: Option<&Exact>, cramer: bool) -> Vec<Page> {
+fn build_pages(
+    tri: &Triangle,
+    ray: &Ray,
+    s: &Solution,
+    rules: Rules,
+    ex: Option<&Exact>,
+    cramer: bool,
+) -> Vec<Page> {
     let mut pages = Vec::new();
     let (a, b, c, r, d) = (tri.a, tri.b, tri.c, ray.origin, ray.dir);
     let sys = &s.system;
@@ -225,7 +239,14 @@ fn build_pages(tri: &Triangle, ray: &Ray, s: &Solution, rules: Rules, ex: Option
     for i in 0..3 {
         let show = |n: Num| text::num(n, ex.is_some());
         eqs.push(Block::Eq {
-            plain: format!("{}:  {}·β + {}·γ + {}·t = {}", axes[i], show(num(i, 0)), show(num(i, 1)), show(num(i, 2)), show(rhs(i))),
+            plain: format!(
+                "{}:  {}·β + {}·γ + {}·t = {}",
+                axes[i],
+                show(num(i, 0)),
+                show(num(i, 1)),
+                show(num(i, 2)),
+                show(rhs(i))
+            ),
             latex: format!(
                 "{}\\beta + {}\\gamma + {}t = {}",
                 text::tex_num(num(i, 0), ex.is_some()),
@@ -235,7 +256,10 @@ fn build_pages(tri: &Triangle, ray: &Ray, s: &Solution, rules: Rules, ex: Option
             ),
         });
     }
-    eqs.push(Block::Text("In matrix form A·x = b with x = [β, γ, t]: the coefficients of each unknown form a column of A.".into()));
+    eqs.push(Block::Text(
+        "In matrix form A·x = b with x = [β, γ, t]: the coefficients of each unknown form a column of A."
+            .into(),
+    ));
     pages.push(Page { title: "Three scalar equations".into(), blocks: eqs, emphasis: None });
 
     let col_names = ["a − b", "a − c", "d"];
@@ -248,14 +272,32 @@ fn build_pages(tri: &Triangle, ray: &Ray, s: &Solution, rules: Rules, ex: Option
     for k in 0..3 {
         let cells = (0..3).map(|i| (0..3).map(|j| num(i, j)).collect()).collect();
         let marks = (0..3)
-            .map(|_| (0..3).map(|j| if j < k { Mark::None } else if j == k { Mark::Changed } else { Mark::Pending }).collect())
+            .map(|_| {
+                (0..3)
+                    .map(|j| {
+                        if j < k {
+                            Mark::None
+                        } else if j == k {
+                            Mark::Changed
+                        } else {
+                            Mark::Pending
+                        }
+                    })
+                    .collect()
+            })
             .collect();
         let v = DVec3::new(sys.a[0][k], sys.a[1][k], sys.a[2][k]);
         pages.push(Page {
             title: format!("Column {} of A: {}", k + 1, col_names[k]),
             blocks: vec![
                 Block::Text(format!("{} = {}: {}.", col_names[k], fmt_vec(v), col_what[k])),
-                Block::Matrix { cols: col_names.iter().map(|s| s.to_string()).collect(), rows: vec![], cells, marks, augmented: false },
+                Block::Matrix {
+                    cols: col_names.iter().map(|s| s.to_string()).collect(),
+                    rows: vec![],
+                    cells,
+                    marks,
+                    augmented: false,
+                },
             ],
             emphasis: Some(emph[k]),
         });
@@ -321,9 +363,14 @@ fn aug_q(a: &[[Q; 3]; 3], b: &[Q; 3]) -> [[Q; 4]; 3] {
     m
 }
 
-fn aug_block(m: &[[f64; 4]; 3], labels: [usize; 3], q: Option<[[Q; 4]; 3]>, mark: impl Fn(usize, usize) -> Mark) -> Block {
+fn aug_block(
+    m: &[[f64; 4]; 3],
+    labels: [usize; 3],
+    q: Option<[[Q; 4]; 3]>,
+    mark: impl Fn(usize, usize) -> Mark,
+) -> Block {
     Block::Matrix {
-        cols: vec!["a − b".into(), "a − c".into(), "d".into(), "b".into()],
+        cols: COLS.iter().chain(&["b"]).map(|s| s.to_string()).collect(),
         rows: labels.iter().map(|l| LABELS[*l].to_string()).collect(),
         cells: (0..3).map(|i| (0..4).map(|j| Num::new(m[i][j], q.map(|q| q[i][j]))).collect()).collect(),
         marks: (0..3).map(|i| (0..4).map(|j| mark(i, j)).collect()).collect(),
@@ -341,7 +388,11 @@ fn elimination_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
             StepOp::Pivot { col, row, value, .. } => {
                 let cands: Vec<String> = (col..3)
                     .map(|i| {
-                        format!("|{}| in {}", text::num(Num::new(st.matrix[i][col], q.map(|q| q[i][col])), ex.is_some()), lab(i))
+                        format!(
+                            "|{}| in {}",
+                            text::num(Num::new(st.matrix[i][col], q.map(|q| q[i][col])), ex.is_some()),
+                            lab(i)
+                        )
                     })
                     .collect();
                 (
@@ -357,7 +408,9 @@ fn elimination_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
                             text::num(Num::new(value, q.map(|q| q[row][col])), ex.is_some()),
                             lab(row)
                         )),
-                        aug_block(&st.matrix, st.labels, q, |i, j| if i == row && j == col { Mark::Pivot } else { Mark::None }),
+                        aug_block(&st.matrix, st.labels, q, |i, j| {
+                            if i == row && j == col { Mark::Pivot } else { Mark::None }
+                        }),
                     ],
                     None,
                 )
@@ -380,10 +433,17 @@ fn elimination_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
             StepOp::Eliminate { col, target, pivot_row, multiplier } => {
                 let m = Num::new(multiplier, ex.map(|e| e.solve.multipliers[mult_k]));
                 mult_k += 1;
-                let last_in_col = !steps[k + 1..].iter().any(|n| matches!(n.op, StepOp::Eliminate { col: c, .. } if c == col));
+                let last_in_col = !steps[k + 1..]
+                    .iter()
+                    .any(|n| matches!(n.op, StepOp::Eliminate { col: c, .. } if c == col));
                 let mut b = vec![
                     Block::Eq {
-                        plain: format!("{t} ← {t} − ({})·{p}", text::num(m, ex.is_some()), t = lab(target), p = lab(pivot_row)),
+                        plain: format!(
+                            "{t} ← {t} − ({})·{p}",
+                            text::num(m, ex.is_some()),
+                            t = lab(target),
+                            p = lab(pivot_row)
+                        ),
                         latex: format!(
                             "R_{} \\leftarrow R_{} - \\left({}\\right) R_{}",
                             st.labels[target] + 1,
@@ -397,7 +457,9 @@ fn elimination_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
                         col + 1,
                         lab(target)
                     )),
-                    aug_block(&st.matrix, st.labels, q, |r, c| if r == target && c >= col { Mark::Changed } else { Mark::None }),
+                    aug_block(&st.matrix, st.labels, q, |r, c| {
+                        if r == target && c >= col { Mark::Changed } else { Mark::None }
+                    }),
                 ];
                 if last_in_col {
                     b.push(Block::Holds(if col == 1 {
@@ -414,7 +476,12 @@ fn elimination_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
                 let how = if known.is_empty() {
                     format!("The last row has one unknown: {} = b′ / pivot.", VARS[var])
                 } else {
-                    format!("Row {} has {} and the known {}: move the known terms to the right.", row + 1, VARS[var], known.join(", "))
+                    format!(
+                        "Row {} has {} and the known {}: move the known terms to the right.",
+                        row + 1,
+                        VARS[var],
+                        known.join(", ")
+                    )
                 };
                 (
                     format!("Back substitution: {}", VARS[var]),
@@ -461,8 +528,13 @@ fn elimination_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
                             text::sci(s.det),
                             text::sci(s.det_relative)
                         )),
-                        aug_block(&st.matrix, st.labels, None, |i, j| if i >= col && j == col { Mark::Pivot } else { Mark::None }),
-                        Block::Verdict { hit: false, text: "MISS — singular system: there is no single intersection point".into() },
+                        aug_block(&st.matrix, st.labels, None, |i, j| {
+                            if i >= col && j == col { Mark::Pivot } else { Mark::None }
+                        }),
+                        Block::Verdict {
+                            hit: false,
+                            text: "MISS — singular system: there is no single intersection point".into(),
+                        },
                     ],
                     Some(Emphasis::Ray),
                 )
@@ -480,11 +552,18 @@ fn cramer_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
     let det = det3(&sys.a);
     let det_q = ex.map(|e| e.solve.det);
     let mut blocks = vec![
-        Block::Text("Cramer's rule: x_j = det(A_j) / det(A), where A_j is A with column j replaced by b.".into()),
-        Block::Eq { plain: format!("det A = {}", text::num(Num::new(det, det_q), ex.is_some())), latex: format!("\\det A = {}", text::tex_num(Num::new(det, det_q), ex.is_some())) },
+        Block::Text(
+            "Cramer's rule: x_j = det(A_j) / det(A), where A_j is A with column j replaced by b.".into(),
+        ),
+        Block::Eq {
+            plain: format!("det A = {}", text::num(Num::new(det, det_q), ex.is_some())),
+            latex: format!("\\det A = {}", text::tex_num(Num::new(det, det_q), ex.is_some())),
+        },
     ];
     if det == 0.0 || matches!(s.status, Status::Singular(_)) {
-        blocks.push(Block::Text("det A is zero (to working precision): Cramer's rule divides by zero — A is singular.".into()));
+        blocks.push(Block::Text(
+            "det A is zero (to working precision): Cramer's rule divides by zero — A is singular.".into(),
+        ));
         blocks.push(Block::Verdict { hit: false, text: "MISS — singular system".into() });
         pages.push(Page { title: "Cramer's rule: det A".into(), blocks, emphasis: None });
         return;
@@ -495,10 +574,12 @@ fn cramer_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
         let dj = det3(&m);
         let xq = ex.map(|e| e.solve.x[j]);
         let djq = match (xq, det_q) {
-            (Some(x), Some(d)) => x.mul(d),
+            (Some(x), Some(d)) => x.checked_mul(d),
             _ => None,
         };
-        let cols: Vec<String> = (0..3).map(|k| if k == j { "b".to_string() } else { ["a − b", "a − c", "d"][k].to_string() }).collect();
+        let cols: Vec<String> = (0..3)
+            .map(|k| if k == j { "b".to_string() } else { ["a − b", "a − c", "d"][k].to_string() })
+            .collect();
         pages.push(Page {
             title: format!("Cramer's rule: {}", VARS[j]),
             blocks: vec![
@@ -506,7 +587,9 @@ fn cramer_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
                     cols,
                     rows: vec![],
                     cells: (0..3).map(|r| (0..3).map(|c| Num::approx(m[r][c])).collect()).collect(),
-                    marks: (0..3).map(|_| (0..3).map(|c| if c == j { Mark::Changed } else { Mark::None }).collect()).collect(),
+                    marks: (0..3)
+                        .map(|_| (0..3).map(|c| if c == j { Mark::Changed } else { Mark::None }).collect())
+                        .collect(),
                     augmented: false,
                 },
                 Block::Eq {
@@ -533,11 +616,18 @@ fn cramer_pages(pages: &mut Vec<Page>, s: &Solution, ex: Option<&Exact>) {
     }
 }
 
-fn conditions_page(pages: &mut Vec<Page>, tri: &Triangle, ray: &Ray, s: &Solution, rules: Rules, ex: Option<&Exact>) {
+fn conditions_page(
+    pages: &mut Vec<Page>,
+    tri: &Triangle,
+    ray: &Ray,
+    s: &Solution,
+    rules: Rules,
+    ex: Option<&Exact>,
+) {
     let (Some(x), Some(c)) = (s.x, s.conditions) else { return };
     let xq = ex.map(|e| e.solve.x);
-    let sum_q = xq.and_then(|x| x[0].add(x[1]));
-    let alpha_q = sum_q.and_then(|s| Q::ONE.sub(s));
+    let sum_q = xq.and_then(|x| x[0].checked_add(x[1]));
+    let alpha_q = sum_q.and_then(|s| Q::ONE.checked_sub(s));
     let e = ex.is_some();
     let mut blocks = vec![
         Block::Eq {
@@ -560,19 +650,31 @@ fn conditions_page(pages: &mut Vec<Page>, tri: &Triangle, ray: &Ray, s: &Solutio
             label: "β ≥ 0".into(),
             value: Num::new(x[0], xq.map(|q| q[0])),
             holds: c.beta.holds,
-            meaning: if c.beta.holds { "inside edge ca".into() } else { "β < 0: the ray passes outside edge ca".into() },
+            meaning: if c.beta.holds {
+                "inside edge ca".into()
+            } else {
+                "β < 0: the ray passes outside edge ca".into()
+            },
         },
         Block::Check {
             label: "γ ≥ 0".into(),
             value: Num::new(x[1], xq.map(|q| q[1])),
             holds: c.gamma.holds,
-            meaning: if c.gamma.holds { "inside edge ab".into() } else { "γ < 0: the ray passes outside edge ab".into() },
+            meaning: if c.gamma.holds {
+                "inside edge ab".into()
+            } else {
+                "γ < 0: the ray passes outside edge ab".into()
+            },
         },
         Block::Check {
             label: "β + γ ≤ 1".into(),
             value: Num::new(x[0] + x[1], sum_q),
             holds: c.sum.holds,
-            meaning: if c.sum.holds { "inside edge bc".into() } else { "β + γ > 1: the ray passes outside edge bc".into() },
+            meaning: if c.sum.holds {
+                "inside edge bc".into()
+            } else {
+                "β + γ > 1: the ray passes outside edge bc".into()
+            },
         },
         Block::Check {
             label: "t ≥ 0".into(),
@@ -588,11 +690,16 @@ fn conditions_page(pages: &mut Vec<Page>, tri: &Triangle, ray: &Ray, s: &Solutio
     let hit = c.hit(rules.assignment);
     let text = match c.first_failure(rules.assignment) {
         None if rules.assignment && !c.t.holds => {
-            "HIT under assignment rules — but t < 0: a real ray would miss, the triangle is behind its origin".to_string()
+            "HIT under assignment rules — but t < 0: a real ray would miss, the triangle is behind its origin"
+                .to_string()
         }
         None => {
             let p = ray.at(x[2]);
-            format!("HIT at {} (r + t·d; a + β(b−a) + γ(c−a) = {})", text::vec3(p), text::vec3(tri.point(x[0], x[1])))
+            format!(
+                "HIT at {} (r + t·d; a + β(b−a) + γ(c−a) = {})",
+                text::vec3(p),
+                text::vec3(tri.point(x[0], x[1]))
+            )
         }
         Some(f) => format!("MISS — {}: {}", f.inequality(), f.meaning()),
     };
