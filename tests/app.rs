@@ -306,3 +306,12 @@ fn help_is_generated_from_the_keymap() {
     }
     assert!(t.contains("<Left> <Right>"), "keys with the same help are listed together:\n{t}");
 }
+
+#[test]
+fn the_readme_lists_every_key() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    for b in trisect::app::keymap::normal().iter().chain(trisect::app::keymap::walkthrough().iter()) {
+        let key = format!("`{}`", b.key);
+        assert!(readme.contains(&key), "README.md does not mention {key} ({})", b.help);
+    }
+}
