@@ -466,15 +466,9 @@ pub fn solve_system(sys: System, record: bool) -> Solution {
     } else {
         Status::Regular
     };
-    let tol = forward_error_bound(&sys, &x, &col_norms, &inv);
+    let conditions = conditions_with(&sys, &x, &col_norms, &inv);
     let ax = sys.apply(&x);
     let residual = norm3([ax[0] - sys.b[0], ax[1] - sys.b[1], ax[2] - sys.b[2]]);
-    let conditions = Conditions {
-        beta: Condition::at_least(x[0], 0.0, tol[0]),
-        gamma: Condition::at_least(x[1], 0.0, tol[1]),
-        sum: Condition::at_most(x[0] + x[1], 1.0, tol[0] + tol[1]),
-        t: Condition::at_least(x[2], 0.0, tol[2]),
-    };
     Solution {
         system: sys,
         steps,
@@ -486,6 +480,49 @@ pub fn solve_system(sys: System, record: bool) -> Solution {
         residual: Some(residual),
         condition,
     }
+}
+
+/// The four conditions of a solved system, with their rounding tolerances.
+fn conditions_with(sys: &System, x: &[f64; 3], col_norms: &[f64; 3], inv: &[[f64; 3]; 3]) -> Conditions {
+    let tol = forward_error_bound(sys, x, col_norms, inv);
+    Conditions {
+        beta: Condition::at_least(x[0], 0.0, tol[0]),
+        gamma: Condition::at_least(x[1], 0.0, tol[1]),
+        sum: Condition::at_most(x[0] + x[1], 1.0, tol[0] + tol[1]),
+        t: Condition::at_least(x[2], 0.0, tol[2]),
+    }
+}
+
+/// The verdict of one ray against one triangle, without steps, status or residual — what
+/// the BVH needs for every candidate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict {
+    /// x = [β, γ, t].
+    pub x: [f64; 3],
+    /// β ≥ 0, γ ≥ 0 and β + γ ≤ 1 hold (within their tolerances).
+    pub inside: bool,
+    /// t ≥ 0 holds (within its tolerance).
+    pub t_holds: bool,
+}
+
+/// [`solve`]'s verdict, computed the same way (same elimination, same tolerances) but
+/// cheaply: the error bounds, which only ever widen acceptance, are computed only when a
+/// condition fails without them. `None` when the system is singular.
+pub fn verdict(tri: &Triangle, ray: &Ray) -> Option<Verdict> {
+    let sys = System::new(tri, ray);
+    let col_norms = [norm3(sys.column(0)), norm3(sys.column(1)), norm3(sys.column(2))];
+    let elim = eliminate(&sys, &col_norms, &mut Discard);
+    let x = match elim.x {
+        Some(x) if !elim.tiny_pivot && x.iter().all(|v| v.is_finite()) => x,
+        _ => return None,
+    };
+    let inside = x[0] >= 0.0 && x[1] >= 0.0 && x[0] + x[1] <= 1.0;
+    if inside && x[2] >= 0.0 {
+        return Some(Verdict { x, inside, t_holds: true });
+    }
+    let inv = inverse_scaled(&sys, &col_norms);
+    let c = conditions_with(&sys, &x, &col_norms, &inv);
+    Some(Verdict { x, inside: c.inside(), t_holds: c.t.holds })
 }
 
 /// The relative determinant computed on the column-normalised matrix, for scales whose

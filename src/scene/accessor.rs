@@ -532,6 +532,107 @@ fn checked_sub_slice(bytes: &[u8], offset: u64, len: u64) -> Option<&[u8]> {
     Some(&bytes[offset as usize..end as usize])
 }
 
+/// Reads a VEC3 accessor into `out` as f64 points. Plain f32 data (the common case) takes a
+/// fast path, converted in parallel when large; everything else goes through [`read_f64`].
+pub fn read_vec3(
+    root: &Root,
+    views: &Views,
+    index: usize,
+    what: &str,
+    out: &mut Vec<glam::DVec3>,
+) -> Result<Layout, String> {
+    let l = layout(root, index)?;
+    let acc = &root.accessors[index];
+    let path = format!("accessors[{index}] ({what})");
+    if l.dims != 3 {
+        return Err(format!("{path}: has {} components, not 3", l.dims));
+    }
+    out.try_reserve(l.count).map_err(|_| format!("{path}: cannot allocate {} points", l.count))?;
+    let plain = l.component == ComponentType::F32 && acc.sparse.is_none() && l.columns == 1;
+    if let (true, Some((bytes, stride))) = (plain, dense_source(views, acc, &l, &path)?) {
+        let get = |i: usize| {
+            let b = &bytes[i * stride..i * stride + 12];
+            let f = |k: usize| f32::from_le_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]]) as f64;
+            glam::DVec3::new(f(0), f(4), f(8))
+        };
+        let base = out.len();
+        if l.count > 1 << 16 {
+            use rayon::prelude::*;
+            out.resize(base + l.count, glam::DVec3::ZERO);
+            const CHUNK: usize = 1 << 14;
+            out[base..].par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+                for (k, v) in chunk.iter_mut().enumerate() {
+                    *v = get(c * CHUNK + k);
+                }
+            });
+        } else {
+            out.extend((0..l.count).map(get));
+        }
+        return Ok(l);
+    }
+    read_f64(root, views, index, what, |_, c| out.push(glam::DVec3::new(c[0], c[1], c[2])))
+}
+
+/// Reads the indices of a TRIANGLES primitive straight into triangles offset by `base`,
+/// checking each index against `vertex_count`. Returns the layout and the number of
+/// trailing indices that form no triangle.
+pub fn read_triangles(
+    root: &Root,
+    views: &Views,
+    index: usize,
+    what: &str,
+    vertex_count: usize,
+    base: u32,
+    out: &mut Vec<[u32; 3]>,
+) -> Result<(Layout, usize), String> {
+    let l = layout(root, index)?;
+    let acc = &root.accessors[index];
+    let tight = l.dims == 1
+        && acc.sparse.is_none()
+        && matches!(l.component, ComponentType::U8 | ComponentType::U16 | ComponentType::U32);
+    let dense =
+        if tight { dense_source(views, acc, &l, &format!("{what} (accessors[{index}])"))? } else { None };
+    let Some((bytes, stride)) = dense.filter(|(_, s)| *s == comp_size(l.component)) else {
+        let mut flat = Vec::new();
+        let l = read_indices(root, views, index, what, vertex_count, &mut flat)?;
+        out.extend(flat.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
+        return Ok((l, flat.len() % 3));
+    };
+    let n = l.count / 3;
+    out.try_reserve(n).map_err(|_| format!("{what}: cannot allocate {n} triangles"))?;
+    let start = out.len();
+    let cs = stride;
+    let get = |i: usize| -> u32 {
+        let b = &bytes[i * cs..];
+        match l.component {
+            ComponentType::U8 => b[0] as u32,
+            ComponentType::U16 => u16::from_le_bytes([b[0], b[1]]) as u32,
+            _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        }
+    };
+    let mut max = 0u32;
+    out.extend((0..n).map(|t| {
+        let tri = [get(3 * t), get(3 * t + 1), get(3 * t + 2)];
+        max = max.max(tri[0]).max(tri[1]).max(tri[2]);
+        tri
+    }));
+    if max as usize >= vertex_count {
+        let flat = out[start..].iter().flatten().copied();
+        let (pos, bad) =
+            flat.enumerate().find(|(_, v)| *v as usize >= vertex_count).expect("the maximum is out of range");
+        out.truncate(start);
+        return Err(format!(
+            "{what}: index {bad} (at position {pos}) out of range for {vertex_count} vertices"
+        ));
+    }
+    if base != 0 {
+        for t in &mut out[start..] {
+            *t = [t[0] + base, t[1] + base, t[2] + base];
+        }
+    }
+    Ok((l, l.count % 3))
+}
+
 /// Reads an index accessor (SCALAR of u8/u16/u32) into `out`, checking every index against
 /// `vertex_count`. A fast path handles the common tightly-packed, non-sparse case.
 pub fn read_indices(

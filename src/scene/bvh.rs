@@ -94,6 +94,31 @@ pub struct Bvh {
     hi: DVec3,
 }
 
+/// obvhs build presets, fastest build first (slower traversal) to best traversal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BuildQuality {
+    /// PLOC with the minimal search, no reinsertion.
+    Fastest,
+    /// Minimal search, a little reinsertion.
+    VeryFast,
+    /// Low search, some reinsertion (the default).
+    #[default]
+    Fast,
+    /// Medium search and reinsertion.
+    Medium,
+}
+
+impl BuildQuality {
+    fn params(self) -> BvhBuildParams {
+        match self {
+            BuildQuality::Fastest => BvhBuildParams::fastest_build(),
+            BuildQuality::VeryFast => BvhBuildParams::very_fast_build(),
+            BuildQuality::Fast => BvhBuildParams::fast_build(),
+            BuildQuality::Medium => BvhBuildParams::medium_build(),
+        }
+    }
+}
+
 /// Build timings, for benchmarks and the progress line.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BuildStats {
@@ -119,8 +144,17 @@ impl Bvh {
         Bvh::build_with_stats(scene).0
     }
 
+    /// Builds with a chosen obvhs preset (for benchmarks comparing build time and traversal).
+    pub fn build_with(scene: &Scene, quality: BuildQuality) -> Bvh {
+        Bvh::build_impl(scene, quality).0
+    }
+
     /// Builds and reports timings.
     pub fn build_with_stats(scene: &Scene) -> (Bvh, BuildStats) {
+        Bvh::build_impl(scene, BuildQuality::default())
+    }
+
+    fn build_impl(scene: &Scene, quality: BuildQuality) -> (Bvh, BuildStats) {
         let frame = Frame::of(scene.bounds);
         let packed: Vec<Packed> = scene
             .triangles
@@ -149,7 +183,7 @@ impl Bvh {
         let cw = if aabbs.is_empty() {
             CwBvh::default()
         } else {
-            let params = BvhBuildParams::fast_build();
+            let params = quality.params();
             let mut bvh2 = PlocBuilder::with_capacity(aabbs.len()).build(
                 params.ploc_search_distance,
                 &aabbs,
@@ -229,11 +263,11 @@ impl Bvh {
                 return f32::INFINITY;
             }
             let id = self.ids[slot] as usize;
-            let s = system::solve_quiet(&scene.triangle(id), ray);
-            let (Some(x), Some(c)) = (s.x, s.conditions) else { return f32::INFINITY };
-            if !c.inside() {
+            let Some(v) = system::verdict(&scene.triangle(id), ray) else { return f32::INFINITY };
+            if !v.inside {
                 return f32::INFINITY;
             }
+            let x = v.x;
             let t = x[2];
             let key = if rules.assignment {
                 // The backward pass only owns t < 0, the forward pass t ≥ 0.
@@ -242,7 +276,7 @@ impl Bvh {
                 }
                 t.abs()
             } else {
-                if !c.t.holds {
+                if !v.t_holds {
                     return f32::INFINITY;
                 }
                 t
@@ -319,8 +353,11 @@ impl Bvh {
                     return;
                 }
                 let id = self.ids[slot] as usize;
-                let s = system::solve_quiet(&scene.triangle(id), ray);
-                if let (Some(x), true) = (s.x, s.hit(rules.assignment)) {
+                if let Some(v) = system::verdict(&scene.triangle(id), ray)
+                    && v.inside
+                    && (rules.assignment || v.t_holds)
+                {
+                    let x = v.x;
                     out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
                 }
             });
@@ -334,9 +371,50 @@ impl Bvh {
         out
     }
 
-    /// Casts many rays in parallel; results in input order.
+    /// Casts many rays in parallel; results in input order. The rays are cast sorted by a
+    /// Morton key of their origin and direction, so that neighbours in the order visit
+    /// similar nodes and the caches stay warm; each result is the same as `closest_hit`'s.
     pub fn cast_many(&self, scene: &Scene, rays: &[Ray], rules: Rules) -> Vec<Option<Hit>> {
-        rays.par_iter().with_min_len(256).map(|r| self.closest_hit(scene, r, rules)).collect()
+        if rays.len() < 4096 {
+            return rays.par_iter().with_min_len(256).map(|r| self.closest_hit(scene, r, rules)).collect();
+        }
+        let mut order: Vec<(u64, u32)> =
+            rays.par_iter().enumerate().map(|(i, r)| (self.coherence_key(r), i as u32)).collect();
+        order.par_sort_unstable();
+        let sorted: Vec<Option<Hit>> = order
+            .par_iter()
+            .with_min_len(256)
+            .map(|&(_, i)| self.closest_hit(scene, &rays[i as usize], rules))
+            .collect();
+        let mut out = vec![None; rays.len()];
+        for (&(_, i), h) in order.iter().zip(sorted) {
+            out[i as usize] = h;
+        }
+        out
+    }
+
+    /// Interleaved bits of the ray's origin (in the normalised frame) and direction: rays
+    /// close in both get close keys.
+    fn coherence_key(&self, r: &Ray) -> u64 {
+        let o = self.frame.point(r.origin);
+        let d = r.dir.normalize_or_zero();
+        // 10 bits per origin axis over [−4, 4], 10 bits per direction axis over [−1, 1].
+        let q = |v: f64, lo: f64, hi: f64| (((v - lo) / (hi - lo)).clamp(0.0, 1.0) * 1023.0) as u64;
+        let mut key = 0u64;
+        let coords = [
+            q(d.x, -1.0, 1.0),
+            q(d.y, -1.0, 1.0),
+            q(d.z, -1.0, 1.0),
+            q(o.x, -4.0, 4.0),
+            q(o.y, -4.0, 4.0),
+            q(o.z, -4.0, 4.0),
+        ];
+        for bit in (0..10).rev() {
+            for c in coords {
+                key = (key << 1) | ((c >> bit) & 1);
+            }
+        }
+        key
     }
 }
 

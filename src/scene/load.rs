@@ -321,7 +321,21 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         }
         let first = triangles.len();
         scratch.clear();
+        let mut direct = None;
         let index_type = match prim.indices.map(|i| i.value()) {
+            Some(ix) if plan.mode == Mode::Triangles => {
+                let (l, leftover) = accessor::read_triangles(
+                    &root,
+                    &views,
+                    ix,
+                    &format!("{here}.indices"),
+                    vcount,
+                    base as u32,
+                    &mut triangles,
+                )?;
+                direct = Some(leftover);
+                Some(l.type_name())
+            }
             Some(ix) => {
                 let l = accessor::read_indices(
                     &root,
@@ -335,13 +349,16 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
             }
             None => None,
         };
-        let leftover = expand(
-            plan.mode,
-            if index_type.is_some() { Some(&scratch) } else { None },
-            vcount,
-            base as u32,
-            &mut triangles,
-        );
+        let leftover = match direct {
+            Some(leftover) => leftover,
+            None => expand(
+                plan.mode,
+                if index_type.is_some() { Some(&scratch) } else { None },
+                vcount,
+                base as u32,
+                &mut triangles,
+            ),
+        };
         if leftover > 0 {
             warn_once(
                 &mut warnings,
@@ -781,7 +798,7 @@ fn read_world_positions(
     }
     let base = out.len();
     out.try_reserve(l.count).map_err(|_| format!("cannot allocate {} vertices", l.count))?;
-    accessor::read_f64(root, views, pos, "POSITION", |_, c| out.push(DVec3::new(c[0], c[1], c[2])))?;
+    accessor::read_vec3(root, views, pos, "POSITION", out)?;
     let local = &mut out[base..];
     if let Some(w) = &plan.weights {
         apply_morph(root, views, plan, w, local)?;

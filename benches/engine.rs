@@ -1,0 +1,183 @@
+//! Benchmarks on the 1,310,720-triangle icosphere (generated, deterministic, cached under
+//! `target/bench-data`): load, BVH build, single-ray query, batch cast, frame render, an
+//! aiming keypress and a camera move at 200×60, and the baselines they are compared with
+//! (reading the file's bytes once; the assignment's method of solving every triangle's
+//! system). Run with `cargo bench`; divan prints medians.
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use glam::DVec3;
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use trisect::app::action::Action;
+use trisect::app::{App, AppOptions, update};
+use trisect::generate::{self, Container, GenKind};
+use trisect::geom::{Ray, system};
+use trisect::render::{self, CellMode, ColorMode, View};
+use trisect::scene::bvh::{BuildQuality, Rules};
+use trisect::scene::{self, Bvh, Scene};
+
+fn main() {
+    divan::main();
+}
+
+fn data_dir() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
+    std::fs::create_dir_all(&dir).expect("bench data folder");
+    dir
+}
+
+/// The big icosphere as a .glb, generated once.
+fn ico_path() -> &'static PathBuf {
+    static P: OnceLock<PathBuf> = OnceLock::new();
+    P.get_or_init(|| {
+        let p = data_dir().join("ico_1m3.glb");
+        if !p.exists() {
+            let g =
+                generate::generate(&GenKind::Icosphere { subdivisions: 8, radius: 1.0 }).expect("generate");
+            generate::write(&g, &p, Container::Glb).expect("write");
+        }
+        p
+    })
+}
+
+fn ico() -> &'static (Scene, Bvh) {
+    static S: OnceLock<(Scene, Bvh)> = OnceLock::new();
+    S.get_or_init(|| {
+        let s = scene::load_path(ico_path(), &Default::default()).expect("load");
+        let b = Bvh::build(&s);
+        (s, b)
+    })
+}
+
+/// Incoherent rays as the peers make them: origins on a sphere around the bounds, aimed at
+/// uniform points inside the bounds (SplitMix64, seeded).
+fn rays(n: usize) -> Vec<Ray> {
+    let mut s: u64 = 1234;
+    let mut next = || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..n)
+        .map(|_| {
+            let dir = loop {
+                let v = DVec3::new(next(), next(), next());
+                if v.length() > 1e-3 && v.length() <= 1.0 {
+                    break v.normalize();
+                }
+            };
+            let origin = dir * 3.0;
+            let target = DVec3::new(next(), next(), next());
+            Ray::new(origin, target - origin).expect("ray")
+        })
+        .collect()
+}
+
+#[divan::bench(sample_count = 10)]
+fn read_bytes_once() -> usize {
+    std::fs::read(ico_path()).expect("read").len()
+}
+
+#[divan::bench(sample_count = 10)]
+fn load_glb() -> usize {
+    scene::load_path(ico_path(), &Default::default()).expect("load").len()
+}
+
+#[divan::bench(sample_count = 5)]
+fn bvh_build() -> usize {
+    Bvh::build(&ico().0).heap_bytes()
+}
+
+const QUALITIES: [BuildQuality; 4] =
+    [BuildQuality::Fastest, BuildQuality::VeryFast, BuildQuality::Fast, BuildQuality::Medium];
+
+/// Each preset's build time…
+#[divan::bench(sample_count = 3, args = QUALITIES)]
+fn bvh_build_preset(q: BuildQuality) -> usize {
+    Bvh::build_with(&ico().0, q).heap_bytes()
+}
+
+/// …and what it buys in casting (100k incoherent rays).
+#[divan::bench(sample_count = 3, args = QUALITIES)]
+fn cast_100k_with_preset(bencher: divan::Bencher, q: BuildQuality) {
+    let s = &ico().0;
+    let b = Bvh::build_with(s, q);
+    let rs = rays(100_000);
+    bencher.bench_local(|| b.cast_many(s, &rs, Rules::default()).iter().flatten().count());
+}
+
+#[divan::bench]
+fn closest_hit_single(bencher: divan::Bencher) {
+    let (s, b) = ico();
+    let rs = rays(4096);
+    let mut i = 0;
+    bencher.bench_local(|| {
+        i = (i + 1) % rs.len();
+        b.closest_hit(s, &rs[i], Rules::default())
+    });
+}
+
+#[divan::bench(sample_count = 5)]
+fn cast_100k_incoherent(bencher: divan::Bencher) {
+    let (s, b) = ico();
+    let rs = rays(100_000);
+    bencher.bench_local(|| b.cast_many(s, &rs, Rules::default()).iter().flatten().count());
+}
+
+/// The assignment's method: solve every triangle's 3×3 system for one ray (on a copy of the
+/// first 81,920 triangles, as the peers' numpy baseline does).
+#[divan::bench(sample_count = 5)]
+fn every_triangle_system_82k(bencher: divan::Bencher) {
+    let (s, _) = ico();
+    let r = rays(1)[0];
+    bencher
+        .bench_local(|| (0..81_920).filter(|&i| system::solve_quiet(&s.triangle(i), &r).hit(false)).count());
+}
+
+fn view_200x60(s: &Scene) -> View {
+    let b = s.bounds.expect("bounds");
+    let cam = trisect::app::frame_camera(b.center(), b.diagonal(), DVec3::new(0.35, 0.3, 1.0), 45.0);
+    View::for_cells(cam, 200, 60, CellMode::HalfBlock)
+}
+
+#[divan::bench(sample_count = 20)]
+fn render_frame_200x60() -> usize {
+    let (s, b) = ico();
+    render::render_scene(s, b, &view_200x60(s), None).tri.len()
+}
+
+fn app_200x60() -> App {
+    let s = scene::load_path(ico_path(), &Default::default()).expect("load");
+    let b = Bvh::build(&s);
+    App::new(s, b, false, AppOptions { size: (200, 60), color: ColorMode::TrueColor, clock: false })
+}
+
+/// An aiming keypress: closest hit + system + overlay + encode + draw, at 200×60.
+#[divan::bench(sample_count = 50)]
+fn aim_keypress_200x60(bencher: divan::Bencher) {
+    let mut app = app_200x60();
+    let mut term = Terminal::new(TestBackend::new(200, 60)).expect("terminal");
+    let mut k = 0;
+    bencher.bench_local(|| {
+        k += 1;
+        update(&mut app, Action::Yaw(if k % 2 == 0 { 1.0 } else { -1.0 }));
+        term.draw(|f| trisect::ui::draw(f, &app)).expect("draw");
+    });
+}
+
+/// A camera move: re-render + draw at 200×60.
+#[divan::bench(sample_count = 20)]
+fn camera_move_200x60(bencher: divan::Bencher) {
+    let mut app = app_200x60();
+    let mut term = Terminal::new(TestBackend::new(200, 60)).expect("terminal");
+    let mut k = 0;
+    bencher.bench_local(|| {
+        k += 1;
+        update(&mut app, Action::Orbit(if k % 2 == 0 { 5.0 } else { -5.0 }, 0.0));
+        term.draw(|f| trisect::ui::draw(f, &app)).expect("draw");
+    });
+}
