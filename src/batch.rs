@@ -102,8 +102,10 @@ pub fn write_results(
     mut timings: Timings,
 ) -> Result<()> {
     let start = Instant::now();
+    let cpu0 = cpu_time();
     let hits = bvh.cast_many(scene, rays, rules);
     timings.cast = start.elapsed();
+    let cast_cpu = cpu_time().saturating_sub(cpu0);
     let io = |e| Error::io("stdout", e);
     match format {
         BatchFormat::Summary => {
@@ -125,6 +127,7 @@ pub fn write_results(
                 rayon::current_num_threads()
             )
             .map_err(io)?;
+            writeln!(out, "cast_cpu_ms {:.1}  (all threads)", ms(cast_cpu)).map_err(io)?;
         }
         BatchFormat::Jsonl | BatchFormat::Csv => {
             if format == BatchFormat::Csv {
@@ -152,6 +155,18 @@ pub fn write_results(
         }
     }
     out.flush().map_err(io)
+}
+
+/// CPU time used by the process so far (all threads), for the summary: unlike wall time it
+/// is not inflated when the machine is busy.
+fn cpu_time() -> Duration {
+    // SAFETY: getrusage writes into the zeroed struct we pass and has no other effect.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
+        return Duration::ZERO;
+    }
+    let tv = |t: libc::timeval| Duration::from_secs(t.tv_sec as u64) + Duration::from_micros(t.tv_usec as u64);
+    tv(u.ru_utime) + tv(u.ru_stime)
 }
 
 fn num(s: &mut String, x: f64) {

@@ -62,6 +62,14 @@ struct Packed {
     v: [[f32; 3]; 3],
 }
 
+/// What a candidate needs besides its f32 copy: the triangle's id and vertex indices (so
+/// that the f64 vertices are fetched without going through the scene's triangle table).
+#[derive(Debug, Clone, Copy)]
+struct Meta {
+    id: u32,
+    v: [u32; 3],
+}
+
 /// Maps world space to the BVH's normalised frame: `p' = (p − center) · inv_scale`.
 #[derive(Debug, Clone, Copy)]
 struct Frame {
@@ -87,7 +95,7 @@ impl Frame {
 pub struct Bvh {
     cw: CwBvh,
     tris: Vec<Packed>,
-    ids: Vec<u32>,
+    meta: Vec<Meta>,
     frame: Frame,
     /// Padded bounds in the normalised frame.
     lo: DVec3,
@@ -99,10 +107,12 @@ pub struct Bvh {
 pub enum BuildQuality {
     /// PLOC with the minimal search, no reinsertion.
     Fastest,
-    /// Minimal search, a little reinsertion.
-    VeryFast,
-    /// Low search, some reinsertion (the default).
+    /// Minimal search, a little reinsertion (the default: on the 1.3M-triangle icosphere it
+    /// builds fastest of the presets with reinsertion and its traversal executes the fewest
+    /// instructions and cache misses per ray of all four).
     #[default]
+    VeryFast,
+    /// Low search, some reinsertion.
     Fast,
     /// Medium search and reinsertion.
     Medium,
@@ -156,31 +166,20 @@ impl Bvh {
 
     fn build_impl(scene: &Scene, quality: BuildQuality) -> (Bvh, BuildStats) {
         let frame = Frame::of(scene.bounds);
-        let packed: Vec<Packed> = scene
+        let pack = |t: &[u32; 3]| Packed { v: t.map(|v| to_f32(frame.point(scene.vertices[v as usize]))) };
+        let pad = Vec3A::splat(PAD);
+        let aabbs: Vec<Aabb> = scene
             .triangles
             .par_iter()
             .with_min_len(4096)
-            .map(|t| Packed {
-                v: [
-                    to_f32(frame.point(scene.vertices[t[0] as usize])),
-                    to_f32(frame.point(scene.vertices[t[1] as usize])),
-                    to_f32(frame.point(scene.vertices[t[2] as usize])),
-                ],
-            })
-            .collect();
-        let pad = Vec3A::splat(PAD);
-        let aabbs: Vec<Aabb> = packed
-            .par_iter()
-            .with_min_len(4096)
-            .map(|p| {
-                let a = Vec3A::from_array(p.v[0]);
-                let b = Vec3A::from_array(p.v[1]);
-                let c = Vec3A::from_array(p.v[2]);
+            .map(|t| {
+                let p = pack(t);
+                let [a, b, c] = p.v.map(Vec3A::from_array);
                 Aabb::new(a.min(b).min(c) - pad, a.max(b).max(c) + pad)
             })
             .collect();
         let start = std::time::Instant::now();
-        let cw = if aabbs.is_empty() {
+        let mut cw = if aabbs.is_empty() {
             CwBvh::default()
         } else {
             let params = quality.params();
@@ -196,8 +195,12 @@ impl Bvh {
         };
         let core = start.elapsed();
         drop(aabbs);
-        let ids = cw.primitive_indices.clone();
-        let tris = ids.par_iter().map(|&i| packed[i as usize]).collect();
+        // Traversal hands us slots; everything a candidate needs is stored by slot, so a leaf's
+        // triangles are read from consecutive memory.
+        let order = std::mem::take(&mut cw.primitive_indices);
+        let tris = order.par_iter().with_min_len(4096).map(|&i| pack(&scene.triangles[i as usize])).collect();
+        let meta =
+            order.par_iter().with_min_len(4096).map(|&i| Meta { id: i, v: scene.triangles[i as usize] }).collect();
         let (lo, hi) = match scene.bounds {
             Some(b) => {
                 let pad = 2.0 * PAD as f64;
@@ -205,15 +208,14 @@ impl Bvh {
             }
             None => (DVec3::ONE, -DVec3::ONE),
         };
-        (Bvh { cw, tris, ids, frame, lo, hi }, BuildStats { core })
+        (Bvh { cw, tris, meta, frame, lo, hi }, BuildStats { core })
     }
 
     /// Bytes held (approximate), for the memory figures.
     pub fn heap_bytes(&self) -> usize {
         std::mem::size_of_val(&self.cw.nodes[..])
-            + self.cw.primitive_indices.len() * 4
             + self.tris.len() * std::mem::size_of::<Packed>()
-            + self.ids.len() * 4
+            + self.meta.len() * std::mem::size_of::<Meta>()
     }
 
     /// The closest hit of `ray` under `rules`.
@@ -262,8 +264,9 @@ impl Bvh {
             if !filter.may_hit(&self.tris[slot]) {
                 return f32::INFINITY;
             }
-            let id = self.ids[slot] as usize;
-            let Some(v) = system::verdict(&scene.triangle(id), ray) else { return f32::INFINITY };
+            let m = self.meta[slot];
+            let id = m.id as usize;
+            let Some(v) = system::verdict(&triangle_at(scene, m.v), ray) else { return f32::INFINITY };
             if !v.inside {
                 return f32::INFINITY;
             }
@@ -319,7 +322,7 @@ impl Bvh {
         let mut hit = RayHit::none();
         let found = self.cw.ray_traverse(ob, &mut hit, |r, slot| intersect_f32(&self.tris[slot], r));
         found.then(|| {
-            let id = self.ids[hit.primitive_id as usize] as usize;
+            let id = self.meta[hit.primitive_id as usize].id as usize;
             (id, (t0 + hit.t as f64) * self.frame.scale / len)
         })
     }
@@ -352,8 +355,9 @@ impl Bvh {
                 if !filter.may_hit(&self.tris[slot]) {
                     return;
                 }
-                let id = self.ids[slot] as usize;
-                if let Some(v) = system::verdict(&scene.triangle(id), ray)
+                let m = self.meta[slot];
+                let id = m.id as usize;
+                if let Some(v) = system::verdict(&triangle_at(scene, m.v), ray)
                     && v.inside
                     && (rules.assignment || v.t_holds)
                 {
@@ -416,6 +420,11 @@ impl Bvh {
         }
         key
     }
+}
+
+fn triangle_at(scene: &Scene, v: [u32; 3]) -> crate::geom::Triangle {
+    let p = |i: u32| scene.vertices[i as usize];
+    crate::geom::Triangle::new(p(v[0]), p(v[1]), p(v[2]))
 }
 
 /// The reference: every triangle's f64 system, the same choice rule.
