@@ -321,9 +321,8 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
             s.push('\n');
             s
         }
-        "markdown" | "latex" => {
-            return Err(Error::Usage(format!("--format {format} is not in this build yet")));
-        }
+        "markdown" => crate::walkthrough::export::markdown(&scene, &report, Default::default()),
+        "latex" => crate::walkthrough::export::latex(&scene, &report, Default::default()),
         _ => report.to_text(&scene),
     };
     out.write_all(text.as_bytes()).map_err(|e| Error::io("stdout", e))?;

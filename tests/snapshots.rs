@@ -77,6 +77,21 @@ fn ansi_keeps_the_colours() {
 fn walkthrough_pages() {
     insta::assert_snapshot!("walkthrough_start", text("@assignment", "w", (120, 40)));
     insta::assert_snapshot!("walkthrough_end", text("@assignment", "w<End>", (120, 40)));
+    // Back substitution at the smallest size, scrolled to the bottom of the page.
+    insta::assert_snapshot!(
+        "walkthrough_back_substitution_80x24",
+        text("@assignment", &format!("w{}}}", "<Space>".repeat(11)), (80, 24))
+    );
+    // A ray parallel to the triangle: the elimination stops and says why.
+    insta::assert_snapshot!(
+        "walkthrough_singular",
+        text("@assignment", "w:dir 1,0.5,0<Enter><End>", (120, 40))
+    );
+    // Decimals with 6 places, and Cramer's rule.
+    insta::assert_snapshot!(
+        "walkthrough_cramer_decimals",
+        text("@assignment", "weP:ray 0,0,5 0.3,0.1,-1<Enter>C<End><Backspace>", (120, 40))
+    );
 }
 
 #[test]

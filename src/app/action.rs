@@ -131,6 +131,10 @@ pub enum Action {
     ToggleFractions,
     /// Walkthrough: switch between elimination and Cramer's rule.
     ToggleMethod,
+    /// Walkthrough: show decimals with the next number of places (2, 4, 6, … 15, wrapping).
+    CyclePrecision,
+    /// Walkthrough: show decimals with exactly N places (at most 17).
+    SetPrecision(usize),
     /// Show a message in the status line (e.g. an error).
     Message(String),
 }

@@ -158,6 +158,16 @@ pub fn parse(line: &str) -> Result<Command, String> {
             Ok(Command::Set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?))
         }
         "fractions" => Ok(Command::Set(Setting::Fractions, on_off(args.first().copied(), "fractions")?)),
+        "precision" | "prec" => {
+            let n = one("precision")?;
+            match n.parse::<usize>() {
+                Ok(v) if v <= crate::walkthrough::text::MAX_DECIMALS => act(Action::SetPrecision(v)),
+                _ => Err(format!(
+                    ":precision {n}: expected a whole number of decimal places from 0 to {}",
+                    crate::walkthrough::text::MAX_DECIMALS
+                )),
+            }
+        }
         "export" | "export!" => {
             let path = rest.to_string();
             if path.is_empty() {
@@ -179,6 +189,7 @@ fn example(what: &str) -> &'static str {
         "tick" => ":tick 30",
         "mode" => ":mode braille",
         "color" => ":color 256",
+        "precision" => ":precision 6",
         _ => ":help",
     }
 }
@@ -219,5 +230,8 @@ mod tests {
         assert!(parse("dir 1,2").unwrap_err().contains("expected three numbers"));
         assert!(parse("cam 1,1,1 1,1,1").unwrap_err().contains("must differ"));
         assert!(parse("tri x").is_err());
+        assert_eq!(parse("precision 6").unwrap(), Command::Actions(vec![Action::SetPrecision(6)]));
+        assert!(parse("precision 18").unwrap_err().contains("from 0 to 17"));
+        assert_eq!(parse("precision").unwrap_err(), ":precision takes one argument, e.g. :precision 6");
     }
 }

@@ -100,6 +100,14 @@ pub fn walkthrough() -> Vec<Binding> {
         b(code(K::End), A::WalkJump(true), "Walkthrough", "first / last step"),
         b(ch('e'), A::ToggleFractions, "Walkthrough", "exact fractions / decimals"),
         b(ch('C'), A::ToggleMethod, "Walkthrough", "Gaussian elimination / Cramer's rule"),
+        b(
+            ch('P'),
+            A::CyclePrecision,
+            "Walkthrough",
+            "decimal places 2 / 4 / 6 / 8 / 10 / 12 / 15 (:precision N for any from 0 to 17)",
+        ),
+        b(ch('}'), A::Scroll(3), "Walkthrough", "scroll a long page down / up"),
+        b(ch('{'), A::Scroll(-3), "Walkthrough", "scroll a long page down / up"),
         b(code(K::Esc), A::ToggleWalkthrough, "Walkthrough", "close the walkthrough"),
     ]
 }
@@ -178,6 +186,9 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":grid on|off", "ground grid"),
     (":panel on|off", "system panel"),
     (":walk [on|off]", "the step-by-step walkthrough"),
+    (":fractions [on|off]", "walkthrough: exact fractions or decimals"),
+    (":precision N", "walkthrough: decimals with N places (0 to 17)"),
+    (":export FILE.md|FILE.tex", "write the walkthrough as Markdown or LaTeX (:export! overwrites)"),
     (":help", "this help"),
     (":q", "quit"),
 ];

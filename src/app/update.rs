@@ -323,6 +323,21 @@ pub fn update(app: &mut App, action: Action) {
                 w.cramer = !w.cramer;
             }
         }
+        Action::CyclePrecision => {
+            if let Some(w) = &mut app.walkthrough {
+                w.set_precision(crate::walkthrough::text::next_precision(w.precision));
+                let msg = format!("decimals with {} places", w.precision);
+                info(app, &msg);
+            }
+        }
+        Action::SetPrecision(n) => match &mut app.walkthrough {
+            Some(w) => {
+                w.set_precision(n);
+                let msg = format!("decimals with {} places", w.precision);
+                info(app, &msg);
+            }
+            None => error(app, ":precision: open the walkthrough first (w)"),
+        },
         Action::Message(m) => info(app, &m),
     }
     recompute(app);

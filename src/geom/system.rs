@@ -535,6 +535,27 @@ fn others(k: usize) -> (usize, usize) {
     }
 }
 
+/// κ∞ of A with its columns scaled to unit length, for any system: what
+/// [`Solution::condition`] holds for a solvable one, and for a singular one the estimate
+/// the walkthrough shows beside its stop (infinite when a column is zero or the scaled matrix
+/// is exactly singular).
+pub fn condition_number(sys: &System) -> f64 {
+    let col_norms = [norm3(sys.column(0)), norm3(sys.column(1)), norm3(sys.column(2))];
+    if col_norms.iter().any(|n| *n == 0.0 || !n.is_finite()) {
+        return f64::INFINITY;
+    }
+    let mut scaled = sys.a;
+    for row in scaled.iter_mut() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v /= col_norms[j];
+        }
+    }
+    if det3(&scaled) == 0.0 {
+        return f64::INFINITY;
+    }
+    condition_estimate(sys, &col_norms, &inverse_scaled(sys, &col_norms))
+}
+
 /// κ∞ of A·D⁻¹ (columns scaled to unit length).
 fn condition_estimate(sys: &System, col_norms: &[f64; 3], inv: &[[f64; 3]; 3]) -> f64 {
     let norm_inf =

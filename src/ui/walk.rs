@@ -4,30 +4,32 @@ use ratatui::text::{Line, Span};
 
 use super::panel::wrap;
 use super::theme::Theme;
-use crate::walkthrough::{Block, Mark, Walkthrough, text};
+use crate::walkthrough::{Block, Mark, NumFmt, Walkthrough, text};
 
 /// The lines of the current page (title, content, key hints), wrapped to `width`.
 pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
     let width = width as usize;
     let mut out = Vec::new();
     let Some(page) = w.page() else { return out };
-    let exact = w.exact && w.exact_available;
-    out.push(Line::from(vec![
-        Span::styled(format!("Step {}/{} ", w.index + 1, w.pages.len()), th.key),
-        Span::styled(page.title.clone(), th.heading),
-    ]));
-    let mode = format!(
-        "{} · {}",
-        if w.cramer { "Cramer's rule" } else { "Gaussian elimination" },
-        if exact {
-            "exact fractions"
-        } else if w.exact_available {
-            "decimals"
-        } else {
-            "decimals (inputs not exact)"
-        }
-    );
-    out.push(Line::from(Span::styled(mode, th.dim)));
+    let fmt = w.fmt();
+    let step = format!("Step {}/{} ", w.index + 1, w.pages.len());
+    let title = wrap(&format!("{step}{}", page.title), width);
+    for (i, l) in title.into_iter().enumerate() {
+        out.push(match l.strip_prefix(&step).filter(|_| i == 0) {
+            Some(rest) => Line::from(vec![
+                Span::styled(step.clone(), th.key),
+                Span::styled(rest.to_string(), th.heading),
+            ]),
+            None => Line::from(Span::styled(l, th.heading)),
+        });
+    }
+    let numbers = match (&w.exact_unavailable, fmt.exact) {
+        (_, true) => "exact fractions".to_string(),
+        (Some(why), false) if w.exact => format!("{} decimals: {why}", w.precision),
+        _ => format!("{} decimals", w.precision),
+    };
+    let mode = format!("{} · {numbers}", if w.cramer { "Cramer's rule" } else { "Gaussian elimination" });
+    out.extend(wrap(&mode, width).into_iter().map(|l| Line::from(Span::styled(l, th.dim))));
     out.push(Line::default());
     for b in &page.blocks {
         match b {
@@ -52,7 +54,7 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
                 let st = if *holds { th.good } else { th.bad };
                 out.push(Line::from(vec![
                     Span::styled(format!("{} {label:<10}", if *holds { "✓" } else { "✗" }), st),
-                    Span::styled(text::num(*value, exact), th.text),
+                    Span::styled(text::num(*value, fmt), th.text),
                 ]));
                 out.extend(
                     wrap(meaning, width.saturating_sub(4))
@@ -68,14 +70,14 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
                 );
                 out.extend(wrap(text, width).into_iter().map(|l| Line::from(Span::styled(l, st))));
             }
-            Block::Matrix { .. } => out.extend(matrix(b, th, exact)),
+            Block::Matrix { .. } => out.extend(matrix(b, th, fmt)),
         }
         out.push(Line::default());
     }
     out
 }
 
-fn matrix(b: &Block, th: &Theme, exact: bool) -> Vec<Line<'static>> {
+fn matrix(b: &Block, th: &Theme, fmt: NumFmt) -> Vec<Line<'static>> {
     let Block::Matrix { cols, rows, cells, marks, augmented } = b else { return Vec::new() };
     let n = cells.first().map(|r| r.len()).unwrap_or(0);
     let strs: Vec<Vec<String>> = cells
@@ -84,7 +86,7 @@ fn matrix(b: &Block, th: &Theme, exact: bool) -> Vec<Line<'static>> {
         .map(|(r, m)| {
             r.iter()
                 .zip(m)
-                .map(|(v, mk)| if *mk == Mark::Pending { "·".to_string() } else { text::num(*v, exact) })
+                .map(|(v, mk)| if *mk == Mark::Pending { "·".to_string() } else { text::num(*v, fmt) })
                 .collect()
         })
         .collect();

@@ -5,6 +5,8 @@
 use std::cmp::Ordering;
 use std::fmt;
 
+use crate::geom::system::{Step, StepOp};
+
 /// A fraction `num/den` in lowest terms with `den > 0`. Arithmetic is checked: anything that
 /// would overflow i128 yields `None`, and the caller falls back to decimals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -69,7 +71,7 @@ impl Q {
 
     /// Difference.
     pub fn checked_sub(self, o: Q) -> Option<Q> {
-        self.checked_add(Q { num: -o.num, den: o.den })
+        self.checked_add(-o)
     }
 
     /// Product.
@@ -98,6 +100,14 @@ impl Q {
     }
 }
 
+impl std::ops::Neg for Q {
+    type Output = Q;
+
+    fn neg(self) -> Q {
+        Q { num: -self.num, den: self.den }
+    }
+}
+
 impl PartialOrd for Q {
     fn partial_cmp(&self, o: &Q) -> Option<Ordering> {
         Some(self.cmp(o))
@@ -120,21 +130,54 @@ impl fmt::Display for Q {
     }
 }
 
-/// The elimination replayed exactly, with the same pivot choices as the f64 one.
+/// One operation of the exact elimination: the same vocabulary as [`StepOp`], without the
+/// floating-point payload, so the two runs can be compared operation by operation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QOp {
+    /// The pivot of column `col` is at position `row`.
+    Pivot { col: usize, row: usize },
+    /// Positions `i` and `j` exchange places.
+    Swap { col: usize, i: usize, j: usize },
+    /// `R_target ← R_target − m·R_pivot_row` clears entry `(target, col)`.
+    Eliminate { col: usize, target: usize },
+    /// `x_var` from row `var`.
+    BackSubstitute { var: usize },
+    /// The pivot of column `col` is exactly zero: A is singular.
+    Stop { col: usize },
+}
+
+impl QOp {
+    /// The operation of a recorded f64 step.
+    pub fn of(op: &StepOp) -> QOp {
+        match *op {
+            StepOp::Pivot { col, row, .. } => QOp::Pivot { col, row },
+            StepOp::Swap { col, i, j } => QOp::Swap { col, i, j },
+            StepOp::Eliminate { col, target, .. } => QOp::Eliminate { col, target },
+            StepOp::BackSubstitute { var, .. } => QOp::BackSubstitute { var },
+            StepOp::Stop { col, .. } => QOp::Stop { col },
+        }
+    }
+}
+
+/// The elimination replayed exactly, step by step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExactSolve {
-    /// `[A | b]` after each recorded step (same order as the f64 steps).
+    /// The operations, in order.
+    pub ops: Vec<QOp>,
+    /// `[A | b]` after each operation.
     pub matrices: Vec<[[Q; 4]; 3]>,
-    /// The multipliers of the eliminations, in order.
-    pub multipliers: Vec<Q>,
-    /// x = [β, γ, t].
-    pub x: [Q; 3],
-    /// det A.
+    /// The multiplier of each elimination (`None` for other operations).
+    pub multipliers: Vec<Option<Q>>,
+    /// The numerator `b′_var − Σ U_var,j·x_j` of each back substitution, by unknown.
+    pub numerators: [Q; 3],
+    /// x = [β, γ, t]; `None` when A is singular.
+    pub x: Option<[Q; 3]>,
+    /// det A (0 when singular).
     pub det: Q,
 }
 
 /// Replays partial-pivoting elimination on `[A | b]` in fractions. `None` when an input is
-/// not a small exact number, the system is singular, or numbers grow too large.
+/// not a small exact number or numbers grow too large.
 pub fn solve(a: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<ExactSolve> {
     let mut qa = [[Q::ZERO; 3]; 3];
     let mut qb = [Q::ZERO; 3];
@@ -147,16 +190,28 @@ pub fn solve(a: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<ExactSolve> {
     solve_q(&qa, &qb)
 }
 
-/// [`solve`] on fractions.
+/// [`solve`] on fractions: the same operations as the f64 elimination in
+/// [`crate::geom::system`] (largest |entry| as pivot, ties to the upper row; entries that are
+/// already zero need no elimination), with "zero" meaning exactly zero.
 pub fn solve_q(a: &[[Q; 3]; 3], b: &[Q; 3]) -> Option<ExactSolve> {
     let mut m = [[Q::ZERO; 4]; 3];
     for i in 0..3 {
         m[i][..3].copy_from_slice(&a[i]);
         m[i][3] = b[i];
     }
-    let mut matrices = Vec::new();
-    let mut multipliers = Vec::new();
-    let mut det = Q::ONE;
+    let mut out = ExactSolve {
+        ops: Vec::new(),
+        matrices: Vec::new(),
+        multipliers: Vec::new(),
+        numerators: [Q::ZERO; 3],
+        x: None,
+        det: Q::ONE,
+    };
+    let push = |out: &mut ExactSolve, op: QOp, m: &[[Q; 4]; 3], mult: Option<Q>| {
+        out.ops.push(op);
+        out.matrices.push(*m);
+        out.multipliers.push(mult);
+    };
     for col in 0..3 {
         let mut p = col;
         for r in col + 1..3 {
@@ -164,27 +219,28 @@ pub fn solve_q(a: &[[Q; 3]; 3], b: &[Q; 3]) -> Option<ExactSolve> {
                 p = r;
             }
         }
-        matrices.push(m); // the pivot step
+        push(&mut out, QOp::Pivot { col, row: p }, &m, None);
         if m[p][col].is_zero() {
-            return None;
+            push(&mut out, QOp::Stop { col }, &m, None);
+            out.det = Q::ZERO;
+            return Some(out);
         }
         if p != col {
             m.swap(p, col);
-            det = Q { num: -det.num, den: det.den };
-            matrices.push(m);
+            out.det = -out.det;
+            push(&mut out, QOp::Swap { col, i: col, j: p }, &m, None);
         }
-        det = det.checked_mul(m[col][col])?;
+        out.det = out.det.checked_mul(m[col][col])?;
         for r in col + 1..3 {
             if m[r][col].is_zero() {
                 continue;
             }
             let f = m[r][col].checked_div(m[col][col])?;
-            multipliers.push(f);
             m[r][col] = Q::ZERO;
             for k in col + 1..4 {
                 m[r][k] = m[r][k].checked_sub(f.checked_mul(m[col][k])?)?;
             }
-            matrices.push(m);
+            push(&mut out, QOp::Eliminate { col, target: r }, &m, Some(f));
         }
     }
     let mut x = [Q::ZERO; 3];
@@ -193,10 +249,68 @@ pub fn solve_q(a: &[[Q; 3]; 3], b: &[Q; 3]) -> Option<ExactSolve> {
         for j in var + 1..3 {
             n = n.checked_sub(m[var][j].checked_mul(x[j])?)?;
         }
+        out.numerators[var] = n;
         x[var] = n.checked_div(m[var][var])?;
-        matrices.push(m);
+        push(&mut out, QOp::BackSubstitute { var }, &m, None);
     }
-    Some(ExactSolve { matrices, multipliers, x, det })
+    out.x = Some(x);
+    Some(out)
+}
+
+/// Why the exact replay cannot stand beside the f64 steps: `None` when both take the very
+/// same operations, else a sentence saying where and how they part.
+pub fn divergence(steps: &[Step], ex: &ExactSolve) -> Option<String> {
+    let label = |k: usize, pos: usize| {
+        let labels = steps.get(k.saturating_sub(1)).map(|s| s.labels).unwrap_or([0, 1, 2]);
+        format!("R{}", labels[pos] + 1)
+    };
+    for (k, (st, q)) in steps.iter().zip(&ex.ops).enumerate() {
+        let f = QOp::of(&st.op);
+        if f == *q {
+            continue;
+        }
+        return Some(match (st.op, *q) {
+            (StepOp::Pivot { col, row, .. }, QOp::Pivot { row: qrow, .. }) => format!(
+                "in column {} the decimals pick {} as the pivot but the exact values pick {} (their sizes differ only by rounding)",
+                col + 1,
+                label(k, row),
+                label(k, qrow)
+            ),
+            (StepOp::Stop { col, value, .. }, _) => format!(
+                "the decimals find the pivot of column {} negligible ({}), but in exact arithmetic it is not zero",
+                col + 1,
+                super::text::sci(value)
+            ),
+            (_, QOp::Stop { col }) => format!(
+                "in exact arithmetic the pivot of column {} is exactly zero, but the decimals keep a rounding residue",
+                col + 1
+            ),
+            (StepOp::Eliminate { col, target, .. }, _) => format!(
+                "the decimals leave a rounding residue in column {} of {} that is exactly zero in fractions",
+                col + 1,
+                label(k, target)
+            ),
+            (_, QOp::Eliminate { col, target }) => format!(
+                "column {} of {} is zero in the decimals but not in exact arithmetic",
+                col + 1,
+                label(k, target)
+            ),
+            _ => format!("the exact elimination takes a different operation at step {}", k + 1),
+        });
+    }
+    (steps.len() != ex.ops.len())
+        .then(|| format!("the exact elimination takes {} steps, the decimals {}", ex.ops.len(), steps.len()))
+}
+
+/// det of a 3×3 matrix of fractions by cofactor expansion along the first row.
+pub fn det3_q(m: &[[Q; 3]; 3]) -> Option<Q> {
+    let minor = |r0: usize, r1: usize, c0: usize, c1: usize| {
+        m[r0][c0].checked_mul(m[r1][c1])?.checked_sub(m[r0][c1].checked_mul(m[r1][c0])?)
+    };
+    let t0 = m[0][0].checked_mul(minor(1, 2, 1, 2)?)?;
+    let t1 = m[0][1].checked_mul(minor(1, 2, 0, 2)?)?;
+    let t2 = m[0][2].checked_mul(minor(1, 2, 0, 1)?)?;
+    t0.checked_sub(t1)?.checked_add(t2)
 }
 
 #[cfg(test)]
@@ -218,7 +332,8 @@ mod tests {
     fn the_assignment_in_fractions() {
         let a = [[-4.0, -2.0, 4.0], [0.0, -4.0, 4.0], [0.0, 0.0, 1.0]];
         let s = solve(&a, &[-2.0, 1.0, -1.0]).unwrap();
-        assert_eq!(s.x.map(|q| q.to_string()), ["1/8".to_string(), "-5/4".into(), "-1".into()]);
+        assert_eq!(s.x.unwrap().map(|q| q.to_string()), ["1/8".to_string(), "-5/4".into(), "-1".into()]);
+        assert_eq!(s.numerators.map(|q| q.to_string()), ["-1/2".to_string(), "5".into(), "-1".into()]);
         assert_eq!(s.det, Q::new(16, 1).unwrap());
     }
 
@@ -230,10 +345,39 @@ mod tests {
         for i in 0..3 {
             let mut acc = Q::ZERO;
             for j in 0..3 {
-                acc = acc.checked_add(Q::from_f64(a[i][j]).unwrap().checked_mul(s.x[j]).unwrap()).unwrap();
+                acc = acc
+                    .checked_add(Q::from_f64(a[i][j]).unwrap().checked_mul(s.x.unwrap()[j]).unwrap())
+                    .unwrap();
             }
             assert_eq!(acc, Q::from_f64([1.0, 2.0, 3.0][i]).unwrap());
         }
-        assert!(solve(&[[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]], &[1.0, 2.0, 3.0]).is_none());
+        let singular = solve(&[[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]], &[1.0, 2.0, 3.0]).unwrap();
+        assert_eq!(singular.ops.last(), Some(&QOp::Stop { col: 1 }));
+        assert_eq!((singular.x, singular.det), (None, Q::ZERO));
+    }
+
+    #[test]
+    fn the_replay_takes_the_f64_steps_or_says_where_it_parts() {
+        use crate::geom::system::{System, solve_system};
+        let sys = System { a: [[1.0, 2.0, 0.0], [0.0, 1.0, 3.0], [4.0, 0.0, 1.0]], b: [1.0, 2.0, 3.0] };
+        let f = solve_system(sys, true);
+        let q = solve(&sys.a, &sys.b).unwrap();
+        assert_eq!(q.ops, f.steps.iter().map(|s| QOp::of(&s.op)).collect::<Vec<_>>());
+        assert_eq!(divergence(&f.steps, &q), None);
+        // 0.1 + 0.2 − 0.3 is exactly 0 in fractions but 5.55e-17 in f64: the decimals need an
+        // elimination that the fractions do not.
+        let sys = System { a: [[1.0, 0.0, 0.0], [0.1 + 0.2 - 0.3, 1.0, 0.0], [0.0, 0.0, 1.0]], b: [1.0; 3] };
+        let f = solve_system(sys, true);
+        let exact_a = [[Q::ONE, Q::ZERO, Q::ZERO], [Q::ZERO, Q::ONE, Q::ZERO], [Q::ZERO, Q::ZERO, Q::ONE]];
+        let q = solve_q(&exact_a, &[Q::ONE; 3]).unwrap();
+        let why = divergence(&f.steps, &q).unwrap();
+        assert!(why.contains("rounding residue in column 1 of R2"), "{why}");
+    }
+
+    #[test]
+    fn determinants_of_fractions() {
+        let m = [[-4.0, -2.0, 4.0], [0.0, -4.0, 4.0], [0.0, 0.0, 1.0]]
+            .map(|r| r.map(|v| Q::from_f64(v).unwrap()));
+        assert_eq!(det3_q(&m), Q::new(16, 1));
     }
 }

@@ -3,83 +3,139 @@
 
 use std::path::Path;
 
-use super::text::tex_num;
-use super::{Block, Mark, Page, Walkthrough, text};
+use super::text::{NumFmt, tex_num};
+use super::{Block, Mark, Page, build, text};
 use crate::app::App;
 use crate::fmt::vec_short;
 use crate::report::{CastReport, verdict_line};
 use crate::scene::Scene;
 
-fn pages(scene: &Scene, report: &CastReport, cramer: bool) -> Walkthrough {
-    let mut w = Walkthrough::new();
-    w.cramer = cramer;
-    w.rebuild(scene, report.focus, report.solution.as_ref(), &report.ray, report.rules);
-    w
+/// The walkthrough of a report as a document: its header lines, the main pages
+/// (elimination), the appendix (Cramer's rule and the convention translator), and how the
+/// numbers are shown.
+struct Doc {
+    header: Vec<String>,
+    main: Vec<Page>,
+    appendix: Vec<Page>,
+    fmt: NumFmt,
 }
 
-fn header(scene: &Scene, report: &CastReport) -> Vec<String> {
-    let mut lines = vec![
-        format!("Scene: {} ({} triangles)", scene.name, scene.len()),
+fn doc(scene: &Scene, report: &CastReport, fmt: NumFmt) -> Doc {
+    let mut header = vec![
+        format!(
+            "Scene: {} ({} triangle{})",
+            scene.name,
+            scene.len(),
+            if scene.len() == 1 { "" } else { "s" }
+        ),
         format!("Ray: r = {}, d = {}", vec_short(report.ray.origin), vec_short(report.ray.dir)),
     ];
-    match report.focus {
-        Some(f) => lines.push(format!("Triangle: {}", crate::report::origin_line(scene, f))),
-        None => lines.push("Triangle: none (the ray hits nothing)".into()),
-    }
-    if let Some(s) = &report.solution {
-        lines.push(format!("Verdict: {}", verdict_line(s, report.rules)));
-    }
+    let (main, appendix, fmt) = match (report.focus, &report.solution) {
+        (Some(f), Some(s)) => {
+            let tri = scene.triangle(f);
+            header.push(format!("Triangle: {}", crate::report::origin_line(scene, f)));
+            header.push(format!(
+                "Vertices: a = {}, b = {}, c = {}",
+                vec_short(tri.a),
+                vec_short(tri.b),
+                vec_short(tri.c)
+            ));
+            header.push(format!("Verdict: {}", verdict_line(s, report.rules)));
+            let main = build(&tri, &report.ray, s, report.rules, fmt, false);
+            let shown = fmt.with_exact(fmt.exact && main.exact_unavailable.is_none());
+            header.push(match (&main.exact_unavailable, fmt.exact) {
+                (None, true) => "Numbers: exact fractions (every input is a small exact number)".into(),
+                (Some(why), true) => format!("Numbers: decimals with {} places, because {why}", fmt.decimals),
+                _ => format!("Numbers: decimals with {} places", fmt.decimals),
+            });
+            let appendix = if s.x.is_some() {
+                let alt = build(&tri, &report.ray, s, report.rules, fmt, true);
+                alt.pages.into_iter().filter(|p| !main.pages.iter().any(|m| m.title == p.title)).collect()
+            } else {
+                Vec::new()
+            };
+            (main.pages, appendix, shown)
+        }
+        _ => {
+            header.push("Triangle: none (the ray hits nothing)".into());
+            (Vec::new(), Vec::new(), fmt.with_exact(false))
+        }
+    };
     if report.rules.assignment {
-        lines.push("Rules: assignment (t ≥ 0 ignored)".into());
+        header.push("Rules: assignment (t ≥ 0 ignored)".into());
     }
-    lines
+    Doc { header, main, appendix, fmt }
 }
 
-/// The whole walkthrough as Markdown (GitHub/Pandoc math: `$$ … $$`).
-pub fn markdown(scene: &Scene, report: &CastReport) -> String {
-    let mut out = String::from("# Ray–triangle intersection, step by step\n\n");
-    for l in header(scene, report) {
-        out.push_str(&format!("- {l}\n"));
-    }
-    let main = pages(scene, report, false);
-    let exact = main.exact_available;
-    out.push('\n');
-    for (k, p) in main.pages.iter().enumerate() {
-        md_page(&mut out, k + 1, p, exact);
-    }
-    if report.solution.as_ref().is_some_and(|s| s.x.is_some()) {
-        out.push_str("\n---\n\n## Appendix: Cramer's rule and other conventions\n\n");
-        let alt = pages(scene, report, true);
-        let skip = alt.pages.iter().position(|p| p.title.starts_with("Cramer")).unwrap_or(0);
-        for (k, p) in alt.pages.iter().enumerate().skip(skip) {
-            if p.title.starts_with("The four conditions") {
-                continue;
-            }
-            md_page(&mut out, k + 1, p, exact);
+/// Escapes Markdown's punctuation in running text (CommonMark allows a backslash before any
+/// ASCII punctuation), so `x_j`, `|d|` and `γ < 0` stay literal.
+fn md_text(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        if matches!(c, '\\' | '`' | '*' | '_' | '[' | ']' | '<' | '>' | '#' | '|' | '$' | '~') {
+            out.push('\\');
         }
+        out.push(c);
     }
     out
 }
 
-fn md_page(out: &mut String, n: usize, p: &Page, exact: bool) {
-    out.push_str(&format!("## {n}. {}\n\n", p.title));
+/// The whole walkthrough as Markdown (GitHub/Pandoc math: `$$ … $$` on lines of their own).
+pub fn markdown(scene: &Scene, report: &CastReport, fmt: NumFmt) -> String {
+    let d = doc(scene, report, fmt);
+    let mut out = String::from("# Ray–triangle intersection, step by step\n\n");
+    for l in &d.header {
+        out.push_str(&format!("- {}\n", md_text(l)));
+    }
+    out.push('\n');
+    for (k, p) in d.main.iter().enumerate() {
+        md_page(&mut out, &format!("{}", k + 1), p, d.fmt);
+    }
+    if !d.appendix.is_empty() {
+        out.push_str("---\n\n## Appendix: Cramer's rule and other conventions\n\n");
+        for (k, p) in d.appendix.iter().enumerate() {
+            md_page(&mut out, &format!("A{}", k + 1), p, d.fmt);
+        }
+    }
+    while out.ends_with("\n\n") {
+        out.pop();
+    }
+    out
+}
+
+fn md_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
+    out.push_str(&format!("### {n}. {}\n\n", md_text(&p.title)));
+    let mut in_list = false;
     for b in &p.blocks {
+        let is_check = matches!(b, Block::Check { .. });
+        if in_list && !is_check {
+            out.push('\n');
+            in_list = false;
+        }
         match b {
-            Block::Text(t) => out.push_str(&format!("{t}\n\n")),
+            Block::Text(t) => out.push_str(&format!("{}\n\n", md_text(t))),
             Block::Eq { latex, .. } => out.push_str(&format!("$$\n{latex}\n$$\n\n")),
-            Block::Matrix { .. } => out.push_str(&format!("$$\n{}\n$$\n\n", tex_matrix(b, exact))),
-            Block::Holds(h) => out.push_str(&format!("*Now:* {h}.\n\n")),
-            Block::Check { label, value, holds, meaning } => out.push_str(&format!(
-                "- {label}: {} {} — {meaning}\n",
-                text::num(*value, exact),
-                if *holds { "✓" } else { "✗" }
-            )),
+            Block::Matrix { .. } => out.push_str(&format!("$$\n{}\n$$\n\n", tex_matrix(b, fmt))),
+            Block::Holds(h) => out.push_str(&format!("*Now:* {}.\n\n", md_text(h))),
+            Block::Check { label, value, holds, meaning } => {
+                in_list = true;
+                out.push_str(&format!(
+                    "- {} {}: {} — {}\n",
+                    if *holds { "✓" } else { "✗" },
+                    md_text(label),
+                    md_text(&text::num(*value, fmt)),
+                    md_text(meaning)
+                ));
+            }
             Block::Verdict { hit, text } => out.push_str(&format!(
-                "\n**{}** — {}\n\n",
+                "**{}** — {}\n\n",
                 if *hit { "HIT" } else { "MISS" },
-                strip_verdict(text)
+                md_text(strip_verdict(text))
             )),
         }
+    }
+    if in_list {
+        out.push('\n');
     }
 }
 
@@ -89,7 +145,7 @@ fn strip_verdict(t: &str) -> &str {
 
 /// A matrix block as a LaTeX array with its column and row labels, the pivot boxed and
 /// changed entries in bold.
-fn tex_matrix(b: &Block, exact: bool) -> String {
+fn tex_matrix(b: &Block, fmt: NumFmt) -> String {
     let Block::Matrix { cols, rows, cells, marks, augmented } = b else { return String::new() };
     let n = cells.first().map(|r| r.len()).unwrap_or(0);
     let mut spec = String::new();
@@ -115,7 +171,7 @@ fn tex_matrix(b: &Block, exact: bool) -> String {
             .iter()
             .enumerate()
             .map(|(j, v)| {
-                let t = tex_num(*v, exact);
+                let t = tex_num(*v, fmt);
                 match marks[i][j] {
                     Mark::Pivot => format!("\\boxed{{{t}}}"),
                     Mark::Changed => format!("\\mathbf{{{t}}}"),
@@ -139,10 +195,18 @@ fn tex_text_math(s: &str) -> String {
     s.replace('−', "-").replace('β', "\\beta ").replace('γ', "\\gamma ").replace(' ', "")
 }
 
-/// Escapes text for LaTeX and turns the Unicode maths we use into LaTeX.
+/// Escapes text for LaTeX and turns the Unicode we use into LaTeX. Maths symbols become
+/// `\ensuremath{…}` (never `$…$`, whose neighbours could fuse into `$$`); Latin-1 letters pass
+/// through for T1 fonts; anything else becomes `?`, so the document always compiles.
 pub fn tex_text(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 16);
-    for c in s.chars() {
+    let mut chars = s.chars().peekable();
+    while let Some(c) = chars.next() {
+        let math = |out: &mut String, m: &str| {
+            out.push_str("\\ensuremath{");
+            out.push_str(m);
+            out.push('}');
+        };
         match c {
             '\\' => out.push_str("\\textbackslash{}"),
             '{' | '}' | '$' | '&' | '#' | '_' | '%' => {
@@ -151,64 +215,119 @@ pub fn tex_text(s: &str) -> String {
             }
             '^' => out.push_str("\\^{}"),
             '~' => out.push_str("\\~{}"),
-            'α' => out.push_str("$\\alpha$"),
-            'β' => out.push_str("$\\beta$"),
-            'γ' => out.push_str("$\\gamma$"),
-            'κ' => out.push_str("$\\kappa$"),
-            '≥' => out.push_str("$\\geq$"),
-            '≤' => out.push_str("$\\leq$"),
-            '−' => out.push_str("$-$"),
-            '·' => out.push_str("$\\cdot$"),
-            '×' => out.push_str("$\\times$"),
-            '←' => out.push_str("$\\leftarrow$"),
-            '→' => out.push_str("$\\rightarrow$"),
-            '↔' => out.push_str("$\\leftrightarrow$"),
-            '✓' => out.push_str("$\\checkmark$"),
-            '✗' => out.push_str("$\\times$"),
+            '-' if chars.peek().is_some_and(|n| n.is_ascii_digit()) => math(&mut out, "-"),
+            '<' => math(&mut out, "<"),
+            '>' => math(&mut out, ">"),
+            '|' => math(&mut out, "|"),
+            '"' | '“' | '”' => out.push_str("''"),
+            '‘' => out.push('`'),
+            '’' | '′' => out.push('\''),
             '—' => out.push_str("---"),
             '–' => out.push_str("--"),
-            '′' => out.push('\''),
-            '|' => out.push_str("$|$"),
-            '<' => out.push_str("$<$"),
-            '>' => out.push_str("$>$"),
-            '“' | '”' | '"' => out.push_str("''"),
+            '…' => out.push_str("\\ldots{}"),
+            '\u{a0}' => out.push('~'),
             c if c.is_ascii() => out.push(c),
-            _ => out.push('?'),
+            c => match (tex_accent(c), tex_symbol(c)) {
+                (Some(accented), _) => out.push_str(accented),
+                (None, Some(m)) => math(&mut out, m),
+                (None, None) if ('\u{c0}'..='\u{ff}').contains(&c) => out.push(c),
+                (None, None) => out.push('?'),
+            },
         }
     }
     out
 }
 
-/// The whole walkthrough as a LaTeX document (amsmath, amssymb).
-pub fn latex(scene: &Scene, report: &CastReport) -> String {
+/// Accented letters as LaTeX accents (so that our own text stays ASCII).
+fn tex_accent(c: char) -> Option<&'static str> {
+    Some(match c {
+        'ä' => "\\\"a",
+        'ö' => "\\\"o",
+        'ü' => "\\\"u",
+        'Ä' => "\\\"A",
+        'Ö' => "\\\"O",
+        'Ü' => "\\\"U",
+        'é' => "\\'e",
+        'è' => "\\`e",
+        'á' => "\\'a",
+        'à' => "\\`a",
+        'í' => "\\'i",
+        'ó' => "\\'o",
+        'ú' => "\\'u",
+        'ç' => "\\c{c}",
+        'ñ' => "\\~n",
+        'ß' => "\\ss{}",
+        _ => return None,
+    })
+}
+
+/// The LaTeX maths of the Unicode symbols the walkthrough and the reports use.
+fn tex_symbol(c: char) -> Option<&'static str> {
+    Some(match c {
+        'α' => "\\alpha",
+        'β' => "\\beta",
+        'γ' => "\\gamma",
+        'δ' => "\\delta",
+        'ε' => "\\varepsilon",
+        'κ' => "\\kappa",
+        'λ' => "\\lambda",
+        'μ' => "\\mu",
+        'π' => "\\pi",
+        'σ' => "\\sigma",
+        'Σ' => "\\Sigma",
+        '≥' => "\\geq",
+        '≤' => "\\leq",
+        '≠' => "\\neq",
+        '≈' => "\\approx",
+        '−' => "-",
+        '±' => "\\pm",
+        '·' => "\\cdot",
+        '×' => "\\times",
+        '÷' => "\\div",
+        '←' => "\\leftarrow",
+        '→' => "\\rightarrow",
+        '↔' => "\\leftrightarrow",
+        '⇒' => "\\Rightarrow",
+        '∞' => "\\infty",
+        '‖' => "\\|",
+        '√' => "\\surd",
+        '°' => "^\\circ",
+        '²' => "^2",
+        '³' => "^3",
+        '✓' => "\\checkmark",
+        '✗' => "\\times",
+        '₀' => "_0",
+        '₁' => "_1",
+        '₂' => "_2",
+        '₃' => "_3",
+        _ => return None,
+    })
+}
+
+/// The whole walkthrough as a LaTeX document (amsmath, amssymb): compiles with pdflatex.
+pub fn latex(scene: &Scene, report: &CastReport, fmt: NumFmt) -> String {
+    let d = doc(scene, report, fmt);
     let mut out = String::from(
-        "\\documentclass{article}\n\\usepackage{amsmath,amssymb}\n\\usepackage[margin=2cm]{geometry}\n\\begin{document}\n\\section*{Ray--triangle intersection, step by step}\n\\begin{itemize}\n",
+        "\\documentclass{article}\n\\usepackage[T1]{fontenc}\n\\usepackage{amsmath,amssymb}\n\\usepackage[margin=2cm]{geometry}\n\\begin{document}\n\\section*{Ray--triangle intersection, step by step}\n\\begin{itemize}\n",
     );
-    for l in header(scene, report) {
-        out.push_str(&format!("\\item {}\n", tex_text(&l)));
+    for l in &d.header {
+        out.push_str(&format!("\\item {}\n", tex_text(l)));
     }
     out.push_str("\\end{itemize}\n");
-    let main = pages(scene, report, false);
-    let exact = main.exact_available;
-    for (k, p) in main.pages.iter().enumerate() {
-        tex_page(&mut out, k + 1, p, exact);
+    for (k, p) in d.main.iter().enumerate() {
+        tex_page(&mut out, &format!("{}", k + 1), p, d.fmt);
     }
-    if report.solution.as_ref().is_some_and(|s| s.x.is_some()) {
+    if !d.appendix.is_empty() {
         out.push_str("\\section*{Appendix: Cramer's rule and other conventions}\n");
-        let alt = pages(scene, report, true);
-        let skip = alt.pages.iter().position(|p| p.title.starts_with("Cramer")).unwrap_or(0);
-        for (k, p) in alt.pages.iter().enumerate().skip(skip) {
-            if p.title.starts_with("The four conditions") {
-                continue;
-            }
-            tex_page(&mut out, k + 1, p, exact);
+        for (k, p) in d.appendix.iter().enumerate() {
+            tex_page(&mut out, &format!("A{}", k + 1), p, d.fmt);
         }
     }
     out.push_str("\\end{document}\n");
     out
 }
 
-fn tex_page(out: &mut String, n: usize, p: &Page, exact: bool) {
+fn tex_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
     out.push_str(&format!("\\subsection*{{{n}. {}}}\n", tex_text(&p.title)));
     let mut in_list = false;
     for b in &p.blocks {
@@ -220,7 +339,7 @@ fn tex_page(out: &mut String, n: usize, p: &Page, exact: bool) {
         match b {
             Block::Text(t) => out.push_str(&format!("{}\n\n", tex_text(t))),
             Block::Eq { latex, .. } => out.push_str(&format!("\\[\n{latex}\n\\]\n")),
-            Block::Matrix { .. } => out.push_str(&format!("\\[\n{}\n\\]\n", tex_matrix(b, exact))),
+            Block::Matrix { .. } => out.push_str(&format!("\\[\n{}\n\\]\n", tex_matrix(b, fmt))),
             Block::Holds(h) => out.push_str(&format!("\\emph{{Now:}} {}.\n\n", tex_text(h))),
             Block::Check { label, value, holds, meaning } => {
                 if !in_list {
@@ -228,10 +347,10 @@ fn tex_page(out: &mut String, n: usize, p: &Page, exact: bool) {
                     in_list = true;
                 }
                 out.push_str(&format!(
-                    "\\item {}: ${}$ {} --- {}\n",
-                    tex_text(label),
-                    tex_num(*value, exact),
+                    "\\item[{}] {}: ${}$ --- {}\n",
                     if *holds { "$\\checkmark$" } else { "$\\times$" },
+                    tex_text(label),
+                    tex_num(*value, fmt),
                     tex_text(meaning)
                 ));
             }
@@ -247,8 +366,9 @@ fn tex_page(out: &mut String, n: usize, p: &Page, exact: bool) {
     }
 }
 
-/// `:export FILE` — writes the current walkthrough (`.md` or `.tex`) atomically; refuses to
-/// overwrite unless `force` (`:export! FILE`). Returns a message for the status line.
+/// `:export FILE` — writes the current walkthrough (`.md` or `.tex`) with the numbers as the
+/// walkthrough shows them, atomically; refuses to overwrite unless `force` (`:export! FILE`).
+/// Returns a message for the status line.
 pub fn export_to_file(app: &App, path: &str, force: bool) -> Result<String, String> {
     let p = Path::new(path);
     let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
@@ -259,9 +379,14 @@ pub fn export_to_file(app: &App, path: &str, force: bool) -> Result<String, Stri
         focus: app.focus,
         solution: app.solution.clone(),
     };
+    let fmt = app
+        .walkthrough
+        .as_ref()
+        .map(|w| NumFmt { exact: w.exact, decimals: w.precision })
+        .unwrap_or_default();
     let text = match ext.as_deref() {
-        Some("md" | "markdown") => markdown(&app.scene, &report),
-        Some("tex" | "latex") => latex(&app.scene, &report),
+        Some("md" | "markdown") => markdown(&app.scene, &report, fmt),
+        Some("tex" | "latex") => latex(&app.scene, &report, fmt),
         _ => return Err(format!(":export {path}: the name must end in .md or .tex")),
     };
     crate::fsx::write_atomic(p, text.as_bytes(), force).map_err(|e| format!(":export {path}: {e}"))?;
