@@ -352,8 +352,17 @@ fn a_ray_parallel_to_the_triangle_stops_with_the_explanation() {
         NumFmt::default(),
         false,
     );
+    let titles: Vec<(String, Vec<&str>)> = outline(&built.pages)[6..].to_vec();
+    assert_eq!(
+        titles,
+        [
+            (st("Column 1: choose the pivot"), vec!["text", "text", "matrix", "holds"]),
+            (st("Column 2: choose the pivot"), vec!["text", "text", "matrix", "holds"]),
+            (st("Column 3: choose the pivot"), vec!["text", "text", "matrix"]),
+            (st("Stop: A is singular"), vec!["text", "text", "eq", "text", "text", "matrix", "verdict"]),
+        ]
+    );
     let last = built.pages.last().unwrap();
-    assert_eq!(last.title, "Stop: A is singular");
     assert_eq!(built.pages.iter().filter(|p| p.title.starts_with("The four conditions")).count(), 0);
     let t = last.text();
     for want in [
@@ -698,6 +707,30 @@ fn assert_markdown_math(md: &str, what: &str) {
     assert_balanced(&maths, what);
 }
 
+/// With pandoc installed, every `$$` block is read as display maths, by Pandoc's Markdown and
+/// by its CommonMark (GitHub) reader.
+fn assert_pandoc_reads_the_maths(md: &str, what: &str) {
+    if !Command::new("pandoc").arg("--version").output().is_ok_and(|o| o.status.success()) {
+        eprintln!("pandoc is not installed: the Markdown maths is checked structurally only");
+        return;
+    }
+    let blocks = md.lines().filter(|l| *l == "$$").count() / 2;
+    for reader in ["markdown", "gfm+tex_math_dollars"] {
+        let mut child = Command::new("pandoc")
+            .args(["-f", reader, "-t", "html", "--mathml"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .expect("pandoc runs");
+        use std::io::Write;
+        child.stdin.take().unwrap().write_all(md.as_bytes()).unwrap();
+        let out = child.wait_with_output().unwrap();
+        assert!(out.status.success(), "{what}: pandoc -f {reader} failed");
+        let html = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(html.matches("<math display=\"block\"").count(), blocks, "{what}: pandoc -f {reader}");
+    }
+}
+
 #[test]
 fn markdown_and_latex_exports() {
     let a = assignment_scene();
@@ -738,6 +771,7 @@ fn markdown_and_latex_exports() {
         for fmt in [exact, NumFmt::decimals(6)] {
             let md = markdown(scene, r, fmt);
             assert_markdown_math(&md, name);
+            assert_pandoc_reads_the_maths(&md, name);
             let tex = latex(scene, r, fmt);
             assert!(tex.is_ascii(), "{name}: the LaTeX is plain ASCII");
             assert_compiles(&tex, &format!("{name}-{}", fmt.exact));

@@ -392,3 +392,30 @@ pub fn export_to_file(app: &App, path: &str, force: bool) -> Result<String, Stri
     crate::fsx::write_atomic(p, text.as_bytes(), force).map_err(|e| format!(":export {path}: {e}"))?;
     Ok(format!("wrote {path} ({} bytes)", text.len()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tex_text_is_ascii_and_never_fuses_dollars() {
+        assert_eq!(
+            tex_text("β ≥ 0·γ"),
+            "\\ensuremath{\\beta} \\ensuremath{\\geq} 0\\ensuremath{\\cdot}\\ensuremath{\\gamma}"
+        );
+        assert_eq!(tex_text("x_j = 50% & #1 {a}"), "x\\_j = 50\\% \\& \\#1 \\{a\\}");
+        assert_eq!(tex_text("Möller–Trumbore — “ok”"), "M\\\"oller--Trumbore --- ''ok''");
+        assert_eq!(tex_text("(-2, 3 - 1)"), "(\\ensuremath{-}2, 3 - 1)");
+        assert_eq!(tex_text("a−b|c<d"), "a\\ensuremath{-}b\\ensuremath{|}c\\ensuremath{<}d");
+        assert_eq!(tex_text("日本"), "??");
+        assert!(!tex_text("−·×").contains('$'));
+    }
+
+    #[test]
+    fn markdown_prose_keeps_its_punctuation_literal() {
+        assert_eq!(
+            md_text("x_j = det(A_j), |d|, γ < 0, [A | b], *"),
+            "x\\_j = det(A\\_j), \\|d\\|, γ \\< 0, \\[A \\| b\\], \\*"
+        );
+    }
+}

@@ -423,7 +423,7 @@ fn elimination_pages(cx: &Ctx, pages: &mut Vec<Page>) {
                         if i == row && j == col { Mark::Pivot } else { Mark::None }
                     }),
                 ];
-                if col == 2 && row == col {
+                if col == 2 && row == col && !matches!(next, Some(StepOp::Stop { .. })) {
                     b.push(det_from_pivots(cx, k));
                 }
                 (format!("Column {}: choose the pivot", col + 1), b, None)
