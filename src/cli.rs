@@ -224,7 +224,8 @@ pub fn open_with_progress(name: &str, opts: &LoadOptions) -> Result<(Scene, Bvh)
         }
     };
     progress.stage(&format!("building the BVH over {} triangles", scene.len()));
-    let bvh = Bvh::build(&scene);
+    let mut scene = scene;
+    let bvh = Bvh::build_localized(&mut scene);
     progress.finish();
     Ok((scene, bvh))
 }
@@ -277,10 +278,10 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
             drop(text);
             let read = t0.elapsed();
             let t1 = Instant::now();
-            let scene = open_scene(&args.scene, opts)?;
+            let mut scene = open_scene(&args.scene, opts)?;
             let load = t1.elapsed();
             let t2 = Instant::now();
-            let bvh = Bvh::build(&scene);
+            let bvh = Bvh::build_localized(&mut scene);
             let build = t2.elapsed();
             let timings = Timings { read, load, build, ..Default::default() };
             batch::write_results(&mut stdout(), &scene, &bvh, &rays, rules, format, timings)

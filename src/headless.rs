@@ -112,8 +112,8 @@ impl EventSource for ScriptEvents {
 
 /// Runs a script and returns the output text (every dump, or the last frame).
 pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
-    let scene = crate::scene::load(&run.scene, opts)?;
-    let bvh = crate::scene::Bvh::build(&scene);
+    let mut scene = crate::scene::load(&run.scene, opts)?;
+    let bvh = crate::scene::Bvh::build_localized(&mut scene);
     let assignment = run.scene == "@assignment";
     let app_opts = AppOptions { size: run.size, color: run.color, clock: false };
     let mut app = App::new(scene, bvh, assignment, app_opts);

@@ -240,3 +240,23 @@ fn the_display_path_sees_the_same_first_surface() {
         assert!(compared > 300, "{}: only {compared} rays compared", scene.name);
     }
 }
+
+/// Renumbering the vertices for locality changes no triangle and no hit.
+#[test]
+fn localized_vertices_change_no_triangle_and_no_hit() {
+    let scene = generated("nested.gltf", trisect::generate::GenKind::Nested);
+    let plain = Bvh::build(&scene);
+    let mut local = scene.clone();
+    let lbvh = Bvh::build_localized(&mut local);
+    assert_ne!(local.triangles, scene.triangles, "the renumbering should move something");
+    for i in 0..scene.len() {
+        assert_eq!(local.triangle(i), scene.triangle(i), "triangle {i}");
+        assert_eq!(local.origin(i), scene.origin(i));
+    }
+    for ray in seeded_rays(&scene, 11, 500) {
+        assert_eq!(
+            lbvh.closest_hit(&local, &ray, Rules::default()),
+            plain.closest_hit(&scene, &ray, Rules::default())
+        );
+    }
+}

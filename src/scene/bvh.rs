@@ -154,6 +154,39 @@ impl Bvh {
         Bvh::build_with_stats(scene).0
     }
 
+    /// Builds the BVH and renumbers the scene's vertices in the order the BVH's leaves first
+    /// use them, so that a candidate's three f64 vertices — and its neighbours' — are close in
+    /// memory. Triangle numbering, origins and every vertex position are unchanged; only the
+    /// internal vertex indices move. What the viewer and `cast` use.
+    pub fn build_localized(scene: &mut Scene) -> Bvh {
+        let mut bvh = Bvh::build(scene);
+        let n = scene.vertices.len();
+        let mut new_index = vec![u32::MAX; n];
+        let mut next = 0u32;
+        for m in &bvh.meta {
+            for &v in &m.v {
+                let slot = &mut new_index[v as usize];
+                if *slot == u32::MAX {
+                    *slot = next;
+                    next += 1;
+                }
+            }
+        }
+        for slot in new_index.iter_mut().filter(|s| **s == u32::MAX) {
+            *slot = next;
+            next += 1;
+        }
+        let mut vertices = vec![DVec3::ZERO; n];
+        for (old, &new) in new_index.iter().enumerate() {
+            vertices[new as usize] = scene.vertices[old];
+        }
+        scene.vertices = vertices;
+        let remap = |t: &mut [u32; 3]| *t = t.map(|v| new_index[v as usize]);
+        scene.triangles.par_iter_mut().with_min_len(4096).for_each(remap);
+        bvh.meta.par_iter_mut().with_min_len(4096).for_each(|m| remap(&mut m.v));
+        bvh
+    }
+
     /// Builds with a chosen obvhs preset (for benchmarks comparing build time and traversal).
     pub fn build_with(scene: &Scene, quality: BuildQuality) -> Bvh {
         Bvh::build_impl(scene, quality).0
@@ -199,8 +232,11 @@ impl Bvh {
         // triangles are read from consecutive memory.
         let order = std::mem::take(&mut cw.primitive_indices);
         let tris = order.par_iter().with_min_len(4096).map(|&i| pack(&scene.triangles[i as usize])).collect();
-        let meta =
-            order.par_iter().with_min_len(4096).map(|&i| Meta { id: i, v: scene.triangles[i as usize] }).collect();
+        let meta = order
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&i| Meta { id: i, v: scene.triangles[i as usize] })
+            .collect();
         let (lo, hi) = match scene.bounds {
             Some(b) => {
                 let pad = 2.0 * PAD as f64;
