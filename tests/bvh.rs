@@ -240,3 +240,60 @@ fn the_display_path_sees_the_same_first_surface() {
         assert!(compared > 300, "{}: only {compared} rays compared", scene.name);
     }
 }
+
+/// Hidden nodes are skipped by a mask, not by rebuilding the BVH: the masked closest hit
+/// equals brute force over the visible triangles, never lands on a hidden one, and the
+/// display path skips the same triangles.
+#[test]
+fn bvh_equals_brute_force_with_hidden_nodes() {
+    use trisect::scene::TriangleMask;
+    use trisect::scene::bvh::brute_force_masked;
+    let mut scenes = vec![generated("nested.gltf", trisect::generate::GenKind::Nested)];
+    scenes.extend(sample("NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb"));
+    for (k, scene) in scenes.iter().enumerate() {
+        let bvh = Bvh::build(scene);
+        let nodes: Vec<u32> = {
+            let mut n: Vec<u32> = scene.primitives.iter().map(|p| p.node).collect();
+            n.dedup();
+            n
+        };
+        let mut rng = Rng::new(500 + k as u64);
+        let mut changed = 0;
+        for round in 0..6 {
+            // Hide a seeded subset of the mesh nodes (round 0 hides none, the last all).
+            let hidden: Vec<u32> =
+                nodes.iter().copied().filter(|_| round == 5 || (round > 0 && rng.f64() < 0.4)).collect();
+            let mask = TriangleMask::of_instances(scene, |p| hidden.contains(&p.node));
+            for ray in seeded_rays(scene, 600 + round, 200) {
+                for rules in [Rules::default(), Rules { assignment: true }] {
+                    let fast = bvh.closest_hit_masked(scene, &ray, rules, Some(&mask));
+                    let slow = brute_force_masked(scene, &ray, rules, Some(&mask));
+                    assert_eq!(
+                        fast.map(|h| (h.triangle, h.t)),
+                        slow.map(|h| (h.triangle, h.t)),
+                        "{}: hidden nodes {hidden:?}, ray {ray:?} ({rules:?})",
+                        scene.name
+                    );
+                    if let Some(h) = fast {
+                        assert!(!mask.contains(h.triangle), "{}: hit a hidden triangle", scene.name);
+                    }
+                    let all = bvh.closest_hit(scene, &ray, rules);
+                    changed += (all.map(|h| h.triangle) != fast.map(|h| h.triangle)) as usize;
+                }
+                if let Some((id, _)) = bvh.first_hit_f32_masked(ray.origin, ray.dir, Some(&mask)) {
+                    assert!(!mask.contains(id), "{}: the display path shows a hidden triangle", scene.name);
+                }
+            }
+            if round == 5 {
+                assert_eq!(mask.count(), scene.len());
+                let ray = seeded_rays(scene, 1, 1)[0];
+                assert_eq!(bvh.closest_hit_masked(scene, &ray, Rules::default(), Some(&mask)), None);
+            }
+        }
+        assert!(
+            changed > 50,
+            "{}: hiding changed only {changed} hits: the test is not testing much",
+            scene.name
+        );
+    }
+}

@@ -14,13 +14,25 @@ use rayon::prelude::*;
 
 use super::view::Lens;
 use super::{AMBIENT, Framebuffer, Grid, NO_TRIANGLE, View};
-use crate::scene::{Bvh, Scene};
+use crate::scene::{Bvh, Scene, TriangleMask};
 
 /// Renders the scene: per pixel the triangle seen, its distance, its shade and the grid's
 /// coverage in front of it. `bvh` must have been built from `scene` (as for
 /// [`Bvh::closest_hit`]). Any size (0×0 included), camera and scene is fine; a size beyond
 /// [`super::MAX_PIXELS`] gives an empty 0×0 framebuffer.
 pub fn render_scene(scene: &Scene, bvh: &Bvh, view: &View, grid: Option<&Grid>) -> Framebuffer {
+    render_scene_masked(scene, bvh, view, grid, None)
+}
+
+/// [`render_scene`] without the triangles in `hidden` (the hidden nodes): they are neither
+/// drawn nor hide what lies behind them.
+pub fn render_scene_masked(
+    scene: &Scene,
+    bvh: &Bvh,
+    view: &View,
+    grid: Option<&Grid>,
+    hidden: Option<&TriangleMask>,
+) -> Framebuffer {
     let mut fb = Framebuffer::empty(view.width, view.height);
     let w = fb.width;
     if w == 0 || fb.height == 0 {
@@ -40,7 +52,7 @@ pub fn render_scene(scene: &Scene, bvh: &Bvh, view: &View, grid: Option<&Grid>) 
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
                 let (origin, dir) = lens.pixel_ray(px, py);
                 let mut far = f64::INFINITY;
-                if let Some((id, s)) = primary_hit(scene, bvh, origin, dir)
+                if let Some((id, s)) = primary_hit(bvh, origin, dir, hidden)
                     && let Ok(id32) = u32::try_from(id)
                     && id32 != NO_TRIANGLE
                 {
@@ -57,10 +69,11 @@ pub fn render_scene(scene: &Scene, bvh: &Bvh, view: &View, grid: Option<&Grid>) 
     fb
 }
 
-/// The first triangle along `origin + s·dir` (`dir` a unit vector) and its distance `s ≥ 0`.
-fn primary_hit(_scene: &Scene, bvh: &Bvh, origin: DVec3, dir: DVec3) -> Option<(usize, f64)> {
+/// The first triangle not in `hidden` along `origin + s·dir` (`dir` a unit vector) and its
+/// distance `s ≥ 0`.
+fn primary_hit(bvh: &Bvh, origin: DVec3, dir: DVec3, hidden: Option<&TriangleMask>) -> Option<(usize, f64)> {
     // `dir` is a unit vector, so the parameter is a distance.
-    bvh.first_hit_f32(origin, dir).map(|(id, s)| (id, s.max(0.0)))
+    bvh.first_hit_f32_masked(origin, dir, hidden).map(|(id, s)| (id, s.max(0.0)))
 }
 
 /// Two-sided Lambert shade of triangle `id` seen along the unit direction `dir`, over the

@@ -30,7 +30,7 @@ mod view;
 #[cfg(test)]
 mod tests;
 
-pub use cast::render_scene;
+pub use cast::{render_scene, render_scene_masked};
 pub use color::{ColorMode, Rgb};
 pub use encode::{encode, encode_pixel_grid, mark_rgb};
 pub use overlay::{draw_overlay, reach_past};

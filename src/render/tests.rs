@@ -415,3 +415,42 @@ fn reach_past_goes_beyond_the_scene() {
     assert!(ray.at(t).x < -1.0, "end {}", ray.at(t));
     assert_eq!(reach_past(None, &ray), 0.5);
 }
+
+/// Hidden triangles are neither drawn nor hide what lies behind them.
+#[test]
+fn hidden_triangles_are_not_drawn() {
+    // Two squares facing the camera: the front one (triangles 0, 1) at z = 1 covers the
+    // back one (2, 3) at z = 0.
+    let square = |z: f64| {
+        [
+            DVec3::new(-1.0, -1.0, z),
+            DVec3::new(1.0, -1.0, z),
+            DVec3::new(1.0, 1.0, z),
+            DVec3::new(-1.0, 1.0, z),
+        ]
+    };
+    let vertices: Vec<DVec3> = square(1.0).into_iter().chain(square(0.0)).collect();
+    let s = scene_from(vertices, vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]]);
+    let bvh = Bvh::build(&s);
+    let view = View {
+        camera: Camera::perspective(DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, 30.0),
+        width: 20,
+        height: 20,
+        pixel_aspect: 1.0,
+    };
+    let seen = |fb: &Framebuffer| {
+        let mut ids: Vec<u32> = fb.tri.iter().copied().filter(|t| *t != NO_TRIANGLE).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids
+    };
+    let all = render_scene(&s, &bvh, &view, None);
+    assert_eq!(seen(&all), vec![0, 1]);
+    let mut front = scene::TriangleMask::new(4);
+    front.insert_range(0..2);
+    let behind = render_scene_masked(&s, &bvh, &view, None, Some(&front));
+    assert_eq!(seen(&behind), vec![2, 3], "hiding the front square shows the back one");
+    let centre = 10 * 20 + 10;
+    assert!(behind.depth[centre] > all.depth[centre], "the back square is farther");
+    assert_eq!(render_scene_masked(&s, &bvh, &view, None, None), all, "no mask is the plain render");
+}

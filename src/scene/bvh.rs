@@ -24,7 +24,7 @@ use obvhs::ploc::PlocBuilder;
 use obvhs::ray::{Ray as ObRay, RayHit};
 use rayon::prelude::*;
 
-use super::{Bounds, Scene};
+use super::{Bounds, Scene, TriangleMask};
 use crate::geom::{Ray, system};
 
 /// A closest hit.
@@ -184,17 +184,37 @@ impl Bvh {
 
     /// The closest hit of `ray` under `rules`.
     pub fn closest_hit(&self, scene: &Scene, ray: &Ray, rules: Rules) -> Option<Hit> {
+        self.closest_hit_masked(scene, ray, rules, None)
+    }
+
+    /// The closest hit of `ray` under `rules` among the triangles not in `hidden`: exactly
+    /// [`brute_force_masked`]'s answer.
+    pub fn closest_hit_masked(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        rules: Rules,
+        hidden: Option<&TriangleMask>,
+    ) -> Option<Hit> {
         let mut best = Best::default();
-        self.traverse(scene, ray, ray.dir, rules, &mut best);
+        self.traverse(scene, ray, ray.dir, rules, hidden, &mut best);
         if rules.assignment {
-            self.traverse(scene, ray, -ray.dir, rules, &mut best);
+            self.traverse(scene, ray, -ray.dir, rules, hidden, &mut best);
         }
         best.winner()
     }
 
     /// Walks the BVH along `along` (= d, or −d for the backward half of a line) and offers
-    /// every f64-verified hit to `best`.
-    fn traverse(&self, scene: &Scene, ray: &Ray, along: DVec3, rules: Rules, best: &mut Best) {
+    /// every f64-verified hit of a triangle not in `hidden` to `best`.
+    fn traverse(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        along: DVec3,
+        rules: Rules,
+        hidden: Option<&TriangleMask>,
+        best: &mut Best,
+    ) {
         if self.tris.is_empty() {
             return;
         }
@@ -229,6 +249,9 @@ impl Bvh {
                 return f32::INFINITY;
             }
             let id = self.ids[slot] as usize;
+            if hidden.is_some_and(|m| m.contains(id)) {
+                return f32::INFINITY;
+            }
             let s = system::solve_quiet(&scene.triangle(id), ray);
             let (Some(x), Some(c)) = (s.x, s.conditions) else { return f32::INFINITY };
             if !c.inside() {
@@ -258,6 +281,16 @@ impl Bvh {
     /// f32 only, no f64 verification, so it may differ from [`Bvh::closest_hit`] at edges.
     /// Returns the triangle and `s` in units of `dir`. `dir` need not be normalised.
     pub fn first_hit_f32(&self, origin: DVec3, dir: DVec3) -> Option<(usize, f64)> {
+        self.first_hit_f32_masked(origin, dir, None)
+    }
+
+    /// [`Bvh::first_hit_f32`] among the triangles not in `hidden`.
+    pub fn first_hit_f32_masked(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        hidden: Option<&TriangleMask>,
+    ) -> Option<(usize, f64)> {
         if self.tris.is_empty() {
             return None;
         }
@@ -283,7 +316,12 @@ impl Bvh {
             f32::INFINITY,
         );
         let mut hit = RayHit::none();
-        let found = self.cw.ray_traverse(ob, &mut hit, |r, slot| intersect_f32(&self.tris[slot], r));
+        let found = self.cw.ray_traverse(ob, &mut hit, |r, slot| {
+            if hidden.is_some_and(|m| m.contains(self.ids[slot] as usize)) {
+                return f32::INFINITY;
+            }
+            intersect_f32(&self.tris[slot], r)
+        });
         found.then(|| {
             let id = self.ids[hit.primitive_id as usize] as usize;
             (id, (t0 + hit.t as f64) * self.frame.scale / len)
@@ -293,6 +331,17 @@ impl Bvh {
     /// Every triangle the ray crosses (t ≥ 0 within rounding; the whole line under assignment
     /// rules), decided by the f64 system, sorted by t and then index.
     pub fn all_hits(&self, scene: &Scene, ray: &Ray, rules: Rules) -> Vec<Hit> {
+        self.all_hits_masked(scene, ray, rules, None)
+    }
+
+    /// [`Bvh::all_hits`] among the triangles not in `hidden`.
+    pub fn all_hits_masked(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        rules: Rules,
+        hidden: Option<&TriangleMask>,
+    ) -> Vec<Hit> {
         let mut out = Vec::new();
         if self.tris.is_empty() {
             return out;
@@ -319,6 +368,9 @@ impl Bvh {
                     return;
                 }
                 let id = self.ids[slot] as usize;
+                if hidden.is_some_and(|m| m.contains(id)) {
+                    return;
+                }
                 let s = system::solve_quiet(&scene.triangle(id), ray);
                 if let (Some(x), true) = (s.x, s.hit(rules.assignment)) {
                     out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
@@ -342,8 +394,21 @@ impl Bvh {
 
 /// The reference: every triangle's f64 system, the same choice rule.
 pub fn brute_force(scene: &Scene, ray: &Ray, rules: Rules) -> Option<Hit> {
+    brute_force_masked(scene, ray, rules, None)
+}
+
+/// The reference for [`Bvh::closest_hit_masked`]: every triangle not in `hidden`.
+pub fn brute_force_masked(
+    scene: &Scene,
+    ray: &Ray,
+    rules: Rules,
+    hidden: Option<&TriangleMask>,
+) -> Option<Hit> {
     let mut best = Best::default();
     for id in 0..scene.len() {
+        if hidden.is_some_and(|m| m.contains(id)) {
+            continue;
+        }
         let s = system::solve_quiet(&scene.triangle(id), ray);
         let (Some(x), Some(c)) = (s.x, s.conditions) else { continue };
         if !c.hit(rules.assignment) {

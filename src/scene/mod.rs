@@ -9,10 +9,12 @@ pub mod accessor;
 pub mod builtin;
 pub mod bvh;
 mod load;
+pub mod mask;
 pub mod source;
 
 pub use bvh::{Bvh, Hit};
 pub use load::{LoadOptions, load, load_bytes, load_path};
+pub use mask::TriangleMask;
 
 use glam::{DMat4, DVec3};
 
