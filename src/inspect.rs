@@ -4,12 +4,14 @@ use glam::DMat4;
 use serde_json::{Value, json};
 
 use crate::fmt::{json_num, json_vec, short, vec_short};
-use crate::scene::{CameraProjection, Scene};
+use crate::scene::{CameraProjection, NodeTree, Scene, camera_pose};
 
 /// The JSON form (SPEC §2: at least `triangles`, `bounds`, `scene`, `scenes`, `nodes`,
-/// `meshes`, `cameras`, `warnings`).
+/// `meshes`, `cameras`, `warnings`), with everything the scene panel shows: per node its
+/// place in the tree, counts and world transform; per camera where it is.
 pub fn to_json(scene: &Scene) -> Value {
     let d = &scene.document;
+    let tree = NodeTree::new(scene);
     let bounds =
         scene.bounds.map(|b| json!({"min": json_vec(b.min), "max": json_vec(b.max)})).unwrap_or(Value::Null);
     let nodes: Vec<Value> = d
@@ -17,18 +19,29 @@ pub fn to_json(scene: &Scene) -> Value {
         .iter()
         .enumerate()
         .map(|(i, n)| {
+            let in_walk = tree.pos[i].is_some();
+            let own = &tree.triangles[i];
+            let det = n.world.determinant();
             json!({
                 "index": i,
                 "name": n.name,
                 "mesh": n.mesh,
+                "mesh_name": n.mesh.and_then(|m| d.meshes.get(m)).and_then(|m| m.name.clone()),
+                "primitives": n.mesh.and_then(|m| d.meshes.get(m)).map(|m| m.primitives.len()),
                 "camera": n.camera,
                 "skin": n.skin,
                 "children": n.children,
                 "in_scene": n.in_scene,
+                "depth": in_walk.then_some(tree.depth[i]),
+                "parent": tree.parent[i],
                 "triangles": n.triangles,
+                "first_triangle": (!own.is_empty()).then_some(own.start),
+                "subtree_triangles": tree.subtree_triangles[i],
                 "matrix": matrix_json(&n.local),
                 "world": matrix_json(&n.world),
-                "world_det": json_num(n.world.determinant()),
+                "world_translation": json_vec(n.world.w_axis.truncate()),
+                "world_det": json_num(det),
+                "mirrored": det < 0.0,
             })
         })
         .collect();
@@ -72,6 +85,11 @@ pub fn to_json(scene: &Scene) -> Value {
             v["index"] = json!(i);
             v["name"] = json!(c.name);
             v["nodes"] = json!(c.nodes);
+            let pose = camera_pose(d, i).ok();
+            v["node"] = json!(pose.map(|p| p.node));
+            v["eye"] = pose.map_or(Value::Null, |p| json_vec(p.eye));
+            v["forward"] = pose.map_or(Value::Null, |p| json_vec(p.forward));
+            v["up"] = pose.map_or(Value::Null, |p| json_vec(p.up));
             v
         })
         .collect();
@@ -83,6 +101,7 @@ pub fn to_json(scene: &Scene) -> Value {
         "bounds": bounds,
         "scene": d.scene,
         "roots": d.roots,
+        "order": tree.order,
         "scenes": d.scenes.iter().enumerate().map(|(i, s)| json!({"index": i, "name": s.name, "nodes": s.roots})).collect::<Vec<_>>(),
         "nodes": nodes,
         "meshes": meshes,
@@ -217,6 +236,14 @@ pub fn to_text(scene: &Scene) -> String {
                 }
             };
             line(format!("  {i}{}: {p}; on nodes {:?}", name(&c.name), c.nodes));
+            if let Ok(pose) = camera_pose(d, i) {
+                line(format!(
+                    "     eye {}  forward {}  up {}",
+                    vec_short(pose.eye),
+                    vec_short(pose.forward),
+                    vec_short(pose.up)
+                ));
+            }
         }
     }
     if scene.warnings.is_empty() {

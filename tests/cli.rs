@@ -436,6 +436,13 @@ fn inspect_follows_the_corpus() {
     let cams = dir.join("Cameras/glTF/Cameras.gltf");
     let j = json(&ok(&["inspect", cams.to_str().unwrap(), "--format", "json"]));
     assert_eq!(j["cameras"].as_array().unwrap().len(), 2);
+    // Where the cameras are, and the node tree the scene panel shows.
+    assert_eq!(j["cameras"][1]["node"], 2);
+    assert_eq!(nums(&j["cameras"][1]["eye"]), [0.5, 0.5, 3.0]);
+    assert_eq!(nums(&j["cameras"][0]["forward"]), [0.0, 0.0, -1.0]);
+    assert_eq!(j["order"], serde_json::json!([0, 1, 2]));
+    assert_eq!((j["nodes"][0]["depth"].as_u64(), j["nodes"][0]["primitives"].as_u64()), (Some(0), Some(1)));
+    assert_eq!(j["nodes"][0]["first_triangle"], 0);
     let draco = dir.join("Box/glTF-Draco/Box.gltf");
     let e = fails(&["inspect", draco.to_str().unwrap()], None, 1);
     assert!(e.contains("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported"), "{e}");

@@ -11,10 +11,12 @@ pub mod bvh;
 mod load;
 pub mod mask;
 pub mod source;
+pub mod tree;
 
 pub use bvh::{Bvh, Hit};
 pub use load::{LoadOptions, load, load_bytes, load_path};
 pub use mask::TriangleMask;
+pub use tree::{CameraPose, NodeTree, camera_pose};
 
 use glam::{DMat4, DVec3};
 
