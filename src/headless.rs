@@ -117,6 +117,7 @@ pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
     let assignment = run.scene == "@assignment";
     let app_opts = AppOptions { size: run.size, color: run.color, clock: false };
     let mut app = App::new(scene, bvh, assignment, app_opts);
+    app.load_options = *opts;
     let mut terminal = Terminal::new(TestBackend::new(run.size.0, run.size.1))
         .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
     let mut frames: Vec<String> = Vec::new();
@@ -183,7 +184,21 @@ pub fn state_json(app: &App) -> serde_json::Value {
         "fov": fov,
         "view_along_ray": app.view_along_ray,
     });
-    v["scene"] = serde_json::json!({"name": app.scene.name, "triangles": app.scene.len()});
+    v["scene"] = serde_json::json!({
+        "name": app.scene.name,
+        "triangles": app.scene.len(),
+        "index": app.scene.document.scene,
+        "scenes": app.scene.document.scenes.len(),
+    });
+    let nav = &app.nav;
+    v["nodes"] = serde_json::json!({
+        "panel": nav.show,
+        "selected": nav.selected,
+        "hit_node": nav.hit_node,
+        "hidden": (0..nav.hidden.len()).filter(|n| nav.hidden[*n]).collect::<Vec<_>>(),
+        "through_hidden": nav.through_hidden.map(|h| app.scene.origin(h.triangle).node),
+    });
+    v["camera"]["gltf_camera"] = serde_json::json!(app.gltf_view.map(|g| g.camera));
     v["size"] = serde_json::json!([app.size.0, app.size.1]);
     v["animating"] = serde_json::json!(app.animating);
     v["ticks"] = serde_json::json!(app.ticks);

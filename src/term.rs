@@ -154,13 +154,13 @@ pub fn detect_color() -> ColorMode {
 }
 
 /// Opens the scene (progress on stderr when it is slow) and runs the viewer until quit.
-pub fn run_interactive(name: &str, opts: &LoadOptions) -> Result<()> {
+pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
     if !io::stdout().is_terminal() || !io::stdin().is_terminal() {
         return Err(Error::Usage(
             "the viewer needs a terminal; use `trisect script` for headless frames or `trisect cast` for numbers".into(),
         ));
     }
-    let (scene, bvh) = crate::cli::open_with_progress(name, opts)?;
+    let (scene, bvh) = crate::cli::open_with_progress(name, load_opts)?;
     let assignment = name == "@assignment";
     // A panic restores the terminal before the message is printed.
     let previous = std::panic::take_hook();
@@ -176,6 +176,7 @@ pub fn run_interactive(name: &str, opts: &LoadOptions) -> Result<()> {
         let size = terminal.size()?;
         let opts = AppOptions { size: (size.width, size.height), color: detect_color(), clock: true };
         let mut app = App::new(scene, bvh, assignment, opts);
+        app.load_options = *load_opts;
         if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
             // A hidden trigger for the terminal-restore tests.
             panic!("debug panic requested by TRISECT_DEBUG_PANIC");

@@ -310,7 +310,11 @@ fn help_is_generated_from_the_keymap() {
 #[test]
 fn the_readme_lists_every_key() {
     let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    for b in trisect::app::keymap::normal().iter().chain(trisect::app::keymap::walkthrough().iter()) {
+    let keymap = trisect::app::keymap::normal()
+        .into_iter()
+        .chain(trisect::app::keymap::nodes())
+        .chain(trisect::app::keymap::walkthrough());
+    for b in keymap {
         let key = format!("`{}`", b.key);
         assert!(readme.contains(&key), "README.md does not mention {key} ({})", b.help);
     }

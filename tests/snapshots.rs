@@ -3,6 +3,8 @@
 //! `INSTA_UPDATE=no`, so any difference fails. Plain text loses colour, so one ANSI
 //! snapshot keeps the styles, and `tests/app.rs` asserts the colour-critical cells directly.
 
+mod common;
+
 use trisect::headless::{self, ScriptFormat, ScriptRun};
 use trisect::input::parse_script;
 use trisect::render::ColorMode;
@@ -84,6 +86,39 @@ fn other_scenes() {
     insta::assert_snapshot!("icosphere_160x48", text(&scene_file("icosphere.glb"), "", (160, 48)));
     insta::assert_snapshot!("nested_100x30", text(&scene_file("nested.gltf"), "", (100, 30)));
     insta::assert_snapshot!("cube_80x24", text(&scene_file("cube.glb"), "", (80, 24)));
+}
+
+/// A sample model's path, when the corpus is there.
+fn sample_file(path: &str) -> Option<String> {
+    common::samples_dir().map(|d| d.join(path).to_string_lossy().into_owned())
+}
+
+#[test]
+fn scene_panel() {
+    let Some(neg) = sample_file("NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb") else { return };
+    insta::assert_snapshot!("scene_panel_negative_scale_100x30", text(&neg, "s", (100, 30)));
+    // Aim through NotShiny1, select it in the panel and hide it: the ray reaches the
+    // background, and the panel, the row and the status line say why.
+    insta::assert_snapshot!(
+        "scene_panel_hidden_160x48",
+        text(&neg, ":ray 1,-1,5 0,0,-1<Enter>nv", (160, 48))
+    );
+    let Some(skeletons) = sample_file("RecursiveSkeletons/glTF-Binary/RecursiveSkeletons.glb") else {
+        return;
+    };
+    insta::assert_snapshot!("scene_panel_recursive_skeletons_80x24", text(&skeletons, "s", (80, 24)));
+}
+
+#[test]
+fn scenes_and_cameras() {
+    let Some(scenes) = sample_file("MultipleScenes/glTF/MultipleScenes.gltf") else { return };
+    insta::assert_snapshot!("multiple_scenes_scene_0_100x30", text(&scenes, ":scene 0<Enter>s", (100, 30)));
+    let Some(cameras) = sample_file("Cameras/glTF/Cameras.gltf") else { return };
+    insta::assert_snapshot!("cameras_perspective_100x30", text(&cameras, ":view camera 0<Enter>", (100, 30)));
+    insta::assert_snapshot!(
+        "cameras_orthographic_100x30",
+        text(&cameras, ":view camera 1<Enter>", (100, 30))
+    );
 }
 
 #[test]

@@ -133,4 +133,54 @@ pub enum Action {
     ToggleMethod,
     /// Show a message in the status line (e.g. an error).
     Message(String),
+    /// Focus the next (or previous) triangle of the focus triangle's mesh instance (its
+    /// node's primitives), wrapping around within it.
+    FocusInMesh(i64),
+    /// Show or hide the scene panel (the node tree of the scene shown).
+    ToggleScenePanel,
+    /// Give the keys to the scene panel (opening it) for selecting nodes, or back to the
+    /// viewer.
+    ToggleNodeKeys,
+    /// Scene panel: move the selection by N rows.
+    SelectStep(i64),
+    /// Scene panel: select the first (false) or last (true) row.
+    SelectEdge(bool),
+    /// Select node N in the scene panel (opening its ancestors).
+    SelectNode(usize),
+    /// Select the node of the hit triangle.
+    SelectHitNode,
+    /// Scene panel: list the selected node's children (true) or fold them away (false);
+    /// folding a folded node selects its parent, unfolding an open one its first child.
+    ExpandSelected(bool),
+    /// Scene panel: fold or unfold the selected node.
+    ToggleExpand,
+    /// Unfold (true) or fold every node, or only node N.
+    ExpandAll(Option<usize>, bool),
+    /// Frame node N (or the selected node) and everything below it in the viewport.
+    FrameNode(Option<usize>),
+    /// Hide node N (or the selected node) and the nodes below it: the ray passes through
+    /// them and they are not drawn (true), or show them again (false).
+    SetHidden(Option<usize>, bool),
+    /// Hide the selected node and the nodes below it, or show them if it is hidden.
+    ToggleHidden,
+    /// Hide every node except node N (or the selected node) and those below it.
+    Isolate(Option<usize>),
+    /// Show every node again.
+    ShowAll,
+    /// Select the first node named NAME (else whose name contains it), frame it and open
+    /// the scene panel.
+    FindNode(String),
+    /// Show scene N of the file (reloading it and rebuilding the BVH).
+    SwitchScene(usize),
+    /// Show the next (+1) or previous (−1) scene of the file.
+    CycleScene(i32),
+    /// Look through the file's camera N (`None` lists the cameras).
+    ViewCamera(Option<usize>),
+    /// Look through the file's next camera; after the last one, the free camera again.
+    CycleCamera,
+    /// Back to the free camera (from a glTF camera or the view along the ray).
+    ViewFree,
+    /// Put r at the file's camera N and d along its view (−Z), keeping |d| (`None` lists
+    /// the cameras).
+    RayFromCamera(Option<usize>),
 }

@@ -41,10 +41,25 @@ pub enum Setting {
     Walkthrough,
     /// Exact fractions in the walkthrough.
     Fractions,
+    /// The scene panel (node tree).
+    ScenePanel,
 }
 
 fn vec3(s: &str, what: &str) -> Result<DVec3, String> {
     crate::cli::parse_vec3(s, what).map_err(|e| e.to_string())
+}
+
+fn index(s: &str, what: &str) -> Result<usize, String> {
+    s.parse::<usize>().map_err(|_| format!(":{what} {s}: expected a whole number"))
+}
+
+/// An optional node number: none (the selected node) or one number.
+fn node_arg(args: &[&str], what: &str) -> Result<Option<usize>, String> {
+    match args {
+        [] => Ok(None),
+        [n] => index(n, what).map(Some),
+        _ => Err(format!(":{what} takes a node number, or none for the selected node")),
+    }
 }
 
 fn on_off(arg: Option<&str>, what: &str) -> Result<Option<bool>, String> {
@@ -76,6 +91,8 @@ pub fn parse(line: &str) -> Result<Command, String> {
         "q" | "quit" | "q!" => act(Action::Quit),
         "help" | "h" => act(Action::ToggleHelp),
         "ray" => match args.as_slice() {
+            ["camera" | "cam"] => act(Action::RayFromCamera(None)),
+            ["camera" | "cam", n] => act(Action::RayFromCamera(Some(index(n, "ray camera")?))),
             [o, d] => Ok(Command::Actions(vec![Action::SetRay {
                 origin: vec3(o, ":ray origin")?,
                 dir: vec3(d, ":ray direction")?,
@@ -86,7 +103,9 @@ pub fn parse(line: &str) -> Result<Command, String> {
         "dir" | "d" => act(Action::SetDir(vec3(one("dir")?, ":dir")?)),
         "tri" | "t" => {
             let a = one("tri")?;
-            if a.contains('/') {
+            if a == "next" || a == "prev" {
+                act(Action::FocusInMesh(if a == "next" { 1 } else { -1 }))
+            } else if a.contains('/') {
                 let parts: Vec<&str> = a.split('/').collect();
                 let nums: Result<Vec<usize>, _> = parts.iter().map(|p| p.trim().parse::<usize>()).collect();
                 match nums {
@@ -121,12 +140,58 @@ pub fn parse(line: &str) -> Result<Command, String> {
             }
             _ => Err(format!(":cam takes eye and target (and a fov), e.g. {}", example("cam"))),
         },
-        "frame" => act(Action::FrameAll),
+        "frame" => match args.as_slice() {
+            [] => act(Action::FrameAll),
+            ["node", rest @ ..] => act(Action::FrameNode(node_arg(rest, "frame node")?)),
+            _ => Err(":frame takes nothing (the whole scene) or node [N]".into()),
+        },
         "view" => match args.as_slice() {
             ["ray"] => Ok(Command::Set(Setting::ViewAlongRay, Some(true))),
-            ["free"] => Ok(Command::Set(Setting::ViewAlongRay, Some(false))),
-            _ => Err(":view takes ray or free".into()),
+            ["free"] => act(Action::ViewFree),
+            ["next"] => act(Action::CycleCamera),
+            ["camera" | "cam"] => act(Action::ViewCamera(None)),
+            ["camera" | "cam", n] => act(Action::ViewCamera(Some(index(n, "view camera")?))),
+            _ => Err(":view takes ray, free, next or camera N".into()),
         },
+        "cameras" => act(Action::ViewCamera(None)),
+        "scene" => match args.as_slice() {
+            ["next"] => act(Action::CycleScene(1)),
+            ["prev"] => act(Action::CycleScene(-1)),
+            [n] => act(Action::SwitchScene(index(n, "scene")?)),
+            _ => Err(":scene takes a scene number, next or prev, e.g. :scene 1".into()),
+        },
+        "tree" | "nodes" => match args.as_slice() {
+            ["keys" | "select"] => act(Action::ToggleNodeKeys),
+            _ => Ok(Command::Set(Setting::ScenePanel, on_off(args.first().copied(), "tree")?)),
+        },
+        "node" => match args.as_slice() {
+            ["hit"] => act(Action::SelectHitNode),
+            [n] => act(Action::SelectNode(index(n, "node")?)),
+            _ => Err(":node takes a node number or hit, e.g. :node 3".into()),
+        },
+        "find" => {
+            let name =
+                if rest == "node" { "" } else { rest.strip_prefix("node ").map(str::trim).unwrap_or(rest) };
+            if name.is_empty() {
+                return Err(":find node NAME: give a node's name (or part of it)".into());
+            }
+            act(Action::FindNode(name.to_string()))
+        }
+        "hide" => act(Action::SetHidden(node_arg(&args, "hide")?, true)),
+        "show" => match args.as_slice() {
+            ["all"] => act(Action::ShowAll),
+            _ => act(Action::SetHidden(node_arg(&args, "show")?, false)),
+        },
+        "isolate" => act(Action::Isolate(node_arg(&args, "isolate")?)),
+        "expand" | "collapse" => {
+            let open = name == "expand";
+            match args.as_slice() {
+                [] => act(Action::ExpandSelected(open)),
+                ["all"] => act(Action::ExpandAll(None, open)),
+                [n] => act(Action::ExpandAll(Some(index(n, name)?), open)),
+                _ => Err(format!(":{name} takes a node number, all, or none for the selected node")),
+            }
+        }
         "reset" => match args.as_slice() {
             [] | ["ray"] => act(Action::ResetRay),
             ["camera" | "cam"] => act(Action::ResetCamera),
@@ -198,6 +263,27 @@ mod tests {
         );
         assert_eq!(parse("tri 17").unwrap(), Command::Actions(vec![Action::FocusTriangle(17)]));
         assert_eq!(parse("tri 1/0/0/5").unwrap(), Command::TriangleByOrigin([1, 0, 0, 5]));
+        assert_eq!(parse("tri next").unwrap(), Command::Actions(vec![Action::FocusInMesh(1)]));
+        assert_eq!(parse("tri prev").unwrap(), Command::Actions(vec![Action::FocusInMesh(-1)]));
+        assert_eq!(parse("ray camera 1").unwrap(), Command::Actions(vec![Action::RayFromCamera(Some(1))]));
+        assert_eq!(parse("view camera 0").unwrap(), Command::Actions(vec![Action::ViewCamera(Some(0))]));
+        assert_eq!(parse("view free").unwrap(), Command::Actions(vec![Action::ViewFree]));
+        assert_eq!(parse("view next").unwrap(), Command::Actions(vec![Action::CycleCamera]));
+        assert_eq!(parse("scene 1").unwrap(), Command::Actions(vec![Action::SwitchScene(1)]));
+        assert_eq!(parse("scene next").unwrap(), Command::Actions(vec![Action::CycleScene(1)]));
+        assert_eq!(
+            parse("find node Not Shiny Parent").unwrap(),
+            Command::Actions(vec![Action::FindNode("Not Shiny Parent".into())])
+        );
+        assert_eq!(parse("hide 3").unwrap(), Command::Actions(vec![Action::SetHidden(Some(3), true)]));
+        assert_eq!(parse("hide").unwrap(), Command::Actions(vec![Action::SetHidden(None, true)]));
+        assert_eq!(parse("show all").unwrap(), Command::Actions(vec![Action::ShowAll]));
+        assert_eq!(parse("isolate 2").unwrap(), Command::Actions(vec![Action::Isolate(Some(2))]));
+        assert_eq!(parse("frame node 4").unwrap(), Command::Actions(vec![Action::FrameNode(Some(4))]));
+        assert_eq!(parse("expand all").unwrap(), Command::Actions(vec![Action::ExpandAll(None, true)]));
+        assert_eq!(parse("collapse").unwrap(), Command::Actions(vec![Action::ExpandSelected(false)]));
+        assert_eq!(parse("tree off").unwrap(), Command::Set(Setting::ScenePanel, Some(false)));
+        assert_eq!(parse("node 7").unwrap(), Command::Actions(vec![Action::SelectNode(7)]));
         assert_eq!(parse("rules assignment").unwrap(), Command::Set(Setting::AssignmentRules, Some(true)));
         assert_eq!(
             parse("cam 0,0,10 0,0,0 60").unwrap(),
@@ -219,5 +305,9 @@ mod tests {
         assert!(parse("dir 1,2").unwrap_err().contains("expected three numbers"));
         assert!(parse("cam 1,1,1 1,1,1").unwrap_err().contains("must differ"));
         assert!(parse("tri x").is_err());
+        assert_eq!(parse("scene x").unwrap_err(), ":scene x: expected a whole number");
+        assert_eq!(parse("find node").unwrap_err(), ":find node NAME: give a node's name (or part of it)");
+        assert!(parse("view camera").is_ok(), "without a number it lists the cameras");
+        assert!(parse("hide 1 2").is_err());
     }
 }

@@ -60,6 +60,8 @@ pub fn normal() -> Vec<Binding> {
         b(ch(']'), A::FocusStep(1), "Focus", "next / previous triangle by index"),
         b(ch('['), A::FocusStep(-1), "Focus", "next / previous triangle by index"),
         b(ch('g'), A::FollowHit, "Focus", "follow the closest hit again"),
+        b(ch('}'), A::FocusInMesh(1), "Focus", "next / previous triangle of the focus mesh instance"),
+        b(ch('{'), A::FocusInMesh(-1), "Focus", "next / previous triangle of the focus mesh instance"),
         b(ch('h'), A::Orbit(-15.0, 0.0), "Camera", "orbit left / down / up / right"),
         b(ch('j'), A::Orbit(0.0, -10.0), "Camera", "orbit left / down / up / right"),
         b(ch('k'), A::Orbit(0.0, 10.0), "Camera", "orbit left / down / up / right"),
@@ -74,6 +76,15 @@ pub fn normal() -> Vec<Binding> {
         b(ch('F'), A::FrameAll, "Camera", "frame the whole scene"),
         b(ch('R'), A::ResetCamera, "Camera", "reset the camera"),
         b(ch('v'), A::ToggleViewAlongRay, "Camera", "view along the ray (from r looking along d)"),
+        b(ch('V'), A::CycleCamera, "Camera", "look through the file's cameras in turn, then the free camera"),
+        b(ch('s'), A::ToggleScenePanel, "Scene", "scene panel (node tree) on / off"),
+        b(
+            ch('n'),
+            A::ToggleNodeKeys,
+            "Scene",
+            "select nodes: the scene panel takes the keys (Esc gives them back)",
+        ),
+        b(ch('S'), A::CycleScene(1), "Scene", "next scene of the file"),
         b(ch('w'), A::ToggleWalkthrough, "Walkthrough", "open / close the step-by-step walkthrough"),
         b(ch('m'), A::CycleRenderMode, "Display", "half-block / braille / ASCII"),
         b(ch('M'), A::CycleColorMode, "Display", "true colour / 256 / 16 colours / monochrome"),
@@ -104,6 +115,57 @@ pub fn walkthrough() -> Vec<Binding> {
     ]
 }
 
+/// Bindings while the scene panel has the keys (checked before the others; keys it does not
+/// bind keep their normal meaning).
+pub fn nodes() -> Vec<Binding> {
+    use Action as A;
+    use KeyCode as K;
+    const G: &str = "Scene panel (after n)";
+    vec![
+        b(code(K::Up), A::SelectStep(-1), G, "select the previous / next node"),
+        b(code(K::Down), A::SelectStep(1), G, "select the previous / next node"),
+        b(ch('k'), A::SelectStep(-1), G, "select the previous / next node"),
+        b(ch('j'), A::SelectStep(1), G, "select the previous / next node"),
+        b(code(K::PageUp), A::SelectStep(-10), G, "up / down ten rows"),
+        b(code(K::PageDown), A::SelectStep(10), G, "up / down ten rows"),
+        b(code(K::Home), A::SelectEdge(false), G, "first / last row"),
+        b(code(K::End), A::SelectEdge(true), G, "first / last row"),
+        b(
+            code(K::Left),
+            A::ExpandSelected(false),
+            G,
+            "fold (or go to the parent) / unfold (or go to the first child)",
+        ),
+        b(
+            code(K::Right),
+            A::ExpandSelected(true),
+            G,
+            "fold (or go to the parent) / unfold (or go to the first child)",
+        ),
+        b(
+            ch('h'),
+            A::ExpandSelected(false),
+            G,
+            "fold (or go to the parent) / unfold (or go to the first child)",
+        ),
+        b(
+            ch('l'),
+            A::ExpandSelected(true),
+            G,
+            "fold (or go to the parent) / unfold (or go to the first child)",
+        ),
+        b(code(K::Char(' ')), A::ToggleExpand, G, "fold / unfold"),
+        b(code(K::Enter), A::FrameNode(None), G, "frame the selected node in the viewport"),
+        b(ch('F'), A::FrameNode(None), G, "frame the selected node in the viewport"),
+        b(ch('v'), A::ToggleHidden, G, "hide / show the selected node and those below it"),
+        b(ch('i'), A::Isolate(None), G, "isolate: hide every other node"),
+        b(ch('u'), A::ShowAll, G, "show every node again"),
+        b(ch('g'), A::SelectHitNode, G, "select the hit triangle's node"),
+        b(code(K::Esc), A::ToggleNodeKeys, G, "give the keys back to the viewer"),
+        b(ch('n'), A::ToggleNodeKeys, G, "give the keys back to the viewer"),
+    ]
+}
+
 /// The action a key triggers in normal mode (with the walkthrough open when `walk`).
 pub fn lookup(key: &Key, walk: bool) -> Option<Action> {
     let first = if walk { walkthrough() } else { Vec::new() };
@@ -115,6 +177,11 @@ pub fn action_for(app: &super::App, key: &Key) -> Option<Action> {
     match &app.mode {
         super::Mode::Command(_) => command_line(key),
         super::Mode::Help => help(key),
+        super::Mode::Normal if app.nav.keys => nodes()
+            .iter()
+            .find(|b| b.key == *key)
+            .map(|b| b.action.clone())
+            .or_else(|| lookup(key, app.walkthrough.is_some())),
         super::Mode::Normal => lookup(key, app.walkthrough.is_some()),
     }
 }
@@ -163,11 +230,25 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":dir x,y,z", "set d (kept as given, never normalised)"),
     (":tri N", "focus triangle N (global index) and keep it"),
     (":tri node/mesh/primitive/local", "focus a triangle by its origin"),
+    (":tri next|prev", "next / previous triangle of the focus mesh instance"),
     (":hit", "follow the closest hit again"),
     (":aim", "aim d at the focus triangle's centroid"),
     (":cam ex,ey,ez tx,ty,tz [fov]", "place the camera (eye, target, vertical fov in degrees)"),
     (":frame", "frame the whole scene"),
     (":view ray|free", "look along the ray, or the free camera"),
+    (":view camera N", "look through the file's camera N (no N: list them)"),
+    (":view next", "the next camera of the file, then the free camera"),
+    (":ray camera N", "r at camera N, d along its view (|d| kept)"),
+    (":scene N|next|prev", "show another scene of the file"),
+    (":tree [on|off|keys]", "the scene panel; keys: select nodes in it"),
+    (":node N|hit", "select node N, or the hit triangle's node"),
+    (":find node NAME", "select the node named NAME (or containing it) and frame it"),
+    (":frame node [N]", "frame node N (or the selected one)"),
+    (":hide [N]", "hide node N (or the selected one) and those below it"),
+    (":show [N]|all", "show node N (or the selected one), or every node"),
+    (":isolate [N]", "hide every node but N (or the selected one) and those below it"),
+    (":expand [N|all]", "unfold the selected node, node N or every node"),
+    (":collapse [N|all]", "fold the selected node, node N or every node"),
     (":reset ray|camera", "reset the ray or the camera"),
     (":rules assignment|standard", "ignore t ≥ 0 (assignment) or require it"),
     (":anim on|off", "the assignment's animation"),
@@ -194,6 +275,17 @@ mod tests {
                 assert_ne!(a.key, b.key, "{} bound to {:?} and {:?}", a.key, a.action, b.action);
             }
         }
+    }
+
+    #[test]
+    fn node_keys_are_bound_once_and_fall_through() {
+        let n = nodes();
+        for (i, a) in n.iter().enumerate() {
+            for b in &n[i + 1..] {
+                assert_ne!(a.key, b.key, "{} bound to {:?} and {:?}", a.key, a.action, b.action);
+            }
+        }
+        assert!(nodes().iter().all(|b| b.key != Key::char('q') && b.key != Key::char('s')));
     }
 
     #[test]

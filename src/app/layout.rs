@@ -21,6 +21,8 @@ pub struct Areas {
     pub viewport: Rect,
     /// The system panel (or the walkthrough), if shown.
     pub panel: Option<(Rect, PanelStyle)>,
+    /// The scene panel (the node tree), if shown.
+    pub tree: Option<(Rect, PanelStyle)>,
     /// Two status lines at the bottom.
     pub status: Rect,
 }
@@ -29,16 +31,43 @@ pub struct Areas {
 const SIDE_WIDTH: u16 = 46;
 const COMPACT_WIDTH: u16 = 38;
 const BELOW_HEIGHT: u16 = 17;
+/// The scene panel's width when it sits beside the system panel.
+const TREE_WIDTH: u16 = 44;
 
 /// Lays out a `cols × rows` screen. Wide screens get the panel beside the viewport, tall ones
 /// below it, small ones a compact panel beside it.
 pub fn layout(cols: u16, rows: u16, show_panel: bool) -> Areas {
+    layout_with(cols, rows, show_panel, false)
+}
+
+/// [`layout`] with the scene panel too: beside the system panel when the screen is wide
+/// enough for both and a viewport, otherwise in the system panel's place.
+pub fn layout_with(cols: u16, rows: u16, show_panel: bool, show_tree: bool) -> Areas {
+    let mut a = panels(cols, rows, show_panel || show_tree);
+    if !show_tree {
+        return a;
+    }
+    match a.panel {
+        Some((_, PanelStyle::Side)) if show_panel && a.viewport.width >= TREE_WIDTH + 54 => {
+            a.viewport.width -= TREE_WIDTH;
+            a.tree =
+                Some((Rect { x: a.viewport.right(), width: TREE_WIDTH, ..a.viewport }, PanelStyle::Side));
+        }
+        panel => {
+            a.tree = panel;
+            a.panel = None;
+        }
+    }
+    a
+}
+
+fn panels(cols: u16, rows: u16, show_panel: bool) -> Areas {
     let status_h = 2.min(rows);
     let body_h = rows - status_h;
     let status = Rect::new(0, body_h, cols, status_h);
     let full = Rect::new(0, 0, cols, body_h);
     if !show_panel || cols < 20 || body_h < 4 {
-        return Areas { viewport: full, panel: None, status };
+        return Areas { viewport: full, panel: None, tree: None, status };
     }
     let (viewport, panel) = if cols >= SIDE_WIDTH + 54 && body_h >= 20 {
         split_side(full, SIDE_WIDTH, PanelStyle::Side)
@@ -49,7 +78,7 @@ pub fn layout(cols: u16, rows: u16, show_panel: bool) -> Areas {
         let w = COMPACT_WIDTH.min(cols / 2);
         split_side(full, w, PanelStyle::Compact)
     };
-    Areas { viewport, panel: Some(panel), status }
+    Areas { viewport, panel: Some(panel), tree: None, status }
 }
 
 fn split_side(full: Rect, width: u16, style: PanelStyle) -> (Rect, (Rect, PanelStyle)) {
@@ -74,5 +103,23 @@ mod tests {
             let a = layout(w, h, true);
             assert!(a.viewport.bottom() <= h && a.status.bottom() <= h);
         }
+    }
+
+    #[test]
+    fn the_scene_panel_sits_beside_the_system_panel_when_wide() {
+        let a = layout_with(160, 48, true, true);
+        let (tree, _) = a.tree.unwrap();
+        let (panel, _) = a.panel.unwrap();
+        assert_eq!((a.viewport.right(), tree.right()), (tree.x, panel.x));
+        assert_eq!(panel.right(), 160);
+        assert!(a.viewport.width >= 54);
+        // Narrower: it takes the system panel's place.
+        for (w, h) in [(100, 30), (80, 24), (90, 60)] {
+            let a = layout_with(w, h, true, true);
+            assert_eq!(a.panel, None);
+            assert_eq!(a.tree, layout(w, h, true).panel, "{w}x{h}");
+        }
+        assert_eq!(layout_with(100, 30, false, true).tree, layout(100, 30, true).panel);
+        assert_eq!(layout_with(100, 30, true, false), layout(100, 30, true));
     }
 }

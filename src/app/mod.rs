@@ -5,9 +5,11 @@ pub mod action;
 pub mod command;
 pub mod keymap;
 pub mod layout;
+pub mod nav;
 mod update;
 
 pub use action::Action;
+pub use nav::Nav;
 pub use update::update;
 
 use std::time::Duration;
@@ -17,7 +19,7 @@ use glam::DVec3;
 use crate::geom::{Camera, Ray, Solution};
 use crate::render::{CellGrid, CellMode, ColorMode, Framebuffer, Grid, View};
 use crate::scene::bvh::Rules;
-use crate::scene::{Bvh, Hit, Scene, builtin};
+use crate::scene::{Bvh, Hit, LoadOptions, Scene, builtin};
 use crate::walkthrough::Walkthrough;
 
 /// Animation ticks per second (the assignment's 90°/s is 3° per tick).
@@ -63,6 +65,17 @@ pub struct Message {
     pub error: bool,
 }
 
+/// Looking through one of the file's cameras.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GltfView {
+    /// The camera's index in the file.
+    pub camera: usize,
+    /// The node it is on (the first carrying it, in scene order).
+    pub node: usize,
+    /// The camera as the viewer uses it.
+    pub cam: Camera,
+}
+
 /// The viewer's state.
 pub struct App {
     /// The scene shown.
@@ -71,6 +84,12 @@ pub struct App {
     pub bvh: Bvh,
     /// The scene is the built-in assignment scene.
     pub assignment: bool,
+    /// How the scene was loaded (switching scenes reloads it with another `scene`).
+    pub load_options: LoadOptions,
+    /// The scene panel (node tree) and the hidden nodes.
+    pub nav: Nav,
+    /// Looking through a glTF camera instead of the free one.
+    pub gltf_view: Option<GltfView>,
     /// The ray r + t·d.
     pub ray: Ray,
     /// Where `ResetRay` puts it.
@@ -133,6 +152,8 @@ pub struct App {
     pub framebuffer: Option<(View, Framebuffer)>,
     /// The grid the cached render was made with.
     pub framebuffer_grid: Option<Grid>,
+    /// The hidden-triangle mask generation the cached render was made with.
+    pub framebuffer_mask: u64,
     /// The viewport as cells (scene + overlay), ready to draw.
     pub cells: CellGrid,
     /// Leave the loop.
@@ -156,24 +177,16 @@ impl App {
     /// A viewer on `scene`; `assignment` selects the assignment's camera, ray, grid and
     /// animation (SPEC §4), otherwise everything is framed on the scene.
     pub fn new(scene: Scene, bvh: Bvh, assignment: bool, opts: AppOptions) -> App {
-        let (ray, camera, grid, scale) = if assignment {
-            let ray = Ray::new(builtin::ASSIGNMENT_ORIGIN, builtin::ASSIGNMENT_DIR)
-                .expect("the assignment ray is valid");
-            let cam = Camera::perspective(
-                builtin::ASSIGNMENT_EYE,
-                builtin::ASSIGNMENT_TARGET,
-                builtin::ASSIGNMENT_FOV_DEGREES,
-            );
-            let grid = Grid { axis: 2, offset: 0.0, center: DVec3::ZERO, spacing: 1.0, half_count: 10 };
-            (ray, cam, Some(grid), 5.0)
-        } else {
-            default_view(&scene, &bvh)
-        };
+        let (ray, camera, grid, scale) = initial_view(&scene, &bvh, assignment);
+        let nav = Nav::new(&scene);
         let cell_mode = if opts.color == ColorMode::Mono { CellMode::Ascii } else { CellMode::HalfBlock };
         let mut app = App {
             scene,
             bvh,
             assignment,
+            load_options: LoadOptions::default(),
+            nav,
+            gltf_view: None,
             ray,
             ray_home: ray,
             rules: Rules::default(),
@@ -205,6 +218,7 @@ impl App {
             walkthrough: None,
             framebuffer: None,
             framebuffer_grid: None,
+            framebuffer_mask: 0,
             cells: CellGrid { cols: 0, rows: 0, cells: Vec::new() },
             quit: false,
             dirty: true,
@@ -216,7 +230,12 @@ impl App {
         app
     }
 
-    /// The camera the viewport uses now (the free camera, or from r along d).
+    /// Where things go on screen now.
+    pub fn areas(&self) -> layout::Areas {
+        layout::layout_with(self.size.0, self.size.1, self.show_panel, self.nav.show)
+    }
+
+    /// The camera the viewport uses now (the free camera, from r along d, or a glTF camera).
     pub fn view_camera(&self) -> Camera {
         if self.view_along_ray {
             let dir = self.ray.dir.normalize();
@@ -227,6 +246,8 @@ impl App {
                 cam.up = DVec3::NEG_Z;
             }
             cam
+        } else if let Some(g) = &self.gltf_view {
+            g.cam
         } else {
             self.camera
         }
@@ -267,6 +288,24 @@ pub fn nice(x: f64) -> f64 {
     n * base
 }
 
+/// The starting ray, camera, grid and size: the assignment's (SPEC §4), or the default view
+/// framed on the scene.
+pub(crate) fn initial_view(scene: &Scene, bvh: &Bvh, assignment: bool) -> (Ray, Camera, Option<Grid>, f64) {
+    if assignment {
+        let ray = Ray::new(builtin::ASSIGNMENT_ORIGIN, builtin::ASSIGNMENT_DIR)
+            .expect("the assignment ray is valid");
+        let cam = Camera::perspective(
+            builtin::ASSIGNMENT_EYE,
+            builtin::ASSIGNMENT_TARGET,
+            builtin::ASSIGNMENT_FOV_DEGREES,
+        );
+        let grid = Grid { axis: 2, offset: 0.0, center: DVec3::ZERO, spacing: 1.0, half_count: 10 };
+        (ray, cam, Some(grid), 5.0)
+    } else {
+        default_view(scene, bvh)
+    }
+}
+
 /// The default ray, camera, grid and size for a file: the camera in front (+z, glTF's
 /// front) and a little above; the ray from the upper left towards what the camera sees at the
 /// centre of the view (t = 1 there), or the triangle nearest the centre of the bounds; a grid
@@ -280,12 +319,21 @@ fn default_view(scene: &Scene, bvh: &Bvh) -> (Ray, Camera, Option<Grid>, f64) {
     let cam = frame_camera(center, diag, DVec3::new(0.35, 0.3, 1.0), 45.0);
     let origin = center + DVec3::new(-0.55, 0.35, 0.6) * diag;
     let look = cam.target - cam.eye;
-    let aim = match bvh.first_hit_f32(cam.eye, look) {
+    let seen = bvh.first_hit_f32(cam.eye, look);
+    let aim = match seen {
         Some((_, s)) => cam.eye + look * s,
         None => nearest_centroid(scene, center).unwrap_or(center),
     };
-    let dir = aim - origin;
-    let ray = Ray::new(origin, dir).unwrap_or(Ray { origin, dir: DVec3::NEG_Z });
+    let towards = |aim: DVec3| Ray::new(origin, aim - origin).unwrap_or(Ray { origin, dir: DVec3::NEG_Z });
+    let mut ray = towards(aim);
+    // What the camera sees at the centre may lie on an edge that the ray from r, in f64,
+    // just misses (a triangle whose hypotenuse crosses the bounds' centre): aim at the
+    // centroid of the triangle seen instead, so that the first ray always hits.
+    if let Some((id, _)) = seen
+        && bvh.closest_hit(scene, &ray, Rules::default()).is_none()
+    {
+        ray = towards(scene.triangle(id).centroid());
+    }
     let spacing = nice(diag / 8.0);
     let grid = Grid {
         axis: 1,

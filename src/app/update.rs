@@ -6,8 +6,7 @@ use glam::{DQuat, DVec3};
 
 use super::action::{Action, Axis, CamDir};
 use super::command::{self, Command, Setting};
-use super::layout::layout;
-use super::{App, Focus, LineEdit, Message, Mode, frame_camera};
+use super::{App, Focus, LineEdit, Message, Mode, frame_camera, nav};
 use crate::geom::camera::Projection;
 use crate::geom::{Camera, Ray, system};
 use crate::render::{self, CellMode, ColorMode, OverlayInput, Palette, View};
@@ -74,7 +73,7 @@ pub fn update(app: &mut App, action: Action) {
             None => error(app, "no focus triangle to aim at"),
         },
         Action::CycleAlongRay(step) => {
-            app.along = app.bvh.all_hits(&app.scene, &app.ray, app.rules);
+            app.along = app.bvh.all_hits_masked(&app.scene, &app.ray, app.rules, app.nav.mask.as_ref());
             if app.along.is_empty() {
                 error(app, "the ray crosses no triangle");
             } else {
@@ -139,10 +138,12 @@ pub fn update(app: &mut App, action: Action) {
         }
         Action::Orbit(yaw, pitch_deg) => {
             app.view_along_ray = false;
+            nav::leave_gltf_view(app);
             app.camera = orbit(app.camera, yaw, pitch_deg);
         }
         Action::Pan(dx, dy) => {
             app.view_along_ray = false;
+            nav::leave_gltf_view(app);
             let b = app.camera.basis();
             let h = view_height(&app.camera);
             let shift = b.right * dx * h + b.up * dy * h;
@@ -151,10 +152,12 @@ pub fn update(app: &mut App, action: Action) {
         }
         Action::Zoom(f) => {
             app.view_along_ray = false;
+            nav::leave_gltf_view(app);
             app.camera = zoom(app.camera, f);
         }
         Action::FrameAll => {
             app.view_along_ray = false;
+            nav::leave_gltf_view(app);
             if let Some(b) = app.scene.bounds {
                 let from = app.camera.eye - app.camera.target;
                 let fov = match app.camera.projection {
@@ -168,6 +171,7 @@ pub fn update(app: &mut App, action: Action) {
         }
         Action::ResetCamera => {
             app.view_along_ray = false;
+            app.gltf_view = None;
             app.camera = app.camera_home;
         }
         Action::ToggleViewAlongRay => app.view_along_ray = !app.view_along_ray,
@@ -282,6 +286,7 @@ pub fn update(app: &mut App, action: Action) {
         Action::SetDir(d) => set_dir(app, d),
         Action::SetCamera { eye, target, fov } => {
             app.view_along_ray = false;
+            nav::leave_gltf_view(app);
             let fov = fov.unwrap_or(match app.camera.projection {
                 Projection::Perspective { yfov } => yfov.to_degrees(),
                 Projection::Orthographic { .. } => 45.0,
@@ -324,15 +329,37 @@ pub fn update(app: &mut App, action: Action) {
             }
         }
         Action::Message(m) => info(app, &m),
+        Action::FocusInMesh(step) => nav::focus_in_mesh(app, step),
+        Action::ToggleScenePanel => nav::toggle_panel(app),
+        Action::ToggleNodeKeys => nav::toggle_keys(app),
+        Action::SelectStep(step) => nav::select_step(app, step),
+        Action::SelectEdge(end) => nav::select_edge(app, end),
+        Action::SelectNode(n) => nav::select(app, n),
+        Action::SelectHitNode => nav::select_hit(app),
+        Action::ExpandSelected(open) => nav::expand(app, open),
+        Action::ToggleExpand => nav::toggle_expand(app),
+        Action::ExpandAll(node, open) => nav::expand_all(app, node, open),
+        Action::FrameNode(node) => nav::frame_node(app, node),
+        Action::SetHidden(node, hide) => nav::set_hidden(app, node, hide, false),
+        Action::ToggleHidden => nav::set_hidden(app, None, true, true),
+        Action::Isolate(node) => nav::isolate(app, node),
+        Action::ShowAll => nav::show_all(app),
+        Action::FindNode(name) => nav::find_node(app, &name),
+        Action::SwitchScene(n) => nav::switch_scene(app, n),
+        Action::CycleScene(step) => nav::cycle_scene(app, step),
+        Action::ViewCamera(n) => nav::view_camera(app, n),
+        Action::CycleCamera => nav::cycle_camera(app),
+        Action::ViewFree => nav::view_free(app),
+        Action::RayFromCamera(n) => nav::ray_from_camera(app, n),
     }
     recompute(app);
 }
 
-fn info(app: &mut App, text: &str) {
+pub(super) fn info(app: &mut App, text: &str) {
     app.message = Some(Message { text: text.to_string(), error: false });
 }
 
-fn error(app: &mut App, text: &str) {
+pub(super) fn error(app: &mut App, text: &str) {
     app.message = Some(Message { text: text.to_string(), error: true });
 }
 
@@ -470,6 +497,7 @@ fn run_command(app: &mut App, text: &str) {
                 Setting::ViewAlongRay => app.view_along_ray,
                 Setting::Walkthrough => app.walkthrough.is_some(),
                 Setting::Fractions => app.walkthrough.as_ref().is_some_and(|w| w.exact),
+                Setting::ScenePanel => app.nav.show,
             };
             if value.unwrap_or(!current) != current {
                 let action = match setting {
@@ -481,6 +509,7 @@ fn run_command(app: &mut App, text: &str) {
                     Setting::ViewAlongRay => Action::ToggleViewAlongRay,
                     Setting::Walkthrough => Action::ToggleWalkthrough,
                     Setting::Fractions => Action::ToggleFractions,
+                    Setting::ScenePanel => Action::ToggleScenePanel,
                 };
                 update(app, action);
             } else {
@@ -527,7 +556,7 @@ fn run_command(app: &mut App, text: &str) {
 
 fn aim_through_cell(app: &mut App, col: u16, row: u16) {
     let Some((view, _)) = &app.framebuffer else { return };
-    let areas = layout(app.size.0, app.size.1, app.show_panel);
+    let areas = app.areas();
     let vp = areas.viewport;
     if col < vp.x || row < vp.y || col >= vp.right() || row >= vp.bottom() {
         return;
@@ -537,7 +566,7 @@ fn aim_through_cell(app: &mut App, col: u16, row: u16) {
     let y = ((row - vp.y) as usize * py) as f64 + py as f64 * 0.5;
     let (o, d) = view.pixel_ray(x, y);
     // Aim at what the pixel shows; with nothing there, at the depth of the camera's target.
-    let target = match app.bvh.first_hit_f32(o, d) {
+    let target = match app.bvh.first_hit_f32_masked(o, d, app.nav.mask.as_ref()) {
         Some((_, s)) => o + d * s,
         None => o + d * view.camera.distance(),
     };
@@ -550,13 +579,15 @@ fn aim_through_cell(app: &mut App, col: u16, row: u16) {
 /// Recomputes the hit, the focus, its system, the walkthrough and the viewport cells.
 pub(super) fn recompute(app: &mut App) {
     let start = Instant::now();
-    app.hit = app.bvh.closest_hit(&app.scene, &app.ray, app.rules);
+    app.hit = app.bvh.closest_hit_masked(&app.scene, &app.ray, app.rules, app.nav.mask.as_ref());
+    app.nav.through_hidden = nav::through_hidden(app);
     app.focus = match app.focus_mode {
         Focus::Pinned(i) if i < app.scene.len() => Some(i),
         _ => app.hit.map(|h| h.triangle).or(app.focus),
     };
     app.solution = app.focus.map(|f| system::solve(&app.scene.triangle(f), &app.ray));
     app.query_time = Some(start.elapsed());
+    nav::after_hit(app);
     if let Some(w) = &mut app.walkthrough {
         w.rebuild(&app.scene, app.focus, app.solution.as_ref(), &app.ray, app.rules);
     }
@@ -565,7 +596,7 @@ pub(super) fn recompute(app: &mut App) {
 
 /// Re-renders the scene if the view changed, then redraws the overlay and encodes the cells.
 fn refresh_view(app: &mut App) {
-    let areas = layout(app.size.0, app.size.1, app.show_panel);
+    let areas = app.areas();
     let (px, py) = app.cell_mode.pixels_per_cell();
     let view = View {
         camera: app.view_camera(),
@@ -575,13 +606,17 @@ fn refresh_view(app: &mut App) {
     };
     let grid = app.grid.filter(|_| app.show_grid);
     let stale = match &app.framebuffer {
-        Some((v, _)) => *v != view || app.framebuffer_grid != grid,
+        Some((v, _)) => {
+            *v != view || app.framebuffer_grid != grid || app.framebuffer_mask != app.nav.mask_generation
+        }
         None => true,
     };
     if stale {
-        let fb = render::render_scene(&app.scene, &app.bvh, &view, grid.as_ref());
+        let fb =
+            render::render_scene_masked(&app.scene, &app.bvh, &view, grid.as_ref(), app.nav.mask.as_ref());
         app.framebuffer = Some((view, fb));
         app.framebuffer_grid = grid;
+        app.framebuffer_mask = app.nav.mask_generation;
     }
     let Some((view, fb)) = &app.framebuffer else { return };
     let hit_point = app.hit.map(|h| app.ray.at(h.t));

@@ -3,6 +3,7 @@
 
 pub mod panel;
 pub mod theme;
+pub mod tree;
 pub mod walk;
 
 use ratatui::Frame;
@@ -13,7 +14,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Widget};
 
 use crate::app::keymap::{self, COMMANDS};
-use crate::app::layout::{PanelStyle, layout};
+use crate::app::layout::{PanelStyle, layout_with};
 use crate::app::{App, Mode};
 use crate::fmt::fixed;
 use theme::Theme;
@@ -22,10 +23,13 @@ use theme::Theme;
 pub fn draw(frame: &mut Frame, app: &App) {
     let area = frame.area();
     let th = Theme::for_mode(app.color);
-    let areas = layout(area.width, area.height, app.show_panel);
+    let areas = layout_with(area.width, area.height, app.show_panel, app.nav.show);
     Viewport(app).render(areas.viewport, frame.buffer_mut());
     if let Some((rect, style)) = areas.panel {
         draw_panel(frame, app, &th, rect, style);
+    }
+    if let Some((rect, style)) = areas.tree {
+        draw_tree(frame, app, &th, rect, style);
     }
     draw_status(frame, app, &th, areas.status);
     if app.mode == Mode::Help {
@@ -81,6 +85,18 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
     }
 }
 
+fn draw_tree(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: PanelStyle) {
+    let block = match style {
+        PanelStyle::Below => Block::default().borders(Borders::TOP).border_style(th.dim),
+        _ => Block::default().borders(Borders::LEFT).border_style(th.dim),
+    };
+    let inner = block.inner(rect);
+    frame.render_widget(block, rect);
+    let inner = Rect { x: inner.x + 1, width: inner.width.saturating_sub(1), ..inner };
+    let lines = tree::lines(app, th, inner.width, inner.height as usize);
+    frame.render_widget(Paragraph::new(lines), inner);
+}
+
 fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
     if rect.height == 0 {
         return;
@@ -96,6 +112,14 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
         Span::raw("  "),
         Span::styled(if hit { "HIT" } else { "MISS" }, if hit { th.good } else { th.bad }),
     ];
+    // Hidden nodes change what the ray hits: say so first, before anything is cut off.
+    let hidden = app.nav.hidden_count();
+    if hidden > 0 {
+        spans.push(Span::styled(format!("  {hidden} hidden"), th.key));
+    }
+    if let Some(h) = app.nav.through_hidden {
+        spans.push(Span::styled(format!(", ray through node {}", app.scene.origin(h.triangle).node), th.bad));
+    }
     match app.hit {
         Some(h) => {
             let o = app.scene.origin(h.triangle);
@@ -110,6 +134,9 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
             )));
         }
         None => spans.push(Span::raw("  no hit")),
+    }
+    if let Some(g) = app.gltf_view {
+        spans.push(Span::styled(format!("  camera {}", g.camera), th.key));
     }
     spans.push(Span::raw(format!("  {} tris", app.scene.len())));
     if app.rules.assignment {
@@ -156,7 +183,19 @@ fn vec(v: glam::DVec3) -> String {
 }
 
 fn hints(app: &App, th: &Theme) -> Line<'static> {
-    let items: &[(&str, &str)] = if app.walkthrough.is_some() {
+    let items: &[(&str, &str)] = if app.nav.keys {
+        &[
+            ("↑↓", "select"),
+            ("←→", "fold"),
+            ("F", "frame"),
+            ("v", "hide"),
+            ("i", "isolate"),
+            ("u", "show all"),
+            ("g", "hit node"),
+            ("Esc", "back"),
+            ("?", "help"),
+        ]
+    } else if app.walkthrough.is_some() {
         &[
             ("Space", "next"),
             ("Bksp", "back"),
@@ -195,7 +234,7 @@ pub fn help_lines(th: &Theme) -> Vec<Line<'static>> {
         Line::default(),
     ];
     let mut groups: Vec<(&str, Vec<(String, &str)>)> = Vec::new();
-    for b in keymap::normal().into_iter().chain(keymap::walkthrough()) {
+    for b in keymap::normal().into_iter().chain(keymap::nodes()).chain(keymap::walkthrough()) {
         let g = match groups.iter_mut().find(|(name, _)| *name == b.group) {
             Some(g) => g,
             None => {

@@ -1,0 +1,644 @@
+//! Scene navigation: the scene panel's tree state (expansion, selection, scrolling), hidden
+//! nodes, switching scenes, looking through glTF cameras and finding nodes and triangles.
+//! `update` calls these for the navigation actions; `ui::tree` draws [`Nav`].
+
+use glam::DVec3;
+
+use super::layout::PanelStyle;
+use super::update::{error, info};
+use super::{App, Focus, frame_camera, initial_view};
+use crate::geom::camera::Projection;
+use crate::geom::{Camera, Ray};
+use crate::scene::{
+    self, Bounds, Bvh, CameraPose, CameraProjection, Hit, LoadOptions, NodeTree, Scene, TriangleMask,
+};
+
+/// Trees with at most this many nodes open fully expanded; larger ones show their roots'
+/// children, and the hit node's ancestors open as the ray finds it.
+const EXPAND_ALL_UP_TO: usize = 200;
+
+/// Lines above the node rows: scene, counts, hidden state, key hints, column heads.
+pub const HEADER_LINES: usize = 5;
+/// Lines below the node rows describing the selected node, when the panel is tall enough.
+pub const DETAIL_LINES: usize = 8;
+/// The panel must be at least this tall (inside) to show the details.
+const DETAILS_FROM: usize = 18;
+
+/// The scene panel's state and the hidden nodes.
+#[derive(Debug, Clone, Default)]
+pub struct Nav {
+    /// The node tree of the scene shown.
+    pub tree: NodeTree,
+    /// The scene panel is shown.
+    pub show: bool,
+    /// The scene panel has the keys (selection mode) instead of the viewer.
+    pub keys: bool,
+    /// Per node: its children are listed.
+    pub expanded: Vec<bool>,
+    /// The rows listed, top to bottom: nodes whose ancestors are all expanded, in walk order.
+    pub rows: Vec<usize>,
+    /// The selected node.
+    pub selected: Option<usize>,
+    /// The first row shown.
+    pub scroll: usize,
+    /// Per node: its own triangles are hidden (not hit by the ray, not drawn).
+    pub hidden: Vec<bool>,
+    /// The triangles of hidden nodes; `None` when no hidden node has triangles.
+    pub mask: Option<TriangleMask>,
+    /// Bumped whenever `mask` changes (the cached render records the one it used).
+    pub mask_generation: u64,
+    /// The node of the closest hit.
+    pub hit_node: Option<usize>,
+    /// The nearest hidden triangle in front of the visible hit (or along a ray that hits
+    /// nothing visible): the ray passes through a hidden node there.
+    pub through_hidden: Option<Hit>,
+    /// The hit node whose ancestors were last opened automatically.
+    auto_opened: Option<usize>,
+}
+
+impl Nav {
+    /// The navigation state for a freshly loaded scene.
+    pub fn new(scene: &Scene) -> Nav {
+        let tree = NodeTree::new(scene);
+        let n = scene.document.nodes.len();
+        let expanded = if tree.order.len() <= EXPAND_ALL_UP_TO {
+            vec![true; n]
+        } else {
+            (0..n).map(|i| tree.pos[i].is_some() && tree.depth[i] == 0).collect()
+        };
+        let mut nav = Nav { tree, expanded, hidden: vec![false; n], ..Nav::default() };
+        nav.rebuild_rows();
+        nav.selected = nav.rows.first().copied();
+        nav
+    }
+
+    /// Lists the rows again after the expansion changed: a walk over the pre-order that
+    /// jumps over collapsed subtrees.
+    pub fn rebuild_rows(&mut self) {
+        self.rows.clear();
+        let order = &self.tree.order;
+        let mut i = 0;
+        while i < order.len() {
+            let n = order[i];
+            self.rows.push(n);
+            i = if self.expanded[n] { i + 1 } else { self.tree.end[n] };
+        }
+    }
+
+    /// Opens `node`'s ancestors so that it is listed; true when something opened.
+    fn reveal(&mut self, node: usize) -> bool {
+        let mut changed = false;
+        let ancestors: Vec<usize> = self.tree.ancestors(node).collect();
+        for a in ancestors {
+            changed |= !self.expanded[a];
+            self.expanded[a] = true;
+        }
+        if changed {
+            self.rebuild_rows();
+        }
+        changed
+    }
+
+    /// How many nodes are hidden.
+    pub fn hidden_count(&self) -> usize {
+        self.hidden.iter().filter(|h| **h).count()
+    }
+
+    /// The row of `node`, if listed.
+    pub fn row_of(&self, node: usize) -> Option<usize> {
+        self.rows.iter().position(|r| *r == node)
+    }
+
+    /// The node has children in the scene shown.
+    pub fn has_children(&self, node: usize) -> bool {
+        self.tree.pos[node].is_some_and(|p| self.tree.end[node] > p + 1)
+    }
+}
+
+/// Node rows that fit a scene panel of `height` lines inside its border, and whether the
+/// details of the selected node fit below them.
+pub fn list_rows(height: usize) -> (usize, bool) {
+    let details = height >= DETAILS_FROM;
+    let fixed = HEADER_LINES + if details { DETAIL_LINES } else { 0 };
+    (height.saturating_sub(fixed), details)
+}
+
+/// The scene panel's inside height for its rectangle and style (the panel below the
+/// viewport has a top border).
+pub fn inner_height(height: u16, style: PanelStyle) -> usize {
+    match style {
+        PanelStyle::Below => height.saturating_sub(1) as usize,
+        _ => height as usize,
+    }
+}
+
+/// After the hit changed: the hit node is highlighted, its ancestors and itself opened, and
+/// (unless the panel has the keys) it becomes the selection; the list scrolls to what matters.
+pub(super) fn after_hit(app: &mut App) {
+    let nav = &mut app.nav;
+    nav.hit_node = app.hit.map(|h| app.scene.origin(h.triangle).node);
+    if nav.hit_node != nav.auto_opened {
+        nav.auto_opened = nav.hit_node;
+        if let Some(n) = nav.hit_node {
+            let was_open = nav.expanded[n];
+            nav.expanded[n] = true;
+            if !nav.reveal(n) && !was_open {
+                nav.rebuild_rows();
+            }
+            if !nav.keys {
+                nav.selected = Some(n);
+            }
+        }
+    }
+    follow(app);
+}
+
+/// Scrolls the list so that the selection (or, without one, the hit node) is in view.
+fn follow(app: &mut App) {
+    let Some((rect, style)) = app.areas().tree else { return };
+    let (rows, _) = list_rows(inner_height(rect.height, style));
+    let nav = &mut app.nav;
+    if rows == 0 {
+        return;
+    }
+    if let Some(row) = nav.selected.or(nav.hit_node).and_then(|n| nav.row_of(n)) {
+        if row < nav.scroll {
+            nav.scroll = row;
+        } else if row >= nav.scroll + rows {
+            nav.scroll = row + 1 - rows;
+        }
+    }
+    nav.scroll = nav.scroll.min(nav.rows.len().saturating_sub(rows));
+}
+
+/// The hidden triangles again, after `hidden` changed.
+fn remask(app: &mut App) {
+    let nav = &mut app.nav;
+    let mask = TriangleMask::of_instances(&app.scene, |p| nav.hidden[p.node as usize]);
+    nav.mask = (!mask.is_empty()).then_some(mask);
+    nav.mask_generation += 1;
+}
+
+/// The node an action names, or the selection.
+fn target(app: &mut App, node: Option<usize>, what: &str) -> Option<usize> {
+    let n = match node.or(app.nav.selected) {
+        Some(n) => n,
+        None => {
+            error(app, &format!("{what}: no node selected"));
+            return None;
+        }
+    };
+    if app.nav.tree.pos.get(n).copied().flatten().is_none() {
+        let total = app.scene.document.nodes.len();
+        error(
+            app,
+            &if n < total {
+                format!("{what}: node {n} is not in the scene shown")
+            } else {
+                format!("{what}: node {n} does not exist (the file has {total} nodes)")
+            },
+        );
+        return None;
+    }
+    Some(n)
+}
+
+fn label(app: &App, node: usize) -> String {
+    match app.scene.document.nodes[node].name.as_deref() {
+        Some(n) if !n.is_empty() => format!("node {node} \"{n}\""),
+        _ => format!("node {node}"),
+    }
+}
+
+/// Shows or hides the scene panel.
+pub(super) fn toggle_panel(app: &mut App) {
+    app.nav.show = !app.nav.show;
+    if !app.nav.show {
+        app.nav.keys = false;
+    }
+}
+
+/// Gives the keys to the scene panel (opening it) or back to the viewer.
+pub(super) fn toggle_keys(app: &mut App) {
+    if app.nav.show {
+        app.nav.keys = !app.nav.keys;
+    } else {
+        app.nav.show = true;
+        app.nav.keys = true;
+    }
+    if app.nav.keys && app.nav.selected.is_none() {
+        app.nav.selected = app.nav.hit_node.or(app.nav.rows.first().copied());
+    }
+}
+
+/// Moves the selection by `step` rows (clamped to the list).
+pub(super) fn select_step(app: &mut App, step: i64) {
+    let nav = &mut app.nav;
+    if nav.rows.is_empty() {
+        return;
+    }
+    let cur = nav.selected.and_then(|n| nav.row_of(n)).unwrap_or(0) as i64;
+    let row = (cur + step).clamp(0, nav.rows.len() as i64 - 1) as usize;
+    nav.selected = Some(nav.rows[row]);
+}
+
+/// Selects the first (false) or last (true) row.
+pub(super) fn select_edge(app: &mut App, end: bool) {
+    let nav = &mut app.nav;
+    nav.selected = if end { nav.rows.last() } else { nav.rows.first() }.copied();
+}
+
+/// Selects `node` (opening its ancestors so it is listed).
+pub(super) fn select(app: &mut App, node: usize) {
+    let Some(n) = target(app, Some(node), ":node") else { return };
+    app.nav.reveal(n);
+    app.nav.selected = Some(n);
+    info(app, &format!("selected {}", label(app, n)));
+}
+
+/// Selects the hit triangle's node.
+pub(super) fn select_hit(app: &mut App) {
+    match app.nav.hit_node {
+        Some(n) => select(app, n),
+        None => error(app, "the ray hits no visible triangle"),
+    }
+}
+
+/// Expands (true) or collapses the selected node; collapsing a node that is closed (or
+/// has no children) selects its parent, expanding an open one selects its first child.
+pub(super) fn expand(app: &mut App, open: bool) {
+    let Some(n) = app.nav.selected else { return };
+    let nav = &mut app.nav;
+    if open {
+        if !nav.has_children(n) {
+            return;
+        }
+        if nav.expanded[n] {
+            nav.selected = nav.tree.pos[n].map(|p| nav.tree.order[p + 1]);
+        } else {
+            nav.expanded[n] = true;
+            nav.rebuild_rows();
+        }
+    } else if nav.expanded[n] && nav.has_children(n) {
+        nav.expanded[n] = false;
+        nav.rebuild_rows();
+    } else if let Some(p) = nav.tree.parent[n] {
+        nav.selected = Some(p);
+    }
+}
+
+/// Opens or closes the selected node's children.
+pub(super) fn toggle_expand(app: &mut App) {
+    let Some(n) = app.nav.selected else { return };
+    if app.nav.has_children(n) {
+        app.nav.expanded[n] = !app.nav.expanded[n];
+        app.nav.rebuild_rows();
+    }
+}
+
+/// Opens or closes every node (`node` None) or one node's children.
+pub(super) fn expand_all(app: &mut App, node: Option<usize>, open: bool) {
+    match node {
+        None => {
+            app.nav.expanded.iter_mut().for_each(|e| *e = open);
+            if let Some(s) = app.nav.selected.filter(|_| !open) {
+                // Keep the selection listed: its root.
+                let root = app.nav.tree.ancestors(s).last().unwrap_or(s);
+                app.nav.selected = Some(root);
+            }
+        }
+        Some(n) => {
+            let what = if open { ":expand" } else { ":collapse" };
+            let Some(n) = target(app, Some(n), what) else { return };
+            app.nav.reveal(n);
+            app.nav.expanded[n] = open;
+            app.nav.selected = Some(n);
+        }
+    }
+    app.nav.rebuild_rows();
+}
+
+/// Hides (or shows) `node` and every node below it.
+pub(super) fn set_hidden(app: &mut App, node: Option<usize>, hide: bool, toggle: bool) {
+    let what = if hide { ":hide" } else { ":show" };
+    let Some(n) = target(app, node, what) else { return };
+    let hide = if toggle { !app.nav.hidden[n] } else { hide };
+    let Nav { tree, hidden, .. } = &mut app.nav;
+    let below = tree.subtree(n).len() - 1;
+    for &i in tree.subtree(n) {
+        hidden[i] = hide;
+    }
+    remask(app);
+    let below = if below > 0 { format!(" and the {below} below it") } else { String::new() };
+    let text = if hide {
+        format!("{}{below} hidden: the ray passes through", label(app, n))
+    } else {
+        format!("{}{below} shown", label(app, n))
+    };
+    info(app, &text);
+}
+
+/// Hides every node except `node` and those below it.
+pub(super) fn isolate(app: &mut App, node: Option<usize>) {
+    let Some(n) = target(app, node, ":isolate") else { return };
+    let mut others = 0;
+    for &i in &app.nav.tree.order {
+        let hide = !app.nav.tree.contains(n, i);
+        app.nav.hidden[i] = hide;
+        others += hide as usize;
+    }
+    remask(app);
+    info(app, &format!("isolated {}: {others} other nodes hidden (u shows all)", label(app, n)));
+}
+
+/// Shows every node.
+pub(super) fn show_all(app: &mut App) {
+    app.nav.hidden.iter_mut().for_each(|h| *h = false);
+    remask(app);
+    info(app, "every node shown");
+}
+
+/// The world bounds of the triangles of `node` and its descendants.
+fn subtree_bounds(app: &App, node: usize) -> Option<Bounds> {
+    let mut b: Option<Bounds> = None;
+    for &n in app.nav.tree.subtree(node) {
+        for i in app.nav.tree.triangles[n].clone() {
+            for &v in &app.scene.triangles[i] {
+                let p = app.scene.vertices[v as usize];
+                b = Some(b.map_or(Bounds::point(p), |b| b.union(&Bounds::point(p))));
+            }
+        }
+    }
+    b
+}
+
+/// Frames `node` (or the selection) and everything below it in the viewport, keeping the
+/// direction the camera looks from.
+pub(super) fn frame_node(app: &mut App, node: Option<usize>) {
+    let Some(n) = target(app, node, ":frame node") else { return };
+    let (center, diag) = match subtree_bounds(app, n) {
+        Some(b) => (b.center(), b.diagonal()),
+        None => (app.scene.document.nodes[n].world.w_axis.truncate(), 0.0),
+    };
+    let diag = if diag > 0.0 { diag } else { app.scale * 0.1 };
+    let cam = app.view_camera();
+    let from = cam.eye - cam.target;
+    let from = if from.length() > 0.0 { from } else { DVec3::new(0.35, 0.3, 1.0) };
+    let mut framed = frame_camera(center, diag, from, 45.0);
+    framed.up = cam.up;
+    app.view_along_ray = false;
+    app.gltf_view = None;
+    app.camera = framed;
+    info(app, &format!("framed {}", label(app, n)));
+}
+
+/// `:find node NAME`: the first node of the scene shown (walk order) named exactly `name`,
+/// else the first whose name contains it (ignoring case); it is selected and framed and
+/// the scene panel opens.
+pub(super) fn find_node(app: &mut App, name: &str) {
+    let nodes = &app.scene.document.nodes;
+    let named = |n: &usize| nodes[*n].name.as_deref();
+    let exact: Vec<usize> = app.nav.tree.order.iter().copied().filter(|n| named(n) == Some(name)).collect();
+    let found = if exact.is_empty() {
+        let lower = name.to_lowercase();
+        app.nav
+            .tree
+            .order
+            .iter()
+            .copied()
+            .filter(|n| named(n).is_some_and(|s| s.to_lowercase().contains(&lower)))
+            .collect()
+    } else {
+        exact
+    };
+    let Some(&n) = found.first() else {
+        error(app, &format!(":find node {name}: no node of the scene shown has that name"));
+        return;
+    };
+    app.nav.show = true;
+    app.nav.reveal(n);
+    app.nav.selected = Some(n);
+    frame_node(app, Some(n));
+    let more = if found.len() > 1 { format!(" (first of {} matches)", found.len()) } else { String::new() };
+    info(app, &format!("found {}{more}: selected and framed", label(app, n)));
+}
+
+/// Focuses the next (or previous) triangle of the focus triangle's mesh instance (the
+/// node's primitives), wrapping around within it.
+pub(super) fn focus_in_mesh(app: &mut App, step: i64) {
+    let Some(f) = app.focus else {
+        error(app, "no focus triangle: aim at the scene or pick one with :tri N");
+        return;
+    };
+    let node = app.scene.origin(f).node;
+    let r = app.nav.tree.triangles[node].clone();
+    if r.is_empty() {
+        return;
+    }
+    let len = r.len() as i64;
+    let next = r.start + ((f - r.start) as i64 + step).rem_euclid(len) as usize;
+    app.focus_mode = Focus::Pinned(next);
+    info(app, &format!("triangle {} of {len} in {}'s mesh", next - r.start + 1, label(app, node)));
+}
+
+/// Reloads the file showing scene `n`, with a new BVH; the viewer starts over on it (focus,
+/// hidden nodes and panel selection reset, the view framed), keeping display settings.
+pub(super) fn switch_scene(app: &mut App, n: usize) {
+    let count = app.scene.document.scenes.len();
+    if n >= count {
+        let have = if count == 0 { "no scenes".to_string() } else { format!("scenes 0..{}", count - 1) };
+        error(app, &format!(":scene {n}: the file has {have}"));
+        return;
+    }
+    let opts = LoadOptions { scene: Some(n), ..app.load_options };
+    match scene::load(&app.scene.name, &opts) {
+        Ok(s) => {
+            let bvh = Bvh::build(&s);
+            app.load_options = opts;
+            install_scene(app, s, bvh);
+            let name =
+                app.scene.document.scenes[n].name.as_deref().map(|s| format!(" \"{s}\"")).unwrap_or_default();
+            info(app, &format!("scene {n}{name} of {count}: {} triangles", app.scene.len()));
+        }
+        Err(e) => error(app, &format!(":scene {n}: {e}")),
+    }
+}
+
+/// The next (or previous) scene of the file, wrapping around.
+pub(super) fn cycle_scene(app: &mut App, step: i32) {
+    let count = app.scene.document.scenes.len() as i64;
+    if count < 2 {
+        error(app, if count == 0 { "the file defines no scenes" } else { "the file has only one scene" });
+        return;
+    }
+    let cur = app.scene.document.scene.unwrap_or(0) as i64;
+    switch_scene(app, (cur + step as i64).rem_euclid(count) as usize);
+}
+
+/// Puts a freshly loaded scene in place of the current one.
+fn install_scene(app: &mut App, scene: Scene, bvh: Bvh) {
+    let (ray, camera, grid, scale) = initial_view(&scene, &bvh, app.assignment);
+    let show = app.nav.show;
+    app.nav = Nav::new(&scene);
+    app.nav.show = show;
+    app.focus = (scene.len() == 1).then_some(0);
+    app.scene = scene;
+    app.bvh = bvh;
+    app.ray = ray;
+    app.ray_home = ray;
+    app.camera = camera;
+    app.camera_home = camera;
+    app.grid = grid;
+    app.scale = scale;
+    app.focus_mode = Focus::Follow;
+    app.hit = None;
+    app.solution = None;
+    app.along.clear();
+    app.view_along_ray = false;
+    app.gltf_view = None;
+    app.framebuffer = None;
+}
+
+/// A glTF camera as the viewer's camera: at the node, looking down its −Z with its +Y up,
+/// the file's field of view (or `ymag`); the aspect comes from the viewport. The orbit
+/// target is what the camera looks at (or the scene's depth along its view).
+pub fn gltf_camera(app: &App, pose: &CameraPose) -> Camera {
+    let depth = app.scene.bounds.map(|b| (b.center() - pose.eye).dot(pose.forward)).unwrap_or(0.0);
+    let dist = match app.bvh.first_hit_f32_masked(pose.eye, pose.forward, app.nav.mask.as_ref()) {
+        Some((_, s)) if s > 0.0 => s,
+        _ if depth > 0.0 => depth,
+        _ => app.scale.max(1e-30),
+    };
+    let projection = match pose.projection {
+        CameraProjection::Perspective { yfov, .. } => Projection::Perspective { yfov },
+        CameraProjection::Orthographic { ymag, .. } => Projection::Orthographic { ymag },
+    };
+    Camera { eye: pose.eye, target: pose.eye + pose.forward * dist, up: pose.up, projection }
+}
+
+fn projection_text(p: &CameraProjection) -> String {
+    match p {
+        CameraProjection::Perspective { yfov, .. } => {
+            format!("perspective {}°", crate::fmt::short(yfov.to_degrees()))
+        }
+        CameraProjection::Orthographic { ymag, .. } => {
+            format!("orthographic ymag {}", crate::fmt::short(*ymag))
+        }
+    }
+}
+
+/// The file's cameras in one line (for `:view camera` without a number).
+fn camera_list(app: &App) -> String {
+    let d = &app.scene.document;
+    if d.cameras.is_empty() {
+        return "the file has no cameras (the free camera is framed on the scene)".into();
+    }
+    let items: Vec<String> = d
+        .cameras
+        .iter()
+        .enumerate()
+        .map(|(i, c)| match c.nodes.first() {
+            Some(n) => format!("{i} {} on node {n}", projection_text(&c.projection)),
+            None => format!("{i} {} (on no node)", projection_text(&c.projection)),
+        })
+        .collect();
+    format!("cameras: {}", items.join("; "))
+}
+
+fn pose(app: &mut App, camera: Option<usize>, what: &str) -> Option<CameraPose> {
+    let Some(n) = camera else {
+        let list = camera_list(app);
+        info(app, &list);
+        return None;
+    };
+    match scene::camera_pose(&app.scene.document, n) {
+        Ok(p) => Some(p),
+        Err(e) => {
+            error(app, &format!("{what}: {e}"));
+            None
+        }
+    }
+}
+
+fn also_on(p: &CameraPose) -> String {
+    match p.other_nodes {
+        0 => String::new(),
+        k => format!("; it is on {} nodes, the first in scene order is used", k + 1),
+    }
+}
+
+/// Looks through glTF camera `camera` (`None`: lists the cameras).
+pub(super) fn view_camera(app: &mut App, camera: Option<usize>) {
+    let Some(p) = pose(app, camera, ":view camera") else { return };
+    let cam = gltf_camera(app, &p);
+    app.view_along_ray = false;
+    app.gltf_view = Some(super::GltfView { camera: p.camera, node: p.node, cam });
+    info(
+        app,
+        &format!(
+            "looking through camera {} on node {} ({}){}",
+            p.camera,
+            p.node,
+            projection_text(&p.projection),
+            also_on(&p)
+        ),
+    );
+}
+
+/// Looks through the next glTF camera, and after the last one through the free camera.
+pub(super) fn cycle_camera(app: &mut App) {
+    let count = app.scene.document.cameras.len();
+    if count == 0 {
+        error(app, "the file has no cameras");
+        return;
+    }
+    let next = app.gltf_view.map_or(0, |g| g.camera + 1);
+    if next < count {
+        view_camera(app, Some(next));
+    } else {
+        view_free(app);
+    }
+}
+
+/// Back to the free camera.
+pub(super) fn view_free(app: &mut App) {
+    app.view_along_ray = false;
+    app.gltf_view = None;
+    info(app, "free camera");
+}
+
+/// Puts r at glTF camera `camera` and d along its view (−Z), keeping |d|.
+pub(super) fn ray_from_camera(app: &mut App, camera: Option<usize>) {
+    let Some(p) = pose(app, camera, ":ray camera") else { return };
+    let dir = p.forward * app.ray.dir.length();
+    match Ray::new(p.eye, dir) {
+        Ok(r) => {
+            app.ray = r;
+            info(
+                app,
+                &format!(
+                    "r at camera {} (node {}), d along its view, |d| kept{}",
+                    p.camera,
+                    p.node,
+                    also_on(&p)
+                ),
+            );
+        }
+        Err(e) => error(app, &format!(":ray camera: {e}")),
+    }
+}
+
+/// Leaves the glTF camera for the free camera, which continues from where it was.
+pub(super) fn leave_gltf_view(app: &mut App) {
+    if let Some(g) = app.gltf_view.take() {
+        app.camera = g.cam;
+    }
+}
+
+/// The nearest hidden triangle in front of the visible hit — the closest hit over all
+/// triangles, when it is a hidden one — for the panel and the status line.
+pub(super) fn through_hidden(app: &App) -> Option<Hit> {
+    let mask = app.nav.mask.as_ref()?;
+    let all = app.bvh.closest_hit(&app.scene, &app.ray, app.rules)?;
+    mask.contains(all.triangle).then_some(all)
+}
