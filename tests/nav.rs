@@ -91,7 +91,14 @@ fn hiding_a_node_lets_the_ray_through_and_showing_it_restores_the_hit() {
     assert!(after.t > before.t, "the new hit lies behind the hidden one: {after:?} vs {before:?}");
     assert_eq!(app.nav.through_hidden.map(|h| h.triangle), Some(before.triangle), "the panel says so");
     assert_eq!(app.nav.through_hidden.map(|h| app.scene.origin(h.triangle).node), Some(5));
+    // The viewport no longer draws the hidden node's triangles (and draws what they hid).
+    let in_node = |app: &App| {
+        let r = app.nav.tree.triangles[5].clone();
+        app.framebuffer.as_ref().unwrap().1.tri.iter().filter(|t| r.contains(&(**t as usize))).count()
+    };
+    assert_eq!(in_node(&app), 0, "hidden triangles are not drawn");
     run(&mut app, "show 5");
+    assert!(in_node(&app) > 0, "shown again, they are drawn again");
     assert_eq!(app.hit, Some(before));
     assert_eq!(app.nav.through_hidden, None);
     assert!(app.nav.mask.is_none(), "nothing hidden: no mask at all");
