@@ -101,6 +101,7 @@ pub fn write_results(
     format: BatchFormat,
     mut timings: Timings,
 ) -> Result<()> {
+    let memory = crate::scene::bvh::memory_usage();
     let start = Instant::now();
     let cpu0 = cpu_time();
     let hits = bvh.cast_many(scene, rays, rules);
@@ -128,6 +129,18 @@ pub fn write_results(
             )
             .map_err(io)?;
             writeln!(out, "cast_cpu_ms {:.1}  (all threads)", ms(cast_cpu)).map_err(io)?;
+            if let Some((rss, peak)) = memory {
+                let per = |b: u64| b as f64 / scene.len().max(1) as f64;
+                writeln!(
+                    out,
+                    "memory    {} MiB resident after opening ({:.0} B/triangle), {} MiB peak ({:.0} B/triangle)",
+                    rss >> 20,
+                    per(rss),
+                    peak >> 20,
+                    per(peak)
+                )
+                .map_err(io)?;
+            }
         }
         BatchFormat::Jsonl | BatchFormat::Csv => {
             if format == BatchFormat::Csv {

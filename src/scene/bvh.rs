@@ -184,6 +184,7 @@ impl Bvh {
         let remap = |t: &mut [u32; 3]| *t = t.map(|v| new_index[v as usize]);
         scene.triangles.par_iter_mut().with_min_len(4096).for_each(remap);
         bvh.meta.par_iter_mut().with_min_len(4096).for_each(|m| remap(&mut m.v));
+        release_free_memory();
         bvh
     }
 
@@ -513,6 +514,26 @@ impl Bvh {
 fn triangle_at(scene: &Scene, v: [u32; 3]) -> crate::geom::Triangle {
     let p = |i: u32| scene.vertices[i as usize];
     crate::geom::Triangle::new(p(v[0]), p(v[1]), p(v[2]))
+}
+
+/// Gives the memory freed by the build (PLOC's buffers, the AABBs) back to the system, so
+/// that the resident size after opening is what the scene and BVH hold.
+fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free heap pages to the kernel.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+/// The resident and peak memory of the process, from /proc (Linux), in bytes.
+pub fn memory_usage() -> Option<(u64, u64)> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let field = |name: &str| -> Option<u64> {
+        let line = status.lines().find(|l| l.starts_with(name))?;
+        Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+    };
+    Some((field("VmRSS:")?, field("VmHWM:")?))
 }
 
 /// The reference: every triangle's f64 system, the same choice rule.
