@@ -62,6 +62,14 @@ struct Packed {
     v: [[f32; 3]; 3],
 }
 
+/// The obvhs ray of a query, with the parameter it starts at and the length of the world
+/// direction (t = (t0 + s)·scale / len).
+struct TraversalRay {
+    ob: ObRay,
+    t0: f64,
+    len: f64,
+}
+
 /// What a candidate needs besides its f32 copy: the triangle's id and vertex indices (so
 /// that the f64 vertices are fetched without going through the scene's triangle table).
 #[derive(Debug, Clone, Copy)]
@@ -288,45 +296,16 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
         best: &mut Best,
     ) {
-        if self.tris.is_empty() {
-            return;
-        }
-        let o = self.frame.point(ray.origin);
-        let len = along.length();
-        let len = if len.is_finite() && len > 0.0 { len } else { system::norm3(along.to_array()) };
-        let dir = along / len;
-        // Clip to the padded bounds in f64, so that the f32 traversal starts close to the
-        // geometry (rounding in the slab tests then stays far below the padding).
-        let Some((t_in, t_out)) = slab(o, dir, self.lo, self.hi) else { return };
-        if t_out < 0.0 {
-            return;
-        }
-        // Start a little before the entry (or before the origin), so that hits at t ≈ 0 stay
-        // strictly ahead of obvhs' EPSILON near limit.
-        let back = 4.0 * PAD as f64;
-        let t0 = t_in.max(0.0) - back;
-        let start = o + dir * t0;
+        let Some(TraversalRay { ob, t0, len }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
         // The traversal parameter of a world t (units of d).
         let to_trav = |t: f64| (t * len / self.frame.scale - t0) as f32;
-        let ob = ObRay::new(
-            Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
-            ob_direction(dir),
-            0.0,
-            f32::INFINITY,
-        );
         let filter = Filter::new(&ob);
         let backwards = along != ray.dir;
         let mut hit = RayHit::none();
         self.cw.ray_traverse(ob, &mut hit, |_, slot| {
-            if !filter.may_hit(&self.tris[slot]) {
+            let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden) else {
                 return f32::INFINITY;
-            }
-            let m = self.meta[slot];
-            let id = m.id as usize;
-            if hidden.is_some_and(|h| h.contains(id)) {
-                return f32::INFINITY;
-            }
-            let Some(v) = system::verdict(&triangle_at(scene, m.v), ray) else { return f32::INFINITY };
+            };
             if !v.inside {
                 return f32::INFINITY;
             }
@@ -365,30 +344,9 @@ impl Bvh {
         dir: DVec3,
         hidden: Option<&TriangleMask>,
     ) -> Option<(usize, f64)> {
-        if self.tris.is_empty() {
-            return None;
-        }
-        let len = dir.length();
-        if !(len > 0.0 && len.is_finite()) {
-            return None;
-        }
-        let o = self.frame.point(origin);
-        let d = dir / len;
-        let (t_in, t_out) = slab(o, d, self.lo, self.hi)?;
-        if t_out < 0.0 {
-            return None;
-        }
-        // As in `traverse`: start a little before the entry, because obvhs culls every box
-        // that the ray leaves within its 1e-4 near limit, and the first face may lie on the
-        // bounds. `tmin` keeps the surfaces behind the true origin out.
-        let t0 = t_in.max(0.0) - 4.0 * PAD as f64;
-        let start = o + d * t0;
-        let ob = ObRay::new(
-            Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
-            ob_direction(d),
-            (-t0).max(0.0) as f32,
-            f32::INFINITY,
-        );
+        // `tmin` keeps the surfaces behind the true origin out (the traversal starts a little
+        // before it).
+        let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
         let mut hit = RayHit::none();
         let found = self.cw.ray_traverse(ob, &mut hit, |r, slot| {
             if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
@@ -421,32 +379,10 @@ impl Bvh {
             return out;
         }
         let mut visit = |along: DVec3| {
-            let o = self.frame.point(ray.origin);
-            let len = along.length();
-            let dir = along / len;
-            let Some((t_in, t_out)) = slab(o, dir, self.lo, self.hi) else { return };
-            if t_out < 0.0 {
-                return;
-            }
-            let t0 = t_in.max(0.0) - 4.0 * PAD as f64;
-            let start = o + dir * t0;
-            let ob = ObRay::new(
-                Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
-                ob_direction(dir),
-                0.0,
-                f32::INFINITY,
-            );
+            let Some(TraversalRay { ob, .. }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
             let filter = Filter::new(&ob);
             self.cw.ray_traverse_anyhit(ob, |_, slot| {
-                if !filter.may_hit(&self.tris[slot]) {
-                    return;
-                }
-                let m = self.meta[slot];
-                let id = m.id as usize;
-                if hidden.is_some_and(|h| h.contains(id)) {
-                    return;
-                }
-                if let Some(v) = system::verdict(&triangle_at(scene, m.v), ray)
+                if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
                     && v.inside
                     && (rules.assignment || v.t_holds)
                 {
@@ -462,6 +398,61 @@ impl Bvh {
         out.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.triangle.cmp(&b.triangle)));
         out.dedup_by_key(|h| h.triangle);
         out
+    }
+
+    /// The obvhs ray for `origin + s·along` in the normalised frame, clipped to the padded
+    /// bounds in f64 so that the f32 traversal starts close to the geometry (rounding in the
+    /// slab tests then stays far below the padding), and started a little before the entry
+    /// (or the origin): obvhs culls boxes the ray leaves within its EPSILON near limit, and
+    /// faces may lie on the bounds or at t ≈ 0. `tmin` is the traversal's near limit, or NaN
+    /// for "the true origin". `None` when the ray misses the bounds.
+    fn traversal_ray(&self, origin: DVec3, along: DVec3, tmin: f32) -> Option<TraversalRay> {
+        if self.tris.is_empty() {
+            return None;
+        }
+        let len = along.length();
+        let len = if len.is_finite() && len > 0.0 { len } else { system::norm3(along.to_array()) };
+        if !(len > 0.0 && len.is_finite()) {
+            return None;
+        }
+        let o = self.frame.point(origin);
+        let dir = along / len;
+        let (t_in, t_out) = slab(o, dir, self.lo, self.hi)?;
+        if t_out < 0.0 {
+            return None;
+        }
+        let t0 = t_in.max(0.0) - 4.0 * PAD as f64;
+        let start = o + dir * t0;
+        let tmin = if tmin.is_nan() { (-t0).max(0.0) as f32 } else { tmin };
+        let ob = ObRay::new(
+            Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
+            ob_direction(dir),
+            tmin,
+            f32::INFINITY,
+        );
+        Some(TraversalRay { ob, t0, len })
+    }
+
+    /// A leaf triangle that survives the conservative filter and the mask, with its f64
+    /// verdict (`None` when filtered out, hidden or singular).
+    #[inline(always)]
+    fn candidate(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        filter: &Filter,
+        slot: usize,
+        hidden: Option<&TriangleMask>,
+    ) -> Option<(usize, system::Verdict)> {
+        if !filter.may_hit(&self.tris[slot]) {
+            return None;
+        }
+        let m = self.meta[slot];
+        let id = m.id as usize;
+        if hidden.is_some_and(|h| h.contains(id)) {
+            return None;
+        }
+        system::verdict(&triangle_at(scene, m.v), ray).map(|v| (id, v))
     }
 
     /// Casts many rays in parallel; results in input order. The rays are cast sorted by a
