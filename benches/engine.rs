@@ -151,9 +151,19 @@ fn render_frame_200x60() -> usize {
 }
 
 fn app_200x60() -> App {
-    let s = scene::load_path(ico_path(), &Default::default()).expect("load");
-    let b = Bvh::build(&s);
+    let mut s = scene::load_path(ico_path(), &Default::default()).expect("load");
+    let b = Bvh::build_localized(&mut s);
     App::new(s, b, false, AppOptions { size: (200, 60), color: ColorMode::TrueColor, clock: false })
+}
+
+/// Open to first frame: load, BVH build (with the vertex renumbering), the first render and
+/// the first draw at 200×60 — what `trisect FILE` does before the user sees anything.
+#[divan::bench(sample_count = 5)]
+fn open_to_first_frame_200x60() -> usize {
+    let app = app_200x60();
+    let mut term = Terminal::new(TestBackend::new(200, 60)).expect("terminal");
+    term.draw(|f| trisect::ui::draw(f, &app)).expect("draw");
+    app.cells.cells.len()
 }
 
 /// An aiming keypress: closest hit + system + overlay + encode + draw, at 200×60.
