@@ -278,11 +278,14 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
             drop(text);
             let read = t0.elapsed();
             let t1 = Instant::now();
+            let progress = crate::progress::Progress::start(&args.scene);
             let mut scene = open_scene(&args.scene, opts)?;
             let load = t1.elapsed();
+            progress.stage(&format!("building the BVH over {} triangles", scene.len()));
             let t2 = Instant::now();
             let bvh = Bvh::build_localized(&mut scene);
             let build = t2.elapsed();
+            progress.finish();
             let timings = Timings { read, load, build, ..Default::default() };
             batch::write_results(&mut stdout(), &scene, &bvh, &rays, rules, format, timings)
         };
@@ -303,7 +306,7 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
     if !matches!(format, "text" | "json" | "markdown" | "latex") {
         return Err(Error::Usage(format!("--format {format}: use text, json, markdown or latex")));
     }
-    let scene = open_scene(&args.scene, opts)?;
+    let (scene, bvh) = open_with_progress(&args.scene, opts)?;
     if let Some(t) = args.triangle
         && t >= scene.len()
     {
@@ -313,7 +316,6 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
             scene.len()
         )));
     }
-    let bvh = Bvh::build(&scene);
     let report = CastReport::new(&scene, &bvh, ray, args.triangle, rules);
     let mut out = stdout();
     let text = match format {
