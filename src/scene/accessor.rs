@@ -592,7 +592,7 @@ pub fn read_triangles(
         && matches!(l.component, ComponentType::U8 | ComponentType::U16 | ComponentType::U32);
     let dense =
         if tight { dense_source(views, acc, &l, &format!("{what} (accessors[{index}])"))? } else { None };
-    let Some((bytes, stride)) = dense.filter(|(_, s)| *s == comp_size(l.component)) else {
+    let Some((bytes, _)) = dense.filter(|(_, s)| *s == comp_size(l.component)) else {
         let mut flat = Vec::new();
         let l = read_indices(root, views, index, what, vertex_count, &mut flat)?;
         out.extend(flat.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
@@ -601,21 +601,26 @@ pub fn read_triangles(
     let n = l.count / 3;
     out.try_reserve(n).map_err(|_| format!("{what}: cannot allocate {n} triangles"))?;
     let start = out.len();
-    let cs = stride;
-    let get = |i: usize| -> u32 {
-        let b = &bytes[i * cs..];
-        match l.component {
-            ComponentType::U8 => b[0] as u32,
-            ComponentType::U16 => u16::from_le_bytes([b[0], b[1]]) as u32,
-            _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
-        }
+    // One tight loop per index width: read three indices, keep the running maximum.
+    fn fill<const W: usize>(
+        bytes: &[u8],
+        n: usize,
+        out: &mut Vec<[u32; 3]>,
+        read: impl Fn(&[u8]) -> u32,
+    ) -> u32 {
+        let mut max = 0u32;
+        out.extend(bytes[..n * 3 * W].chunks_exact(3 * W).map(|c| {
+            let t = [read(&c[..W]), read(&c[W..2 * W]), read(&c[2 * W..])];
+            max = max.max(t[0].max(t[1]).max(t[2]));
+            t
+        }));
+        max
+    }
+    let max = match l.component {
+        ComponentType::U8 => fill::<1>(bytes, n, out, |b| b[0] as u32),
+        ComponentType::U16 => fill::<2>(bytes, n, out, |b| u16::from_le_bytes([b[0], b[1]]) as u32),
+        _ => fill::<4>(bytes, n, out, |b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
     };
-    let mut max = 0u32;
-    out.extend((0..n).map(|t| {
-        let tri = [get(3 * t), get(3 * t + 1), get(3 * t + 2)];
-        max = max.max(tri[0]).max(tri[1]).max(tri[2]);
-        tri
-    }));
     if max as usize >= vertex_count {
         let flat = out[start..].iter().flatten().copied();
         let (pos, bad) =
