@@ -6,6 +6,7 @@ use std::io::{self, IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use ratatui::crossterm::cursor::Show;
 use ratatui::crossterm::event::{
     self, DisableMouseCapture, EnableMouseCapture, Event as CtEvent, KeyCode as CtKey, KeyEventKind,
     KeyModifiers, MouseButton, MouseEventKind,
@@ -27,7 +28,9 @@ static ACTIVE: AtomicBool = AtomicBool::new(false);
 pub fn restore() {
     if ACTIVE.swap(false, Ordering::SeqCst) {
         let mut out = io::stdout();
-        let _ = execute!(out, DisableMouseCapture);
+        // The cursor's visibility is not part of the alternate screen: a signal that ends the
+        // process before the terminal is dropped would otherwise leave the shell without one.
+        let _ = execute!(out, DisableMouseCapture, Show);
         ratatui::restore();
         let _ = out.flush();
     }
