@@ -1,0 +1,501 @@
+//! The real binary in a pseudo-terminal (SPEC §7): raw mode, the alternate screen and mouse
+//! capture are undone after `q`, after a panic, after SIGTERM, SIGINT and SIGHUP; when the
+//! pty goes away the process exits promptly instead of spinning; a burst of 1,000 keys and a
+//! storm of resizes leave it responsive and drawing the frame `trisect script` draws at the
+//! final size.
+//!
+//! The child is a session leader with the pty as its controlling terminal, as under a real
+//! terminal or sshd. What it writes is fed to a small screen model (cursor moves, clears and
+//! printable characters are all ratatui's crossterm backend uses). Timeouts are failure bounds
+//! only.
+#![cfg(unix)]
+
+use std::io::Read;
+use std::os::fd::{AsRawFd, FromRawFd, OwnedFd, RawFd};
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// How long anything may take before the test gives up.
+const BOUND: Duration = Duration::from_secs(10);
+
+const ENTER_ALT: &[u8] = b"\x1b[?1049h";
+const LEAVE_ALT: &[u8] = b"\x1b[?1049l";
+const MOUSE_ON: &[u8] = b"\x1b[?1000h";
+const MOUSE_OFF: &[u8] = b"\x1b[?1000l";
+const CURSOR_HIDE: &[u8] = b"\x1b[?25l";
+const CURSOR_SHOW: &[u8] = b"\x1b[?25h";
+
+fn scene() -> String {
+    format!("{}/scenes/assignment.gltf", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A grid of characters driven by the bytes a program writes to its terminal.
+struct Screen {
+    cells: Vec<Vec<char>>,
+    row: usize,
+    col: usize,
+    /// The largest (row, column), 1-based, written to since the last full clear.
+    extent: (usize, usize),
+    pending: Vec<u8>,
+}
+
+impl Screen {
+    const ROWS: usize = 200;
+    const COLS: usize = 400;
+
+    fn new() -> Screen {
+        Screen {
+            cells: vec![vec![' '; Screen::COLS]; Screen::ROWS],
+            row: 0,
+            col: 0,
+            extent: (0, 0),
+            pending: Vec::new(),
+        }
+    }
+
+    fn clear(&mut self) {
+        for r in &mut self.cells {
+            r.fill(' ');
+        }
+        self.extent = (0, 0);
+    }
+
+    fn put(&mut self, c: char) {
+        if self.row < Screen::ROWS && self.col < Screen::COLS {
+            self.cells[self.row][self.col] = c;
+            self.extent = (self.extent.0.max(self.row + 1), self.extent.1.max(self.col + 1));
+        }
+        self.col += 1;
+    }
+
+    /// Feeds bytes; an incomplete sequence at the end waits for the next call.
+    fn feed(&mut self, bytes: &[u8]) {
+        self.pending.extend_from_slice(bytes);
+        let buf = std::mem::take(&mut self.pending);
+        let mut i = 0;
+        while i < buf.len() {
+            match self.step(&buf[i..]) {
+                Some(n) => i += n,
+                None => break,
+            }
+        }
+        self.pending = buf[i..].to_vec();
+    }
+
+    /// Interprets one character or sequence at the start of `b`; `None` if it is incomplete.
+    fn step(&mut self, b: &[u8]) -> Option<usize> {
+        match b[0] {
+            0x1b => {
+                let kind = *b.get(1)?;
+                match kind {
+                    b'[' => {
+                        let end = b[2..].iter().position(|&c| (0x40..=0x7e).contains(&c))? + 2;
+                        self.csi(&b[2..end], b[end]);
+                        Some(end + 1)
+                    }
+                    b']' => {
+                        // OSC, ended by BEL or ESC \.
+                        let end = b.iter().position(|&c| c == 0x07)?;
+                        Some(end + 1)
+                    }
+                    _ => Some(2),
+                }
+            }
+            b'\r' => {
+                self.col = 0;
+                Some(1)
+            }
+            b'\n' => {
+                self.row += 1;
+                Some(1)
+            }
+            0x08 => {
+                self.col = self.col.saturating_sub(1);
+                Some(1)
+            }
+            c if c < 0x20 || c == 0x7f => Some(1),
+            c => {
+                let len = match c {
+                    0xc0..=0xdf => 2,
+                    0xe0..=0xef => 3,
+                    0xf0..=0xf7 => 4,
+                    _ => 1,
+                };
+                let s = std::str::from_utf8(b.get(..len)?).unwrap_or("\u{fffd}");
+                self.put(s.chars().next().unwrap_or('\u{fffd}'));
+                Some(len)
+            }
+        }
+    }
+
+    fn csi(&mut self, params: &[u8], f: u8) {
+        let text = String::from_utf8_lossy(params);
+        if text.starts_with('?') {
+            return; // private modes: looked for in the raw bytes
+        }
+        let nums: Vec<usize> = text.split(';').map(|p| p.parse().unwrap_or(0)).collect();
+        let n = |k: usize, default: usize| nums.get(k).copied().filter(|&v| v > 0).unwrap_or(default);
+        match f {
+            b'H' | b'f' => {
+                self.row = n(0, 1) - 1;
+                self.col = n(1, 1) - 1;
+            }
+            b'A' => self.row = self.row.saturating_sub(n(0, 1)),
+            b'B' => self.row += n(0, 1),
+            b'C' => self.col += n(0, 1),
+            b'D' => self.col = self.col.saturating_sub(n(0, 1)),
+            b'G' => self.col = n(0, 1) - 1,
+            b'J' if nums.first() == Some(&2) || nums.first() == Some(&3) => self.clear(),
+            b'K' if self.row < Screen::ROWS => {
+                let from = self.col.min(Screen::COLS);
+                self.cells[self.row][from..].fill(' ');
+            }
+            _ => {}
+        }
+    }
+
+    /// The top-left `rows` × `cols`, one string per row, trailing spaces trimmed.
+    fn text(&self, rows: usize, cols: usize) -> Vec<String> {
+        self.cells[..rows]
+            .iter()
+            .map(|r| r[..cols].iter().collect::<String>().trim_end().to_string())
+            .collect()
+    }
+}
+
+/// The frame `trisect script` draws for `keys` at `cols`×`rows` (256 colours, as the pty's
+/// TERM asks), one string per row.
+fn expected_frame(keys: &str, cols: u16, rows: u16) -> Vec<String> {
+    let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args(["script", &scene(), "--color", "256", "--size", &format!("{cols}x{rows}"), "--keys", keys])
+        .output()
+        .expect("run trisect script");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines: Vec<String> = text.lines().map(|l| l.trim_end().to_string()).collect();
+    lines.resize(rows as usize, String::new());
+    lines
+}
+
+/// Does the screen show `want`? The interactive status line adds the query time at its end,
+/// so that row (the one with "tris") only has to start with the expected text.
+fn shows(got: &[String], want: &[String]) -> bool {
+    got.len() == want.len()
+        && got
+            .iter()
+            .zip(want)
+            .all(|(g, w)| if w.contains(" tris") { g.starts_with(w.as_str()) } else { g == w })
+}
+
+fn winsize(cols: u16, rows: u16) -> libc::winsize {
+    libc::winsize { ws_row: rows, ws_col: cols, ws_xpixel: 0, ws_ypixel: 0 }
+}
+
+fn termios(fd: RawFd) -> libc::termios {
+    // SAFETY: tcgetattr fills the struct it is given; the fd is a terminal we hold open.
+    unsafe {
+        let mut t: libc::termios = std::mem::zeroed();
+        assert_eq!(libc::tcgetattr(fd, &mut t), 0, "tcgetattr: {}", std::io::Error::last_os_error());
+        t
+    }
+}
+
+fn cooked(t: &libc::termios) -> bool {
+    t.c_lflag & (libc::ICANON | libc::ECHO | libc::ISIG) == (libc::ICANON | libc::ECHO | libc::ISIG)
+}
+
+/// The binary running in a fresh pty.
+struct Pty {
+    master: Option<OwnedFd>,
+    /// The parent's copy of the terminal side, to read its modes after the child is gone.
+    slave: OwnedFd,
+    child: Child,
+    output: Vec<u8>,
+    screen: Screen,
+    size: (u16, u16),
+}
+
+impl Pty {
+    fn spawn(size: (u16, u16), env: &[(&str, &str)]) -> Pty {
+        let (mut m, mut s): (RawFd, RawFd) = (-1, -1);
+        let ws = winsize(size.0, size.1);
+        // SAFETY: openpty writes two fds; the name and termios arguments may be null.
+        let rc = unsafe { libc::openpty(&mut m, &mut s, std::ptr::null_mut(), std::ptr::null(), &ws) };
+        assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
+        // SAFETY: both fds were just opened and are owned by nobody else.
+        let (master, slave) = unsafe { (OwnedFd::from_raw_fd(m), OwnedFd::from_raw_fd(s)) };
+        // SAFETY: fcntl on a valid fd; O_NONBLOCK so that reads can be polled.
+        unsafe {
+            let fl = libc::fcntl(m, libc::F_GETFL);
+            libc::fcntl(m, libc::F_SETFL, fl | libc::O_NONBLOCK);
+            libc::fcntl(m, libc::F_SETFD, libc::FD_CLOEXEC);
+        }
+        assert!(cooked(&termios(slave.as_raw_fd())), "a new pty starts cooked");
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
+        cmd.arg(scene())
+            .stdin(Stdio::from(slave.try_clone().unwrap()))
+            .stdout(Stdio::from(slave.try_clone().unwrap()))
+            .stderr(Stdio::piped())
+            .env("TERM", "xterm-256color")
+            .env_remove("COLORTERM")
+            .env_remove("NO_COLOR")
+            .env_remove("TRISECT_DEBUG_PANIC");
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        // SAFETY: only async-signal-safe calls between fork and exec.
+        unsafe {
+            cmd.pre_exec(|| {
+                if libc::setsid() < 0 || libc::ioctl(0, libc::TIOCSCTTY, 0) < 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        let child = cmd.spawn().expect("spawn trisect");
+        Pty { master: Some(master), slave, child, output: Vec::new(), screen: Screen::new(), size }
+    }
+
+    fn master_fd(&self) -> RawFd {
+        self.master.as_ref().expect("the pty is open").as_raw_fd()
+    }
+
+    /// Reads whatever the child wrote, waiting up to `wait` for the first bytes.
+    fn pump(&mut self, wait: Duration) {
+        let Some(master) = &self.master else { return };
+        let fd = master.as_raw_fd();
+        let mut pfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
+        // SAFETY: one valid pollfd.
+        let ready = unsafe { libc::poll(&mut pfd, 1, wait.as_millis() as libc::c_int) };
+        if ready <= 0 {
+            return;
+        }
+        let mut buf = [0u8; 65536];
+        loop {
+            // SAFETY: reads into a buffer of the given length.
+            let n = unsafe { libc::read(fd, buf.as_mut_ptr().cast(), buf.len()) };
+            if n <= 0 {
+                break;
+            }
+            let n = n as usize;
+            self.output.extend_from_slice(&buf[..n]);
+            self.screen.feed(&buf[..n]);
+        }
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        let mut at = 0;
+        let deadline = Instant::now() + BOUND;
+        while at < bytes.len() {
+            // SAFETY: writes from a valid slice.
+            let n = unsafe { libc::write(self.master_fd(), bytes[at..].as_ptr().cast(), bytes.len() - at) };
+            if n > 0 {
+                at += n as usize;
+            } else {
+                assert!(Instant::now() < deadline, "the child stopped reading its input");
+                self.pump(Duration::from_millis(10));
+            }
+        }
+    }
+
+    /// Pumps until the screen shows `want` (see [`shows`]), failing with both after [`BOUND`].
+    fn wait_for_frame(&mut self, want: &[String], what: &str) {
+        let deadline = Instant::now() + BOUND;
+        loop {
+            self.pump(Duration::from_millis(20));
+            let got = self.screen.text(want.len(), self.size.0 as usize);
+            if shows(&got, want) {
+                return;
+            }
+            if Instant::now() > deadline {
+                panic!(
+                    "{what}: the screen never showed the expected frame\n--- expected\n{}\n--- got\n{}",
+                    want.join("\n"),
+                    got.join("\n")
+                );
+            }
+            if let Ok(Some(st)) = self.child.try_wait() {
+                panic!("{what}: the viewer exited ({st}) before drawing the expected frame");
+            }
+        }
+    }
+
+    /// Waits until the viewer is up: the first frame drawn with mouse capture on.
+    fn wait_until_up(&mut self) {
+        let want = expected_frame("", self.size.0, self.size.1);
+        self.wait_for_frame(&want, "start");
+        assert!(find(&self.output, ENTER_ALT).is_some() && find(&self.output, MOUSE_ON).is_some());
+        assert!(!cooked(&termios(self.slave.as_raw_fd())), "the viewer runs in raw mode");
+    }
+
+    fn resize(&mut self, cols: u16, rows: u16) {
+        let ws = winsize(cols, rows);
+        // SAFETY: TIOCSWINSZ reads one winsize; kill sends a signal to our own child.
+        unsafe {
+            assert_eq!(libc::ioctl(self.master_fd(), libc::TIOCSWINSZ, &ws), 0);
+            libc::kill(self.child.id() as libc::pid_t, libc::SIGWINCH);
+        }
+        self.size = (cols, rows);
+    }
+
+    fn signal(&self, sig: libc::c_int) {
+        // SAFETY: sends a signal to our own child.
+        assert_eq!(unsafe { libc::kill(self.child.id() as libc::pid_t, sig) }, 0);
+    }
+
+    /// Waits (pumping output) for the child to exit; kills it and fails after `bound`.
+    /// Returns its exit code (128 + N for a signal) and the CPU time it used.
+    fn wait_exit(&mut self, bound: Duration, what: &str) -> (i32, Duration) {
+        let deadline = Instant::now() + bound;
+        let pid = self.child.id() as libc::pid_t;
+        loop {
+            let mut status = 0;
+            // SAFETY: wait4 on our own child, filling a zeroed rusage.
+            let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+            let r = unsafe { libc::wait4(pid, &mut status, libc::WNOHANG, &mut usage) };
+            if r == pid {
+                self.pump(Duration::ZERO);
+                let tv = |t: libc::timeval| Duration::new(t.tv_sec as u64, t.tv_usec as u32 * 1000);
+                let cpu = tv(usage.ru_utime) + tv(usage.ru_stime);
+                let code = if libc::WIFEXITED(status) {
+                    libc::WEXITSTATUS(status)
+                } else {
+                    128 + libc::WTERMSIG(status)
+                };
+                return (code, cpu);
+            }
+            if Instant::now() > deadline {
+                let _ = self.child.kill();
+                let _ = self.child.wait();
+                panic!("{what}: the viewer did not exit within {bound:?}");
+            }
+            self.pump(Duration::from_millis(10));
+        }
+    }
+
+    fn stderr(&mut self) -> String {
+        let mut s = String::new();
+        if let Some(mut e) = self.child.stderr.take() {
+            let _ = e.read_to_string(&mut s);
+        }
+        s
+    }
+
+    /// After the child exited: every mode it turned on was turned off again, and the tty is
+    /// back in cooked mode.
+    fn assert_restored(&mut self, what: &str) {
+        let out = &self.output;
+        let after = |on: &[u8], off: &[u8]| match (rfind(out, on), rfind(out, off)) {
+            (Some(a), Some(b)) => b > a,
+            _ => false,
+        };
+        assert!(after(ENTER_ALT, LEAVE_ALT), "{what}: the alternate screen was not left");
+        assert!(after(MOUSE_ON, MOUSE_OFF), "{what}: mouse capture was not turned off");
+        let hidden = find(out, CURSOR_HIDE).is_some();
+        assert!(!hidden || after(CURSOR_HIDE, CURSOR_SHOW), "{what}: the cursor was not shown again");
+        let t = termios(self.slave.as_raw_fd());
+        assert!(cooked(&t), "{what}: the terminal is still raw (c_lflag {:#o})", t.c_lflag);
+    }
+}
+
+impl Drop for Pty {
+    fn drop(&mut self) {
+        if let Ok(None) = self.child.try_wait() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).position(|w| w == needle)
+}
+
+fn rfind(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).rposition(|w| w == needle)
+}
+
+#[test]
+fn q_restores_the_terminal() {
+    let mut p = Pty::spawn((100, 30), &[]);
+    p.wait_until_up();
+    p.write(b"q");
+    let (code, _) = p.wait_exit(BOUND, "q");
+    assert_eq!(code, 0, "{}", p.stderr());
+    p.assert_restored("q");
+}
+
+#[test]
+fn a_panic_restores_the_terminal() {
+    let mut p = Pty::spawn((100, 30), &[("TRISECT_DEBUG_PANIC", "1")]);
+    let (code, _) = p.wait_exit(BOUND, "panic");
+    let err = p.stderr();
+    assert_eq!(code, 101, "{err}");
+    assert!(err.contains("debug panic requested"), "{err}");
+    p.assert_restored("panic");
+}
+
+#[test]
+fn signals_restore_the_terminal() {
+    for (sig, name) in [(libc::SIGTERM, "SIGTERM"), (libc::SIGINT, "SIGINT"), (libc::SIGHUP, "SIGHUP")] {
+        let mut p = Pty::spawn((100, 30), &[]);
+        p.wait_until_up();
+        p.signal(sig);
+        let (code, _) = p.wait_exit(BOUND, name);
+        assert_eq!(code, 128 + sig, "{name}: {}", p.stderr());
+        p.assert_restored(name);
+    }
+}
+
+/// The terminal disappears (an SSH connection drops): the process exits within a second and
+/// has not been busy. (Its modes cannot be read back: a hung-up tty answers EIO.)
+#[test]
+fn closing_the_pty_ends_the_process() {
+    let mut p = Pty::spawn((100, 30), &[]);
+    p.wait_until_up();
+    p.master = None;
+    let (code, cpu) = p.wait_exit(Duration::from_secs(1), "pty closed");
+    assert_ne!(code, 0, "a lost terminal is not a clean quit");
+    assert!(cpu < Duration::from_secs(1), "the viewer used {cpu:?} of CPU: it was spinning");
+}
+
+/// 1,000 keys written at once are all applied (the frame equals the script's for the same
+/// keys) and `q` after them quits promptly.
+#[test]
+fn a_burst_of_a_thousand_keys() {
+    let mut p = Pty::spawn((100, 30), &[]);
+    p.wait_until_up();
+    let keys: String = "xxyhlkzZjX".repeat(100);
+    assert_eq!(keys.len(), 1000);
+    p.write(keys.as_bytes());
+    let want = expected_frame(&keys, 100, 30);
+    p.wait_for_frame(&want, "after 1,000 keys");
+    assert_eq!(p.screen.extent, (30, 100), "the frame fills the terminal, no more");
+    p.write(b"q");
+    let (code, _) = p.wait_exit(BOUND, "q after the burst");
+    assert_eq!(code, 0, "{}", p.stderr());
+    p.assert_restored("burst");
+}
+
+/// Resizes in quick succession, growing and shrinking: the viewer ends up drawing exactly the
+/// final size, and still answers keys.
+#[test]
+fn a_resize_storm_ends_at_the_final_size() {
+    let mut p = Pty::spawn((100, 30), &[]);
+    p.wait_until_up();
+    for (c, r) in [(80, 24), (160, 48), (40, 12), (120, 40), (81, 25), (200, 60), (90, 28)] {
+        p.resize(c, r);
+        p.pump(Duration::from_millis(5));
+    }
+    let want = expected_frame("", 90, 28);
+    p.wait_for_frame(&want, "after the resizes");
+    assert_eq!(p.screen.extent, (28, 90), "the frame fills the terminal, no more");
+    // Still responsive, at the new size.
+    p.write(b"hh");
+    p.wait_for_frame(&expected_frame("hh", 90, 28), "keys after the resizes");
+    p.write(b"q");
+    let (code, _) = p.wait_exit(BOUND, "q after the resizes");
+    assert_eq!(code, 0, "{}", p.stderr());
+    p.assert_restored("resizes");
+}
