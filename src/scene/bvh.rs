@@ -210,9 +210,7 @@ impl Bvh {
         }
         // Start a little before the entry (or before the origin), so that hits at t ≈ 0 stay
         // strictly ahead of obvhs' EPSILON near limit.
-        let back = 4.0 * PAD as f64;
-        let t0 = t_in.max(0.0) - back;
-        let start = o + dir * t0;
+        let (t0, start) = start_before(o, dir, t_in, self.lo, self.hi);
         // The traversal parameter of a world t (units of d).
         let to_trav = |t: f64| (t * len / self.frame.scale - t0) as f32;
         let ob = ObRay::new(
@@ -248,9 +246,12 @@ impl Bvh {
                 t
             };
             best.offer(key, Hit { triangle: id, t, beta: x[0], gamma: x[1] });
-            // Prune beyond this hit, generously: ties and rounding must not be culled.
+            // Prune beyond this hit, generously: ties and rounding must not be culled. Ties
+            // are relative to t, which for a far origin is much larger than the distance
+            // from `start` (a small difference of large numbers): the margin covers both.
             let s_trav = to_trav(key);
-            s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD
+            let tie = (key.abs() * len / self.frame.scale * 8.0 * TIE) as f32;
+            s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD + tie
         });
     }
 
@@ -305,8 +306,7 @@ impl Bvh {
             if t_out < 0.0 {
                 return;
             }
-            let t0 = t_in.max(0.0) - 4.0 * PAD as f64;
-            let start = o + dir * t0;
+            let (_, start) = start_before(o, dir, t_in, self.lo, self.hi);
             let ob = ObRay::new(
                 Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
                 ob_direction(dir),
@@ -400,6 +400,25 @@ fn slab(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3) -> Option<(f64, f64)> {
         t_out = t_out.min(a.max(b));
     }
     (t_in <= t_out).then_some((t_in, t_out))
+}
+
+/// The point `o + s0·dir` a little before the line's entry `t_in` into the bounds (or before
+/// `o` when it is inside), and `s0`. For a far origin `o + dir·s` loses the position along
+/// the line to cancellation (never across it) and may land past the first face, so the
+/// point is clipped again from where it landed, with small numbers.
+fn start_before(o: DVec3, dir: DVec3, t_in: f64, lo: DVec3, hi: DVec3) -> (f64, DVec3) {
+    let back = 4.0 * PAD as f64;
+    let t0 = t_in.max(0.0) - back;
+    let start = o + dir * t0;
+    if t_in <= 0.0 {
+        return (t0, start);
+    }
+    match slab(start, dir, lo, hi) {
+        Some((again, _)) if again < back * 0.5 || again > back * 2.0 => {
+            (t0 + again - back, start + dir * (again - back))
+        }
+        _ => (t0, start),
+    }
 }
 
 /// The candidate hits near the minimum key, so that ties resolve to the lowest index no
