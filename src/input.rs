@@ -334,7 +334,16 @@ pub fn parse_size(s: &str) -> Result<(u16, u16), String> {
 
 /// Prints a script so that [`parse_script`] reads it back as the same items.
 pub fn format_script(items: &[ScriptItem]) -> String {
-    items.iter().map(|i| i.to_string()).collect()
+    let mut out: String = items.iter().map(|i| i.to_string()).collect();
+    // A line that starts (after blanks) with `#` would read back as a comment: spell the first
+    // key in brackets (`<#>`, `<\u{2003}>`) when it is `#` or a blank.
+    if let Some(ScriptItem::Key(k)) = items.first()
+        && out.trim_start().starts_with('#')
+        && let KeyCode::Char(c) = k.code
+    {
+        out.replace_range(..c.len_utf8(), &format!("<{c}>"));
+    }
+    out
 }
 
 #[cfg(test)]
@@ -398,6 +407,12 @@ mod tests {
         let e = parse_script("x<tick").unwrap_err();
         assert_eq!((e.line, e.column), (1, 2));
         assert!(parse_script("<resize:0x5>").is_err());
+        // A leading `#` key (or a blank before one) must not print as a comment line.
+        for text in ["<#>", "<#>a#", "\u{2003}<#>", "\u{3000}\u{2003}<#>"] {
+            let items = parse_script(text).unwrap();
+            assert!(!items.is_empty(), "{text:?}");
+            assert_eq!(parse_script(&format_script(&items)).unwrap(), items, "{text:?}");
+        }
         assert!(parse_script("<tick:9999999>").is_err());
     }
 }
