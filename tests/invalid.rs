@@ -220,6 +220,12 @@ const FIXTURES: &[(&str, Expect)] = &[
         "inf_vertex.gltf",
         Expect::Err("meshes[0].primitives[0]: attributes.POSITION (accessors[0]): vertex 1 is not finite"),
     ),
+    (
+        "vertex_beyond_range.gltf",
+        Expect::Err(
+            "meshes[0].primitives[0]: attributes.POSITION (accessors[0]): vertex 1 lies beyond ±1e100, too far out to solve in f64",
+        ),
+    ),
     ("zero_area_triangles.gltf", Expect::Ok(3, "")),
     (
         "glb_json_chunk_too_long.glb",

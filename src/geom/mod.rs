@@ -24,11 +24,27 @@ pub enum RayError {
     /// The direction is the zero vector (or so small that its square underflows).
     #[error("ray direction {0} is zero: a ray needs a direction")]
     ZeroDirection(String),
+    /// The origin has a component beyond ±[`RAY_LIMIT`].
+    #[error("ray origin {0} is too far out: components must lie within ±1e100 to be solved in f64")]
+    OriginOutOfRange(String),
+    /// The direction has a component beyond ±[`RAY_LIMIT`], or all below 1/[`RAY_LIMIT`].
+    #[error(
+        "ray direction {0} is out of range: its largest component must lie between 1e-100 and 1e100 to be solved in f64"
+    )]
+    DirectionOutOfRange(String),
 }
+
+/// The range of a ray's numbers: origin components within ±1e100, and a direction whose
+/// largest component lies between 1e-100 and 1e100. The loader bounds world coordinates by
+/// the same number, so that every product and quotient of the 3×3 system (det A, the
+/// eliminated entries, t, the error bounds) stays well inside f64's range: no infinity and
+/// no NaN.
+pub const RAY_LIMIT: f64 = 1e100;
 
 /// A ray `r + t·d`.
 ///
-/// Invariants: `origin` and `dir` are finite and `dir` is not zero. `dir` is never normalised,
+/// Invariants: `origin` and `dir` are finite and within [`RAY_LIMIT`]'s range, and `dir` is
+/// not zero. `dir` is never normalised,
 /// so `t` is measured in units of `dir` (as in the assignment); `t·|dir|` is the distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ray {
@@ -39,7 +55,8 @@ pub struct Ray {
 }
 
 impl Ray {
-    /// Builds a ray, refusing a non-finite origin and a zero or non-finite direction.
+    /// Builds a ray, refusing a non-finite origin and a zero or non-finite direction, and
+    /// numbers outside [`RAY_LIMIT`]'s range.
     pub fn new(origin: DVec3, dir: DVec3) -> Result<Ray, RayError> {
         if !origin.is_finite() {
             return Err(RayError::NonFiniteOrigin(fmt_vec(origin)));
@@ -49,8 +66,15 @@ impl Ray {
         }
         // A direction whose largest component is zero is the zero vector; tiny but non-zero
         // directions are fine because every test below is scale-invariant.
-        if dir.abs().max_element() == 0.0 {
+        let size = dir.abs().max_element();
+        if size == 0.0 {
             return Err(RayError::ZeroDirection(fmt_vec(dir)));
+        }
+        if origin.abs().max_element() > RAY_LIMIT {
+            return Err(RayError::OriginOutOfRange(fmt_vec(origin)));
+        }
+        if !(1.0 / RAY_LIMIT..=RAY_LIMIT).contains(&size) {
+            return Err(RayError::DirectionOutOfRange(fmt_vec(dir)));
         }
         Ok(Ray { origin, dir })
     }
@@ -62,7 +86,7 @@ impl Ray {
 }
 
 fn fmt_vec(v: DVec3) -> String {
-    format!("({}, {}, {})", v.x, v.y, v.z)
+    crate::fmt::vec_short(v)
 }
 
 /// A triangle `(a, b, c)` in world space, vertices in the order of its indices.

@@ -799,8 +799,14 @@ fn read_world_positions(
             }
         }
     }
-    if let Some(k) = local.iter().position(|p| !p.is_finite()) {
-        return Err(format!("attributes.POSITION (accessors[{pos}]): vertex {k} is not finite"));
+    let limit = crate::geom::RAY_LIMIT;
+    if let Some(k) = local.iter().position(|p| !p.is_finite() || p.abs().max_element() > limit) {
+        let why = if local[k].is_finite() {
+            "lies beyond ±1e100, too far out to solve in f64"
+        } else {
+            "is not finite"
+        };
+        return Err(format!("attributes.POSITION (accessors[{pos}]): vertex {k} {why}"));
     }
     Ok(l.count)
 }
