@@ -189,6 +189,9 @@ pub struct GenArgs {
     /// Write the buffer as a separate .bin next to a .gltf.
     #[arg(long)]
     pub separate_bin: bool,
+    /// Replace the output file(s) if they exist (otherwise an existing file is an error).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Parses `X,Y,Z` (spaces allowed, optional parentheses).
@@ -362,8 +365,11 @@ fn gen_scene(args: GenArgs) -> Result<()> {
         c => c,
     };
     let scene = generate::generate(&kind).map_err(|e| Error::Usage(e.to_string()))?;
-    let summary = generate::write(&scene, &args.out, container)
-        .map_err(|e| Error::io(args.out.display(), std::io::Error::other(e.to_string())))?;
+    let write = if args.force { generate::write } else { generate::write_new };
+    let summary = write(&scene, &args.out, container).map_err(|e| match e {
+        generate::GenError::Exists { .. } => Error::Usage(format!("--out: {e}")),
+        e => Error::io(args.out.display(), std::io::Error::other(e.to_string())),
+    })?;
     eprintln!(
         "wrote {}: {} triangles, {} vertices, {} bytes",
         Path::new(&args.out).display(),

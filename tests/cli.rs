@@ -469,6 +469,65 @@ fn gen_writes_files_that_inspect_reads_back() {
     assert!(e.contains(".glb or .gltf"), "{e}");
 }
 
+/// `gen` never replaces a file unless `--force` says so (nor the .bin of a separate-bin
+/// .gltf), and leaves no temporary files either way.
+#[test]
+fn gen_refuses_to_replace_files_without_force() {
+    let dir = scratch("cli-gen-force");
+    for (file, extra) in [("cube.glb", None), ("nested.gltf", Some("--separate-bin"))] {
+        let out = dir.join(file);
+        let out_s = out.to_str().unwrap();
+        std::fs::write(&out, b"precious").unwrap();
+        let mut args = vec!["gen", "cube", "--out", out_s];
+        args.extend(extra);
+        let e = fails(&args, None, 2);
+        assert!(e.contains("exists: not replaced (pass --force to replace it)"), "{e}");
+        assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+        args.push("--force");
+        ok(&args);
+        assert_ne!(std::fs::read(&out).unwrap(), b"precious");
+    }
+    // Only the .bin of a separate-bin .gltf exists: refused before anything is written.
+    let (gltf, bin) = (dir.join("lone.gltf"), dir.join("lone.bin"));
+    std::fs::write(&bin, b"precious").unwrap();
+    fails(&["gen", "cube", "--separate-bin", "--out", gltf.to_str().unwrap()], None, 2);
+    assert!(!gltf.exists());
+    assert_eq!(std::fs::read(&bin).unwrap(), b"precious");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["cube.glb", "lone.bin", "nested.bin", "nested.gltf"], "no temporary files are left");
+}
+
+/// Every writer that replaces a file (gen --force, script --update, :export!) writes a new
+/// file and renames it into place, never truncating the old one: a second hard link to the
+/// old file keeps the old bytes.
+#[test]
+fn replacing_a_file_never_rewrites_it_in_place() {
+    let dir = scratch("cli-replace");
+    let keys_export = format!(":export! {}<Enter>", dir.join("notes.md").display());
+    let update = dir.join("start.snap");
+    let update_s = update.to_str().unwrap().to_string();
+    let cube = dir.join("cube.glb");
+    let cube_s = cube.to_str().unwrap().to_string();
+    let runs: [(&PathBuf, Vec<&str>); 3] = [
+        (&cube, vec!["gen", "cube", "--force", "--out", &cube_s]),
+        (&update, vec!["script", "@assignment", "--keys", "<dump>", "--update", &update_s]),
+        (&dir.join("notes.md"), vec!["script", "@assignment", "--keys", &keys_export]),
+    ];
+    for (target, args) in &runs {
+        std::fs::write(target, b"old").unwrap();
+        let other = target.with_extension("link");
+        let _ = std::fs::remove_file(&other);
+        std::fs::hard_link(target, &other).unwrap();
+        ok(args);
+        assert_ne!(std::fs::read(target).unwrap(), b"old", "{args:?} did not write");
+        assert_eq!(std::fs::read(&other).unwrap(), b"old", "{args:?} rewrote the old file in place");
+    }
+}
+
 #[test]
 fn help_and_version_exit_zero() {
     let r = ok(&["--help"]);

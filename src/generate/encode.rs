@@ -31,7 +31,12 @@ const U16_INDEX_VERTEX_LIMIT: usize = 1 << 16;
 const QUATERNION_NORM_TOLERANCE: f64 = 1e-5;
 
 /// See [`super::write()`].
-pub(super) fn write(scene: &GenScene, path: &Path, container: Container) -> Result<WriteSummary, GenError> {
+pub(super) fn write(
+    scene: &GenScene,
+    path: &Path,
+    container: Container,
+    replace: bool,
+) -> Result<WriteSummary, GenError> {
     validate(scene)?;
     let file_name = path.file_name().ok_or_else(|| unsupported(path, "the path has no file name"))?;
     let (mut root, bin) = build(scene)?;
@@ -39,14 +44,14 @@ pub(super) fn write(scene: &GenScene, path: &Path, container: Container) -> Resu
     let bytes = match container {
         Container::Glb => {
             let json = serde_json::to_vec(&root).map_err(GenError::Json)?;
-            write_glb(path, json, &bin)?
+            write_glb(path, json, &bin, replace)?
         }
         Container::GltfEmbedded => {
             if let Some(buffer) = root.buffers.first_mut() {
                 let encoded = base64::engine::general_purpose::STANDARD.encode(&bin);
                 buffer.uri = Some(format!("data:application/octet-stream;base64,{encoded}"));
             }
-            write_atomic(path, &[&gltf_text(&root)?])?
+            write_atomic(path, &[&gltf_text(&root)?], replace)?
         }
         Container::GltfSeparate => {
             let stem = path
@@ -66,11 +71,15 @@ pub(super) fn write(scene: &GenScene, path: &Path, container: Container) -> Resu
             };
             // Serialise first so that a failure leaves both files untouched.
             let text = gltf_text(&root)?;
+            let bin_path = path.with_file_name(&bin_name);
+            if !replace && let Some(taken) = [path, &bin_path].into_iter().find(|p| p.exists()) {
+                return Err(GenError::Exists { path: taken.to_path_buf() });
+            }
             let mut total = 0;
             if has_buffer {
-                total += write_atomic(&path.with_file_name(&bin_name), &[&bin])?;
+                total += write_atomic(&bin_path, &[&bin], replace)?;
             }
-            total + write_atomic(path, &[&text])?
+            total + write_atomic(path, &[&text], replace)?
         }
     };
 
@@ -365,7 +374,7 @@ fn gltf_text(root: &json::Root) -> Result<Vec<u8>, GenError> {
 
 /// Writes a GLB: 12-byte header, JSON chunk padded with spaces, BIN chunk (if the buffer
 /// is not empty) padded with zeros; every chunk length a multiple of 4.
-fn write_glb(path: &Path, mut json: Vec<u8>, bin: &[u8]) -> Result<u64, GenError> {
+fn write_glb(path: &Path, mut json: Vec<u8>, bin: &[u8], replace: bool) -> Result<u64, GenError> {
     json.resize(json.len().next_multiple_of(4), b' ');
     let bin_padded = bin.len().next_multiple_of(4);
     let mut total = 12 + 8 + json.len() as u64;
@@ -391,7 +400,7 @@ fn write_glb(path: &Path, mut json: Vec<u8>, bin: &[u8]) -> Result<u64, GenError
     }
     let zeros = [0u8; 3];
     let bin_tail = &zeros[..bin_padded - bin.len()];
-    write_atomic(path, &[&header, &json, &bin_header, bin, bin_tail])
+    write_atomic(path, &[&header, &json, &bin_header, bin, bin_tail], replace)
 }
 
 /// Percent-encodes everything but RFC 3986 unreserved characters, for a relative URI.
@@ -414,9 +423,10 @@ fn percent_encode(name: &str) -> String {
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// Writes `parts` one after the other to `.<name>.tmp-<pid>-<n>` next to `path`, syncs
-/// it, and renames it over `path`; on failure the temporary file is removed. Returns the
-/// number of bytes written.
-fn write_atomic(path: &Path, parts: &[&[u8]]) -> Result<u64, GenError> {
+/// it, and renames it over `path` (with `replace`) or links it into place, which fails if
+/// `path` exists; on failure the temporary file is removed. Returns the number of bytes
+/// written.
+fn write_atomic(path: &Path, parts: &[&[u8]], replace: bool) -> Result<u64, GenError> {
     let io_error = |source: io::Error| GenError::Io { path: path.to_path_buf(), source };
     let file_name = path.file_name().ok_or_else(|| unsupported(path, "the path has no file name"))?;
     let dir = match path.parent() {
@@ -439,12 +449,20 @@ fn write_atomic(path: &Path, parts: &[&[u8]]) -> Result<u64, GenError> {
         let file = writer.into_inner().map_err(io::IntoInnerError::into_error)?;
         file.sync_all()?;
         drop(file);
-        fs::rename(&tmp, path)?;
+        if replace {
+            fs::rename(&tmp, path)?;
+        } else {
+            fs::hard_link(&tmp, path)?;
+            fs::remove_file(&tmp)?;
+        }
         Ok(written)
     })();
     if result.is_err() {
         // Best effort: the error being reported is the write's, not the clean-up's.
         let _ = fs::remove_file(&tmp);
     }
-    result.map_err(io_error)
+    result.map_err(|e: io::Error| match e.kind() {
+        io::ErrorKind::AlreadyExists => GenError::Exists { path: path.to_path_buf() },
+        _ => io_error(e),
+    })
 }

@@ -213,6 +213,11 @@ pub enum GenError {
     },
     /// Serialising the glTF JSON failed.
     Json(serde_json::Error),
+    /// The target exists and [`write_new`] does not replace files.
+    Exists {
+        /// The file that is already there.
+        path: PathBuf,
+    },
 }
 
 impl fmt::Display for GenError {
@@ -230,6 +235,9 @@ impl fmt::Display for GenError {
             }
             GenError::Io { path, source } => write!(f, "writing {}: {source}", path.display()),
             GenError::Json(e) => write!(f, "serialising glTF JSON: {e}"),
+            GenError::Exists { path } => {
+                write!(f, "{} exists: not replaced (pass --force to replace it)", path.display())
+            }
         }
     }
 }
@@ -277,7 +285,14 @@ pub fn generate(kind: &GenKind) -> Result<GenScene, GenError> {
 /// (the target is then left as it was, except that for [`Container::GltfSeparate`] the
 /// `.bin` may already have been replaced).
 pub fn write(scene: &GenScene, path: &Path, container: Container) -> Result<WriteSummary, GenError> {
-    encode::write(scene, path, container)
+    encode::write(scene, path, container, true)
+}
+
+/// Like [`write()`], but never replaces a file: [`GenError::Exists`] when the target (or, for
+/// [`Container::GltfSeparate`], its `.bin`) exists. The final link into place fails if the
+/// name was taken meanwhile, so an existing file is never touched.
+pub fn write_new(scene: &GenScene, path: &Path, container: Container) -> Result<WriteSummary, GenError> {
+    encode::write(scene, path, container, false)
 }
 
 /// The scenes kept in the project's `scenes/` folder: file name relative to `scenes/`,
