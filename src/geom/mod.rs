@@ -25,12 +25,10 @@ pub enum RayError {
     #[error("ray direction {0} is zero: a ray needs a direction")]
     ZeroDirection(String),
     /// The origin has a component beyond ±[`RAY_LIMIT`].
-    #[error("ray origin {0} is too far out: components must lie within ±1e100 to be solved in f64")]
+    #[error("ray origin {0} is too far out: each component must be within ±1e100")]
     OriginOutOfRange(String),
     /// The direction has a component beyond ±[`RAY_LIMIT`], or all below 1/[`RAY_LIMIT`].
-    #[error(
-        "ray direction {0} is out of range: its largest component must lie between 1e-100 and 1e100 to be solved in f64"
-    )]
+    #[error("ray direction {0} is out of range: its largest component must be in 1e-100..1e100")]
     DirectionOutOfRange(String),
 }
 
