@@ -464,3 +464,51 @@ fn a_shared_child_keeps_its_first_parent() {
     assert_eq!(s.document.nodes[1].children, Vec::<usize>::new());
     assert_eq!(s.document.nodes[0].children, vec![2]);
 }
+
+/// A buffer URI inside the folder that is a symlink leading out of it — to a file, or
+/// through a linked folder — is refused with a message naming where it leads; allowed with
+/// `allow_outside_uris`; a symlink that stays inside the folder is fine.
+#[cfg(unix)]
+#[test]
+fn symlinks_leaving_the_folder_are_refused() {
+    use std::os::unix::fs::symlink;
+    let root = scratch("symlinks");
+    let (inside, outside) = (root.join("asset"), root.join("elsewhere"));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(inside.join("real")).unwrap();
+    std::fs::create_dir_all(&outside).unwrap();
+    let bin = std::fs::read(fixtures_dir().join("tiny.bin")).unwrap();
+    std::fs::write(outside.join("tiny.bin"), &bin).unwrap();
+    std::fs::write(inside.join("real/tiny.bin"), &bin).unwrap();
+    symlink(outside.join("tiny.bin"), inside.join("file-link.bin")).unwrap();
+    symlink(&outside, inside.join("dir-link")).unwrap();
+    symlink(inside.join("real/tiny.bin"), inside.join("inner-link.bin")).unwrap();
+    let base = std::fs::read_to_string(fixtures_dir().join("shared_child.gltf")).unwrap();
+    let base: serde_json::Value = serde_json::from_str(&base).unwrap();
+    for (name, uri, refused) in [
+        ("file.gltf", "file-link.bin", true),
+        ("dir.gltf", "dir-link/tiny.bin", true),
+        ("inner.gltf", "inner-link.bin", false),
+    ] {
+        let mut doc = base.clone();
+        doc["buffers"][0]["uri"] = uri.into();
+        let path = inside.join(name);
+        std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+        let got = load_bounded(&path, LoadOptions::default()).expect("no panic, no hang");
+        if refused {
+            let e = got.err().unwrap_or_else(|| panic!("{uri} was followed out of the folder"));
+            let want = format!(
+                "buffers[0]: uri '{uri}' resolves to '{}'",
+                outside.canonicalize().unwrap().join("tiny.bin").display()
+            );
+            assert!(e.to_string().contains(&want), "{e}");
+            assert!(e.to_string().contains("outside the asset's folder: refused"), "{e}");
+            check_error(&path, &e).unwrap();
+            let allow = LoadOptions { allow_outside_uris: true, ..Default::default() };
+            assert_eq!(load_bounded(&path, allow).unwrap().unwrap().len(), 1, "{uri} with the flag");
+        } else {
+            assert_eq!(got.unwrap_or_else(|e| panic!("{e}")).len(), 1, "{uri}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
