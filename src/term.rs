@@ -180,7 +180,9 @@ pub fn run_interactive(name: &str, opts: &LoadOptions) -> Result<()> {
         let opts = AppOptions { size: (size.width, size.height), color: detect_color(), clock: true };
         let mut app = App::new(scene, bvh, assignment, opts);
         if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
-            // A hidden trigger for the terminal-restore tests.
+            // A hidden trigger for the terminal-restore tests, after a first frame (which
+            // hides the cursor) as a panic in the loop would be.
+            terminal.draw(|f| crate::ui::draw(f, &app))?;
             panic!("debug panic requested by TRISECT_DEBUG_PANIC");
         }
         let mut events = TerminalEvents { last_tick: Instant::now() };

@@ -433,6 +433,7 @@ fn a_panic_restores_the_terminal() {
     let err = p.stderr();
     assert_eq!(code, 101, "{err}");
     assert!(err.contains("debug panic requested"), "{err}");
+    assert!(find(&p.output, CURSOR_HIDE).is_some(), "the panic comes after a first frame");
     p.assert_restored("panic");
 }
 
