@@ -96,7 +96,8 @@ impl EventSource for TerminalEvents {
                 self.last_tick = Instant::now();
             }
             // Blocks when idle: no timer, no CPU. A terminal that goes away returns an error
-            // here and ends the loop instead of spinning.
+            // here and ends the loop instead of spinning (crossterm's `use-dev-tty` source;
+            // the default one retried the failing read forever).
             if let Some(ev) = Self::convert(event::read()?) {
                 return Ok(Some(ev));
             }
@@ -104,7 +105,10 @@ impl EventSource for TerminalEvents {
     }
 
     fn pending(&mut self) -> io::Result<Option<Event>> {
-        while event::poll(Duration::ZERO)? {
+        // Not zero: crossterm's poll(2) source then returns without looking at the events it
+        // has already parsed, and a burst would be drawn key by key. A millisecond returns at
+        // once while events are queued.
+        while event::poll(Duration::from_millis(1))? {
             if let Some(ev) = Self::convert(event::read()?) {
                 return Ok(Some(ev));
             }

@@ -188,6 +188,29 @@ fn shows(got: &[String], want: &[String]) -> bool {
             .all(|(g, w)| if w.contains(" tris") { g.starts_with(w.as_str()) } else { g == w })
 }
 
+/// A new pty pair, both ends close-on-exec from the start: the tests run in parallel
+/// threads, and a master fd inherited by another test's child would keep this pty open after
+/// the test closes it. The master is non-blocking, so that reads can be polled.
+fn open_pty(size: (u16, u16)) -> (OwnedFd, OwnedFd) {
+    let err = || std::io::Error::last_os_error();
+    // SAFETY: plain libc calls on fds this function owns; ptsname_r writes a NUL-terminated
+    // name into the buffer it is given.
+    unsafe {
+        let m = libc::posix_openpt(libc::O_RDWR | libc::O_NOCTTY | libc::O_CLOEXEC | libc::O_NONBLOCK);
+        assert!(m >= 0, "posix_openpt: {}", err());
+        let master = OwnedFd::from_raw_fd(m);
+        assert!(libc::grantpt(m) == 0 && libc::unlockpt(m) == 0, "grantpt/unlockpt: {}", err());
+        let mut name = [0 as libc::c_char; 128];
+        assert_eq!(libc::ptsname_r(m, name.as_mut_ptr(), name.len()), 0, "ptsname_r: {}", err());
+        let s = libc::open(name.as_ptr(), libc::O_RDWR | libc::O_NOCTTY | libc::O_CLOEXEC);
+        assert!(s >= 0, "open the pty's terminal side: {}", err());
+        let slave = OwnedFd::from_raw_fd(s);
+        let ws = winsize(size.0, size.1);
+        assert_eq!(libc::ioctl(m, libc::TIOCSWINSZ, &ws), 0, "TIOCSWINSZ: {}", err());
+        (master, slave)
+    }
+}
+
 fn winsize(cols: u16, rows: u16) -> libc::winsize {
     libc::winsize { ws_row: rows, ws_col: cols, ws_xpixel: 0, ws_ypixel: 0 }
 }
@@ -217,20 +240,15 @@ struct Pty {
 }
 
 impl Pty {
+    /// The viewer on a new pty that is its controlling terminal, as in a terminal or sshd.
     fn spawn(size: (u16, u16), env: &[(&str, &str)]) -> Pty {
-        let (mut m, mut s): (RawFd, RawFd) = (-1, -1);
-        let ws = winsize(size.0, size.1);
-        // SAFETY: openpty writes two fds; the name and termios arguments may be null.
-        let rc = unsafe { libc::openpty(&mut m, &mut s, std::ptr::null_mut(), std::ptr::null(), &ws) };
-        assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
-        // SAFETY: both fds were just opened and are owned by nobody else.
-        let (master, slave) = unsafe { (OwnedFd::from_raw_fd(m), OwnedFd::from_raw_fd(s)) };
-        // SAFETY: fcntl on a valid fd; O_NONBLOCK so that reads can be polled.
-        unsafe {
-            let fl = libc::fcntl(m, libc::F_GETFL);
-            libc::fcntl(m, libc::F_SETFL, fl | libc::O_NONBLOCK);
-            libc::fcntl(m, libc::F_SETFD, libc::FD_CLOEXEC);
-        }
+        Pty::spawn_with(size, env, true)
+    }
+
+    /// With `controlling` false the pty is only the viewer's stdin and stdout: closing it
+    /// sends no SIGHUP, and only the failing reads can end the process.
+    fn spawn_with(size: (u16, u16), env: &[(&str, &str)], controlling: bool) -> Pty {
+        let (master, slave) = open_pty(size);
         assert!(cooked(&termios(slave.as_raw_fd())), "a new pty starts cooked");
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
         cmd.arg(scene())
@@ -246,8 +264,8 @@ impl Pty {
         }
         // SAFETY: only async-signal-safe calls between fork and exec.
         unsafe {
-            cmd.pre_exec(|| {
-                if libc::setsid() < 0 || libc::ioctl(0, libc::TIOCSCTTY, 0) < 0 {
+            cmd.pre_exec(move || {
+                if libc::setsid() < 0 || (controlling && libc::ioctl(0, libc::TIOCSCTTY, 0) < 0) {
                     return Err(std::io::Error::last_os_error());
                 }
                 Ok(())
@@ -477,6 +495,34 @@ fn a_burst_of_a_thousand_keys() {
     let (code, _) = p.wait_exit(BOUND, "q after the burst");
     assert_eq!(code, 0, "{}", p.stderr());
     p.assert_restored("burst");
+}
+
+/// The same with escape sequences: 1,000 arrow keys (3 bytes each, so reads split them)
+/// mixed with letters. A sequence cut at a read boundary must not turn into `<Esc>`, which
+/// would quit.
+#[test]
+fn a_burst_of_a_thousand_arrow_keys() {
+    let mut p = Pty::spawn((100, 30), &[]);
+    p.wait_until_up();
+    let (mut bytes, mut script) = (Vec::new(), String::new());
+    for k in 0..1000 {
+        let (b, s): (&[u8], &str) = match k % 5 {
+            0 => (b"\x1b[C", "<Right>"),
+            1 => (b"\x1b[A", "<Up>"),
+            2 => (b"\x1b[D", "<Left>"),
+            3 => (b"\x1b[B", "<Down>"),
+            _ => (b"l", "l"),
+        };
+        bytes.extend_from_slice(b);
+        script.push_str(s);
+    }
+    p.write(&bytes);
+    let want = expected_frame(&script, 100, 30);
+    p.wait_for_frame(&want, "after 1,000 arrow keys");
+    p.write(b"q");
+    let (code, _) = p.wait_exit(BOUND, "q after the arrows");
+    assert_eq!(code, 0, "{}", p.stderr());
+    p.assert_restored("arrows");
 }
 
 /// Resizes in quick succession, growing and shrinking: the viewer ends up drawing exactly the
