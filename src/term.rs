@@ -12,6 +12,7 @@ use ratatui::crossterm::event::{
     KeyModifiers, MouseButton, MouseEventKind,
 };
 use ratatui::crossterm::execute;
+use ratatui::crossterm::terminal::{LeaveAlternateScreen, disable_raw_mode};
 
 use crate::app::{App, AppOptions, TICKS_PER_SECOND};
 use crate::driver::{self, Event, EventSource};
@@ -30,8 +31,10 @@ pub fn restore() {
         let mut out = io::stdout();
         // The cursor's visibility is not part of the alternate screen: a signal that ends the
         // process before the terminal is dropped would otherwise leave the shell without one.
-        let _ = execute!(out, DisableMouseCapture, Show);
-        ratatui::restore();
+        // Errors are ignored (ratatui::restore would print them): a terminal that hung up
+        // cannot be restored, and the one line that says why comes from the caller.
+        let _ = execute!(out, DisableMouseCapture, Show, LeaveAlternateScreen);
+        let _ = disable_raw_mode();
         let _ = out.flush();
     }
 }
@@ -45,6 +48,30 @@ fn watch_signals() -> io::Result<()> {
         if let Some(sig) = signals.forever().next() {
             restore();
             std::process::exit(128 + sig);
+        }
+    })?;
+    Ok(())
+}
+
+/// Restores what it can and exits when the terminal hangs up (POLLHUP on stdin), as on
+/// SIGHUP: when the viewer is not its terminal's controlling process no SIGHUP comes, and
+/// crossterm could stay blocked in a read of the dead terminal. The thread blocks in poll(2)
+/// asking for no input, so it never wakes while the terminal is there.
+fn watch_hangup() -> io::Result<()> {
+    use std::os::fd::AsRawFd;
+    let fd = io::stdin().as_raw_fd();
+    std::thread::Builder::new().name("hangup".into()).spawn(move || {
+        loop {
+            let mut p = libc::pollfd { fd, events: 0, revents: 0 };
+            // SAFETY: one valid pollfd; stdin stays open for the life of the process.
+            let r = unsafe { libc::poll(&mut p, 1, -1) };
+            if r > 0 && p.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
+                restore();
+                std::process::exit(128 + libc::SIGHUP);
+            }
+            if r < 0 && io::Error::last_os_error().kind() != io::ErrorKind::Interrupted {
+                return;
+            }
         }
     })?;
     Ok(())
@@ -176,6 +203,7 @@ pub fn run_interactive(name: &str, opts: &LoadOptions) -> Result<()> {
         previous(info);
     }));
     watch_signals().map_err(|e| Error::io("signals", e))?;
+    watch_hangup().map_err(|e| Error::io("terminal", e))?;
     let mut terminal = ratatui::try_init().map_err(|e| Error::io("terminal", e))?;
     ACTIVE.store(true, Ordering::SeqCst);
     let result = (|| -> io::Result<()> {
@@ -193,5 +221,10 @@ pub fn run_interactive(name: &str, opts: &LoadOptions) -> Result<()> {
         driver::run(&mut terminal, &mut app, &mut events, |_, _| {})
     })();
     restore();
+    if result.is_err() {
+        // The terminal failed (it hung up): dropping it would try to show the cursor again
+        // and print that this failed too.
+        std::mem::forget(terminal);
+    }
     result.map_err(|e| Error::io("terminal", e))
 }

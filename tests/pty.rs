@@ -479,6 +479,21 @@ fn closing_the_pty_ends_the_process() {
     assert!(cpu < Duration::from_secs(1), "the viewer used {cpu:?} of CPU: it was spinning");
 }
 
+/// The same when the pty is not the controlling terminal, so no SIGHUP comes: the reads
+/// fail, and the viewer must stop on that rather than retry forever (crossterm's default
+/// input source did, at 100% CPU).
+#[test]
+fn losing_a_terminal_without_sighup_ends_the_process() {
+    let mut p = Pty::spawn_with((100, 30), &[], false);
+    p.wait_until_up();
+    p.master = None;
+    let (code, cpu) = p.wait_exit(Duration::from_secs(1), "pty closed, no SIGHUP");
+    assert_ne!(code, 0, "a lost terminal is not a clean quit");
+    assert!(cpu < Duration::from_secs(1), "the viewer used {cpu:?} of CPU: it was spinning");
+    let err = p.stderr();
+    assert!(err.is_empty() || (err.starts_with("trisect: ") && err.lines().count() == 1), "{err}");
+}
+
 /// 1,000 keys written at once are all applied (the frame equals the script's for the same
 /// keys) and `q` after them quits promptly.
 #[test]
