@@ -313,6 +313,12 @@ const FIXTURES: &[(&str, Expect)] = &[
             "the scene expands to 4294967296 world vertices, more than trisect can index (4294967295)",
         ),
     ),
+    (
+        "instanced_dataless_vertices_64.gltf",
+        Expect::Err(
+            "accessors without a bufferView expand to 67108864 world elements across instances, more than 1048576: refused",
+        ),
+    ),
 ];
 
 #[test]

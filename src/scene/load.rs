@@ -91,6 +91,10 @@ fn supported_extension(name: &str) -> bool {
 const DRACO: &str = "KHR_draco_mesh_compression";
 const INSTANCING: &str = "EXT_mesh_gpu_instancing";
 
+/// The most elements that accessors without a bufferView may expand to over all their
+/// instances (beyond what they hold once each).
+const DATALESS_SCENE_MAX: u64 = 1 << 20;
+
 /// Refuse to build more world triangles than u32 ids can name.
 const MAX_TRIANGLES: u64 = u32::MAX as u64 - 1;
 
@@ -278,6 +282,9 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
     let mut counts = HashMap::new();
     let mut planned: u64 = 0;
     let mut planned_vertices: u64 = 0;
+    // Accessors without a bufferView are zeros backed by no bytes: the allowance they get
+    // (`checked_count`) is for the scene, and instancing must not multiply it.
+    let (mut dataless, mut dataless_distinct) = (0u64, HashMap::new());
     for plan in &plans {
         let key = (plan.mesh, plan.primitive);
         let (v, n) = match counts.get(&key) {
@@ -290,6 +297,14 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         };
         planned += n as u64;
         planned_vertices += v as u64;
+        let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
+        for a in position_accessor(prim).into_iter().chain(prim.indices.map(|i| i.value())) {
+            if root.accessors[a].buffer_view.is_none() {
+                let count = root.accessors[a].count.0;
+                dataless += count;
+                dataless_distinct.insert(a, count);
+            }
+        }
     }
     if planned > MAX_TRIANGLES {
         return Err(format!(
@@ -300,6 +315,12 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         return Err(format!(
             "the scene expands to {planned_vertices} world vertices, more than trisect can index ({})",
             u32::MAX
+        ));
+    }
+    let dataless_cap = dataless_distinct.values().sum::<u64>().max(DATALESS_SCENE_MAX);
+    if dataless > dataless_cap {
+        return Err(format!(
+            "accessors without a bufferView expand to {dataless} world elements across instances, more than {dataless_cap}: refused"
         ));
     }
     check_memory(planned, planned_vertices)?;
