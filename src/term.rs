@@ -6,11 +6,13 @@ use std::io::{self, IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use ratatui::crossterm::cursor::Show;
 use ratatui::crossterm::event::{
     self, DisableMouseCapture, EnableMouseCapture, Event as CtEvent, KeyCode as CtKey, KeyEventKind,
     KeyModifiers, MouseButton, MouseEventKind,
 };
 use ratatui::crossterm::execute;
+use ratatui::crossterm::terminal::{LeaveAlternateScreen, disable_raw_mode};
 
 use crate::app::{App, AppOptions, TICKS_PER_SECOND};
 use crate::driver::{self, Event, EventSource};
@@ -27,8 +29,12 @@ static ACTIVE: AtomicBool = AtomicBool::new(false);
 pub fn restore() {
     if ACTIVE.swap(false, Ordering::SeqCst) {
         let mut out = io::stdout();
-        let _ = execute!(out, DisableMouseCapture);
-        ratatui::restore();
+        // The cursor's visibility is not part of the alternate screen: a signal that ends the
+        // process before the terminal is dropped would otherwise leave the shell without one.
+        // Errors are ignored (ratatui::restore would print them): a terminal that hung up
+        // cannot be restored, and the one line that says why comes from the caller.
+        let _ = execute!(out, DisableMouseCapture, Show, LeaveAlternateScreen);
+        let _ = disable_raw_mode();
         let _ = out.flush();
     }
 }
@@ -42,6 +48,30 @@ fn watch_signals() -> io::Result<()> {
         if let Some(sig) = signals.forever().next() {
             restore();
             std::process::exit(128 + sig);
+        }
+    })?;
+    Ok(())
+}
+
+/// Restores what it can and exits when the terminal hangs up (POLLHUP on stdin), as on
+/// SIGHUP: when the viewer is not its terminal's controlling process no SIGHUP comes, and
+/// crossterm could stay blocked in a read of the dead terminal. The thread blocks in poll(2)
+/// asking for no input, so it never wakes while the terminal is there.
+fn watch_hangup() -> io::Result<()> {
+    use std::os::fd::AsRawFd;
+    let fd = io::stdin().as_raw_fd();
+    std::thread::Builder::new().name("hangup".into()).spawn(move || {
+        loop {
+            let mut p = libc::pollfd { fd, events: 0, revents: 0 };
+            // SAFETY: one valid pollfd; stdin stays open for the life of the process.
+            let r = unsafe { libc::poll(&mut p, 1, -1) };
+            if r > 0 && p.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
+                restore();
+                std::process::exit(128 + libc::SIGHUP);
+            }
+            if r < 0 && io::Error::last_os_error().kind() != io::ErrorKind::Interrupted {
+                return;
+            }
         }
     })?;
     Ok(())
@@ -93,7 +123,8 @@ impl EventSource for TerminalEvents {
                 self.last_tick = Instant::now();
             }
             // Blocks when idle: no timer, no CPU. A terminal that goes away returns an error
-            // here and ends the loop instead of spinning.
+            // here and ends the loop instead of spinning (crossterm's `use-dev-tty` source;
+            // the default one retried the failing read forever).
             if let Some(ev) = Self::convert(event::read()?) {
                 return Ok(Some(ev));
             }
@@ -101,7 +132,10 @@ impl EventSource for TerminalEvents {
     }
 
     fn pending(&mut self) -> io::Result<Option<Event>> {
-        while event::poll(Duration::ZERO)? {
+        // Not zero: crossterm's poll(2) source then returns without looking at the events it
+        // has already parsed, and a burst would be drawn key by key. A millisecond returns at
+        // once while events are queued.
+        while event::poll(Duration::from_millis(1))? {
             if let Some(ev) = Self::convert(event::read()?) {
                 return Ok(Some(ev));
             }
@@ -169,6 +203,7 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
         previous(info);
     }));
     watch_signals().map_err(|e| Error::io("signals", e))?;
+    watch_hangup().map_err(|e| Error::io("terminal", e))?;
     let mut terminal = ratatui::try_init().map_err(|e| Error::io("terminal", e))?;
     ACTIVE.store(true, Ordering::SeqCst);
     let result = (|| -> io::Result<()> {
@@ -178,12 +213,19 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
         let mut app = App::new(scene, bvh, assignment, opts);
         app.load_options = *load_opts;
         if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
-            // A hidden trigger for the terminal-restore tests.
+            // A hidden trigger for the terminal-restore tests, after a first frame (which
+            // hides the cursor) as a panic in the loop would be.
+            terminal.draw(|f| crate::ui::draw(f, &app))?;
             panic!("debug panic requested by TRISECT_DEBUG_PANIC");
         }
         let mut events = TerminalEvents { last_tick: Instant::now() };
         driver::run(&mut terminal, &mut app, &mut events, |_, _| {})
     })();
     restore();
+    if result.is_err() {
+        // The terminal failed (it hung up): dropping it would try to show the cursor again
+        // and print that this failed too.
+        std::mem::forget(terminal);
+    }
     result.map_err(|e| Error::io("terminal", e))
 }
