@@ -14,7 +14,7 @@ use trisect::scene::{self, Bvh, LoadOptions, Scene};
 
 static CUBE: LazyLock<(Scene, Bvh)> = LazyLock::new(|| {
     let origin = Origin { name: "cube.glb".into(), dir: None };
-    let bytes = include_bytes!("../../scenes/cube.glb").to_vec();
+    let bytes = include_bytes!("../../../scenes/cube.glb").to_vec();
     let s = scene::load_bytes(origin, bytes, &LoadOptions::default()).unwrap();
     let bvh = Bvh::build(&s);
     (s, bvh)

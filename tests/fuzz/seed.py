@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fills the (gitignored) fuzz/corpus/<target>/ folders with seeds.
+"""Fills the (gitignored) tests/fuzz/corpus/<target>/ folders with seeds.
 
 glb: the .glb files of ../shared/gltf-samples and scenes/ (up to 256 KiB each).
 gltf: their .gltf files, with external buffers folded in as data: URIs so that the
@@ -13,7 +13,7 @@ import pathlib
 import urllib.parse
 
 HERE = pathlib.Path(__file__).resolve().parent
-REPO = HERE.parent
+REPO = HERE.parent.parent
 SOURCES = [REPO.parent / "shared" / "gltf-samples", REPO / "scenes", REPO / "tests" / "fixtures"]
 LIMIT = 256 << 10
 
