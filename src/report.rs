@@ -162,7 +162,13 @@ impl CastReport {
             for (label, cond, failure) in rows {
                 let ignored = failure == Failure::T && self.rules.assignment;
                 let mark = if cond.holds { "✓" } else { "✗" };
-                let note = if !cond.holds {
+                let note = if !cond.holds && failure != Failure::T && c.unplaceable() {
+                    format!(
+                        "  unplaceable: β and γ are known only to within {} (more than {} of the triangle)",
+                        short(c.beta.tolerance.max(c.gamma.tolerance)),
+                        short(crate::geom::system::PLACEABLE_BOUND)
+                    )
+                } else if !cond.holds {
                     format!("  {}: {}", failure.inequality(), failure.meaning())
                 } else if tolerance_used(label, cond.value) {
                     format!("  (within rounding tolerance {})", short(cond.tolerance))

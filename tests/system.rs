@@ -527,3 +527,76 @@ fn assignment_rules_accept_t_below_zero() {
     assert_eq!(sys.b, [-2.0, 1.0, -1.0]);
     assert_eq!(det3(&sys.a), 16.0);
 }
+
+/// A ray from 1e21 away whose a − r has lost every digit that would place the point: the
+/// error bound on γ is 1e8 triangle-widths, and the benefit of that doubt called a point 44
+/// widths away a hit (found by the rays fuzz target). A bound over a thousandth of the
+/// triangle now makes the point unplaceable, a miss — in the full solve, in the BVH's cheap
+/// verdict, and for the neighbouring triangle whose computed β = γ = 0 is plain garbage.
+#[test]
+fn an_unplaceable_point_gets_no_benefit_of_the_doubt() {
+    let tri = Triangle {
+        a: DVec3::new(-0.5, 0.5, -0.5),
+        b: DVec3::new(-0.5, 0.5, 0.5),
+        c: DVec3::new(0.5, 0.5, 0.5),
+    };
+    let r = ray([6.1e21, 1e60, 5.0], [6.1e21, 1e60, 50.0]);
+    let s = system::solve(&tri, &r);
+    let x = s.x.expect("solvable");
+    assert_eq!(x[0], -44.5);
+    let c = s.conditions.expect("conditions");
+    assert!(c.beta.tolerance.max(c.gamma.tolerance) > 1e6, "{c:?}");
+    assert!(c.unplaceable() && !c.beta.holds && !c.inside(), "{c:?}");
+    assert_eq!(c.first_failure(true), Some(Failure::Unplaceable));
+    assert!(!s.hit(true), "no hit even under assignment rules");
+    // The cheap verdict the BVH uses says the same.
+    assert!(!system::verdict(&tri, &r).expect("solvable").inside);
+    let garbage = Triangle { a: tri.a, b: DVec3::new(0.5, 0.5, 0.5), c: DVec3::new(0.5, 0.5, -0.5) };
+    let s = system::solve(&garbage, &r);
+    assert_eq!(s.x.map(|x| [x[0], x[1]]), Some([0.0, 0.0]), "computed β, γ inside, residual {:?}", s.residual);
+    assert!(!s.hit(true) && !system::verdict(&garbage, &r).expect("solvable").inside);
+    // An ordinary near-edge ray keeps its (tiny) tolerance: the cap never tightens those.
+    let near = ray([0.0, 0.0, 0.0], [1e-17, 0.5, 0.25]);
+    let tri2 = Triangle { a: DVec3::new(0.0, 1.0, -1.0), b: DVec3::new(0.0, 1.0, 1.0), c: DVec3::new(2.0, 1.0, 1.0) };
+    let s2 = system::solve(&tri2, &near);
+    let c2 = s2.conditions.expect("conditions");
+    assert!(c2.beta.tolerance < 1e-12 && c2.gamma.tolerance < 1e-12, "{c2:?}");
+}
+
+/// The BVH's cheap verdict (bounds computed only when needed) decides exactly as the full
+/// solve, on seeded rays aimed at, near and beside random triangles, from near and from up
+/// to 1e30 away, grazing and head-on — the regimes where its shortcut does or does not apply.
+#[test]
+fn the_cheap_verdict_decides_as_the_full_solve() {
+    let mut rng = Rng::new(2027);
+    let mut counts = [0usize; 3]; // hits, unplaceable, other misses
+    for k in 0..60_000 {
+        let size = 10f64.powf(rng.f64() * 8.0 - 4.0);
+        let c = rng.vec_signed() * size * 10.0;
+        let tri = Triangle::new(c + rng.vec_signed() * size, c + rng.vec_signed() * size, c + rng.vec_signed() * size);
+        // Aim at a point on or near the triangle (barycentrics slightly outside [0, 1] too).
+        let (u, v) = (rng.f64() * 1.2 - 0.1, rng.f64() * 1.2 - 0.1);
+        let target = tri.point(u, v);
+        let far = 10f64.powf(rng.f64() * 30.0) * size;
+        let dir = if k % 5 == 0 {
+            // Grazing: nearly in the plane.
+            let n = (tri.b - tri.a).cross(tri.c - tri.a).normalize_or_zero();
+            ((tri.b - tri.a).normalize_or_zero() + n * 10f64.powf(-rng.f64() * 9.0)).normalize_or_zero()
+        } else {
+            rng.unit_vector()
+        };
+        let Ok(r) = Ray::new(target - dir * far, dir * (0.5 + rng.f64())) else { continue };
+        let full = system::solve(&tri, &r);
+        let cheap = system::verdict(&tri, &r);
+        match (full.x, full.conditions, cheap) {
+            (Some(x), Some(c), Some(v)) => {
+                assert_eq!(v.x, x, "{tri:?} {r:?}");
+                assert_eq!((v.inside, v.t_holds), (c.inside(), c.t.holds), "{tri:?} {r:?}: {c:?}");
+                counts[if c.inside() { 0 } else if c.unplaceable() { 1 } else { 2 }] += 1;
+            }
+            (None, _, None) => {}
+            other => panic!("{tri:?} {r:?}: solve and verdict disagree on solvability: {other:?}"),
+        }
+    }
+    assert!(counts.iter().all(|&n| n > 1000), "every regime is exercised: {counts:?}");
+}

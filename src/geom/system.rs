@@ -26,6 +26,13 @@ const GRAZING_DET: f64 = 1e-6;
 /// Factor of the componentwise forward error bound used as tolerance in the inside test.
 const TOLERANCE_FACTOR: f64 = 32.0 * EPS;
 
+/// The largest rounding error bound on β or γ with which the system can still place the
+/// point on the triangle: a thousandth of the triangle. Beyond it (a ray from 1e21 away,
+/// whose a − r has lost every digit that would place the point) the computed β and γ mean
+/// nothing — the benefit of the doubt called a point 44 triangle-widths away a hit — so the
+/// inside test fails as "unplaceable".
+pub const PLACEABLE_BOUND: f64 = 1e-3;
+
 /// The system of one ray against one triangle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct System {
@@ -233,10 +240,18 @@ impl Conditions {
         self.inside() && (assignment_rules || self.t.holds)
     }
 
+    /// The rounding error bound of β or γ exceeds [`PLACEABLE_BOUND`]: the system cannot
+    /// place the point, and the three barycentric conditions fail.
+    pub fn unplaceable(&self) -> bool {
+        !(self.beta.tolerance <= PLACEABLE_BOUND && self.gamma.tolerance <= PLACEABLE_BOUND)
+    }
+
     /// The first condition that fails, in the order β, γ, β+γ, t (t skipped under assignment
-    /// rules).
+    /// rules); an unplaceable point before all.
     pub fn first_failure(&self, assignment_rules: bool) -> Option<Failure> {
-        if !self.beta.holds {
+        if self.unplaceable() {
+            Some(Failure::Unplaceable)
+        } else if !self.beta.holds {
             Some(Failure::Beta)
         } else if !self.gamma.holds {
             Some(Failure::Gamma)
@@ -261,6 +276,8 @@ pub enum Failure {
     Sum,
     /// t < 0.
     T,
+    /// The rounding error bound of β or γ exceeds [`PLACEABLE_BOUND`].
+    Unplaceable,
 }
 
 impl Failure {
@@ -271,6 +288,7 @@ impl Failure {
             Failure::Gamma => "γ < 0",
             Failure::Sum => "β + γ > 1",
             Failure::T => "t < 0",
+            Failure::Unplaceable => "error bound of β, γ > 0.001",
         }
     }
 
@@ -281,6 +299,7 @@ impl Failure {
             Failure::Gamma => "the ray passes outside edge ab",
             Failure::Sum => "the ray passes outside edge bc",
             Failure::T => "the triangle is behind the ray's origin",
+            Failure::Unplaceable => "f64 cannot place the point on the triangle (a − r lost the digits that would)",
         }
     }
 
@@ -291,6 +310,7 @@ impl Failure {
             Failure::Gamma => "gamma",
             Failure::Sum => "sum",
             Failure::T => "t",
+            Failure::Unplaceable => "unplaceable",
         }
     }
 }
@@ -485,12 +505,18 @@ pub fn solve_system(sys: System, record: bool) -> Solution {
 /// The four conditions of a solved system, with their rounding tolerances.
 fn conditions_with(sys: &System, x: &[f64; 3], col_norms: &[f64; 3], inv: &[[f64; 3]; 3]) -> Conditions {
     let tol = forward_error_bound(sys, x, col_norms, inv);
-    Conditions {
+    let mut c = Conditions {
         beta: Condition::at_least(x[0], 0.0, tol[0]),
         gamma: Condition::at_least(x[1], 0.0, tol[1]),
         sum: Condition::at_most(x[0] + x[1], 1.0, tol[0] + tol[1]),
         t: Condition::at_least(x[2], 0.0, tol[2]),
+    };
+    if c.unplaceable() {
+        c.beta.holds = false;
+        c.gamma.holds = false;
+        c.sum.holds = false;
     }
+    c
 }
 
 /// The verdict of one ray against one triangle, without steps, status or residual — what
@@ -517,12 +543,33 @@ pub fn verdict(tri: &Triangle, ray: &Ray) -> Option<Verdict> {
         _ => return None,
     };
     let inside = x[0] >= 0.0 && x[1] >= 0.0 && x[0] + x[1] <= 1.0;
-    if inside && x[2] >= 0.0 {
+    if inside && x[2] >= 0.0 && placeable_without_bounds(&sys, &x, elim.det, &col_norms) {
         return Some(Verdict { x, inside, t_holds: true });
     }
     let inv = inverse_scaled(&sys, &col_norms);
     let c = conditions_with(&sys, &x, &col_norms, &inv);
     Some(Verdict { x, inside: c.inside(), t_holds: c.t.holds })
+}
+
+/// A cheap sufficient test that the error bounds of β and γ are within [`PLACEABLE_BOUND`],
+/// so that the exact bounds need not be computed. With S = A·D⁻¹ (unit columns), every
+/// entry of S⁻¹ is a cofactor (at most 2) over det S, so the bound of [`forward_error_bound`]
+/// is at most `32u·6·max(w)/(|det S|·‖col_j‖)`; half the limit leaves room for the
+/// rounding of this estimate. Far or grazing rays fail it and take the exact bounds.
+#[inline]
+fn placeable_without_bounds(sys: &System, x: &[f64; 3], det: f64, col_norms: &[f64; 3]) -> bool {
+    let det_rel = (det / col_norms[0] / col_norms[1] / col_norms[2]).abs();
+    let w = (0..3)
+        .map(|i| {
+            sys.a[i][0].abs() * x[0].abs()
+                + sys.a[i][1].abs() * x[1].abs()
+                + sys.a[i][2].abs() * x[2].abs()
+                + sys.b[i].abs()
+        })
+        .fold(0.0, f64::max);
+    let edge = col_norms[0].min(col_norms[1]);
+    // Written so that NaN or an overflow fails the test.
+    TOLERANCE_FACTOR * 6.0 * w <= 0.5 * PLACEABLE_BOUND * det_rel * edge
 }
 
 /// The relative determinant computed on the column-normalised matrix, for scales whose

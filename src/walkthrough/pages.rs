@@ -844,6 +844,12 @@ fn conditions_page(cx: &Ctx) -> Option<Page> {
             String::new()
         }
     };
+    let unplaceable = format!(
+        "unplaceable: β and γ are known only to within {} (more than {} of the triangle): {}",
+        text::sci(c.beta.tolerance.max(c.gamma.tolerance)),
+        crate::geom::system::PLACEABLE_BOUND,
+        Failure::Unplaceable.meaning()
+    );
     let mut blocks = vec![
         Block::Eq {
             plain: format!(
@@ -867,6 +873,8 @@ fn conditions_page(cx: &Ctx) -> Option<Page> {
             holds: c.beta.holds,
             meaning: if c.beta.holds {
                 format!("not outside edge ca{}", tol_note(&c.beta, 0.0, true))
+            } else if c.unplaceable() {
+                unplaceable.clone()
             } else {
                 format!("{}: {}", Failure::Beta.inequality(), Failure::Beta.meaning())
             },
@@ -877,6 +885,8 @@ fn conditions_page(cx: &Ctx) -> Option<Page> {
             holds: c.gamma.holds,
             meaning: if c.gamma.holds {
                 format!("not outside edge ab{}", tol_note(&c.gamma, 0.0, true))
+            } else if c.unplaceable() {
+                unplaceable.clone()
             } else {
                 format!("{}: {}", Failure::Gamma.inequality(), Failure::Gamma.meaning())
             },
@@ -887,6 +897,8 @@ fn conditions_page(cx: &Ctx) -> Option<Page> {
             holds: c.sum.holds,
             meaning: if c.sum.holds {
                 format!("not outside edge bc{}", tol_note(&c.sum, 1.0, false))
+            } else if c.unplaceable() {
+                unplaceable.clone()
             } else {
                 format!("{}: {}", Failure::Sum.inequality(), Failure::Sum.meaning())
             },
