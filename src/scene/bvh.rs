@@ -24,7 +24,7 @@ use obvhs::ploc::PlocBuilder;
 use obvhs::ray::{Ray as ObRay, RayHit};
 use rayon::prelude::*;
 
-use super::{Bounds, Scene, TriangleMask};
+use super::{Bounds, Scene, TriangleMask, pages, wide};
 use crate::geom::{Ray, system};
 
 /// A closest hit.
@@ -108,6 +108,8 @@ pub struct Bvh {
     /// Padded bounds in the normalised frame.
     lo: DVec3,
     hi: DVec3,
+    /// Closest-hit queries test a node's eight children at once (AVX2, found at run time).
+    wide: bool,
 }
 
 /// obvhs build presets, fastest build first (slower traversal) to best traversal.
@@ -184,7 +186,8 @@ impl Bvh {
             *slot = next;
             next += 1;
         }
-        let mut vertices = vec![DVec3::ZERO; n];
+        let mut vertices = pages::huge_vec(n);
+        vertices.resize(n, DVec3::ZERO);
         for (old, &new) in new_index.iter().enumerate() {
             vertices[new as usize] = scene.vertices[old];
         }
@@ -240,12 +243,19 @@ impl Bvh {
         // Traversal hands us slots; everything a candidate needs is stored by slot, so a leaf's
         // triangles are read from consecutive memory.
         let order = std::mem::take(&mut cw.primitive_indices);
-        let tris = order.par_iter().with_min_len(4096).map(|&i| pack(&scene.triangles[i as usize])).collect();
-        let meta = order
+        let mut tris = pages::huge_vec(order.len());
+        order
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&i| pack(&scene.triangles[i as usize]))
+            .collect_into_vec(&mut tris);
+        let mut meta = pages::huge_vec(order.len());
+        order
             .par_iter()
             .with_min_len(4096)
             .map(|&i| Meta { id: i, v: scene.triangles[i as usize] })
-            .collect();
+            .collect_into_vec(&mut meta);
+        cw.nodes = pages::huge_copy(&cw.nodes);
         let (lo, hi) = match scene.bounds {
             Some(b) => {
                 let pad = 2.0 * PAD as f64;
@@ -253,7 +263,27 @@ impl Bvh {
             }
             None => (DVec3::ONE, -DVec3::ONE),
         };
-        (Bvh { cw, tris, meta, frame, lo, hi }, BuildStats { core })
+        (Bvh { cw, tris, meta, frame, lo, hi, wide: wide::available() }, BuildStats { core })
+    }
+
+    /// Chooses obvhs' own four-wide node test (`false`) or the eight-wide one (`true`, the
+    /// default where the CPU has AVX2; ignored where it has not). Both visit the same nodes
+    /// and give the same hits; the choice exists for benchmarks and the test that checks it.
+    pub fn set_wide(&mut self, on: bool) {
+        self.wide = on && wide::available();
+    }
+
+    /// Requests the f32 triangles and metadata of slots `first..=last` (a hint).
+    #[inline(always)]
+    fn prefetch(&self, first: usize, last: usize) {
+        let n = last.saturating_sub(first) + 1;
+        wide::prefetch_bytes(self.tris.as_ptr().wrapping_add(first), n);
+        wide::prefetch_bytes(self.meta.as_ptr().wrapping_add(first), n);
+    }
+
+    /// Whether closest-hit queries use the eight-wide node test.
+    pub fn is_wide(&self) -> bool {
+        self.wide
     }
 
     /// Bytes held (approximate), for the memory figures.
@@ -302,35 +332,42 @@ impl Bvh {
         let filter = Filter::new(&ob);
         let backwards = along != ray.dir;
         let mut hit = RayHit::none();
-        self.cw.ray_traverse(ob, &mut hit, |_, slot| {
-            let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden) else {
-                return f32::INFINITY;
-            };
-            if !v.inside {
-                return f32::INFINITY;
-            }
-            let x = v.x;
-            let t = x[2];
-            let key = if rules.assignment {
-                // The backward pass only owns t < 0, the forward pass t ≥ 0.
-                if backwards == (t >= 0.0) {
+        wide::closest(
+            &self.cw,
+            ob,
+            &mut hit,
+            self.wide,
+            |a, b| self.prefetch(a, b),
+            |_, slot| {
+                let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden) else {
+                    return f32::INFINITY;
+                };
+                if !v.inside {
                     return f32::INFINITY;
                 }
-                t.abs()
-            } else {
-                if !v.t_holds {
-                    return f32::INFINITY;
-                }
-                t
-            };
-            best.offer(key, Hit { triangle: id, t, beta: x[0], gamma: x[1] });
-            // Prune beyond this hit, generously: ties and rounding must not be culled. Ties
-            // are relative to t, which for a far origin is much larger than the distance
-            // from `start` (a small difference of large numbers): the margin covers both.
-            let s_trav = to_trav(key);
-            let tie = (key.abs() * len / self.frame.scale * 8.0 * TIE) as f32;
-            s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD + tie
-        });
+                let x = v.x;
+                let t = x[2];
+                let key = if rules.assignment {
+                    // The backward pass only owns t < 0, the forward pass t ≥ 0.
+                    if backwards == (t >= 0.0) {
+                        return f32::INFINITY;
+                    }
+                    t.abs()
+                } else {
+                    if !v.t_holds {
+                        return f32::INFINITY;
+                    }
+                    t
+                };
+                best.offer(key, Hit { triangle: id, t, beta: x[0], gamma: x[1] });
+                // Prune beyond this hit, generously: ties and rounding must not be culled. Ties
+                // are relative to t, which for a far origin is much larger than the distance
+                // from `start` (a small difference of large numbers): the margin covers both.
+                let s_trav = to_trav(key);
+                let tie = (key.abs() * len / self.frame.scale * 8.0 * TIE) as f32;
+                s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD + tie
+            },
+        );
     }
 
     /// The first surface along `origin + s·dir` for display (the viewport's primary rays):
@@ -351,12 +388,19 @@ impl Bvh {
         // before it).
         let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
         let mut hit = RayHit::none();
-        let found = self.cw.ray_traverse(ob, &mut hit, |r, slot| {
-            if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
-                return f32::INFINITY;
-            }
-            intersect_f32(&self.tris[slot], r)
-        });
+        let found = wide::closest(
+            &self.cw,
+            ob,
+            &mut hit,
+            self.wide,
+            |a, b| self.prefetch(a, b),
+            |r, slot| {
+                if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
+                    return f32::INFINITY;
+                }
+                intersect_f32(&self.tris[slot], r)
+            },
+        );
         found.then(|| {
             let id = self.meta[hit.primitive_id as usize].id as usize;
             (id, (t0 + hit.t as f64) * self.frame.scale / len)

@@ -10,8 +10,10 @@ pub mod builtin;
 pub mod bvh;
 mod load;
 pub mod mask;
+mod pages;
 pub mod source;
 pub mod tree;
+mod wide;
 
 pub use bvh::{Bvh, Hit};
 pub use load::{LoadOptions, load, load_bytes, load_path};

@@ -128,6 +128,17 @@ fn cast_100k_incoherent(bencher: divan::Bencher) {
     bencher.bench_local(|| b.cast_many(s, &rs, Rules::default()).iter().flatten().count());
 }
 
+/// One core, 100k incoherent rays one after another: obvhs' four-wide node test (`false`)
+/// against the eight-wide AVX2 one (`true`; the same as `false` on a CPU without AVX2).
+#[divan::bench(sample_count = 5, args = [false, true])]
+fn cast_100k_one_core_wide(bencher: divan::Bencher, wide: bool) {
+    let s = &ico().0;
+    let mut b = Bvh::build(s);
+    b.set_wide(wide);
+    let rs = rays(100_000);
+    bencher.bench_local(|| rs.iter().filter(|r| b.closest_hit(s, r, Rules::default()).is_some()).count());
+}
+
 /// The assignment's method: solve every triangle's 3×3 system for one ray (on a copy of the
 /// first 81,920 triangles, as the peers' numpy baseline does).
 #[divan::bench(sample_count = 5)]

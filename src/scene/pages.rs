@@ -1,0 +1,37 @@
+//! Large arrays that a query reads at random (the BVH's nodes, its f32 triangles and their
+//! metadata, the f64 vertices) asked to live on 2 MiB pages where the kernel offers
+//! transparent huge pages on request: a million-triangle cast then misses the TLB far less.
+//! Only a hint; without it (or off Linux) the arrays are ordinary allocations.
+
+/// An empty vector with room for `n` values, its memory advised for huge pages before
+/// anything is written to it (pages are chosen when first touched).
+pub fn huge_vec<T>(n: usize) -> Vec<T> {
+    let v: Vec<T> = Vec::with_capacity(n);
+    advise(v.as_ptr().cast(), n * std::mem::size_of::<T>());
+    v
+}
+
+/// A copy of `src` in a [`huge_vec`].
+pub fn huge_copy<T: Copy>(src: &[T]) -> Vec<T> {
+    let mut v = huge_vec(src.len());
+    v.extend_from_slice(src);
+    v
+}
+
+#[cfg(target_os = "linux")]
+fn advise(ptr: *const u8, bytes: usize) {
+    const HUGE: usize = 2 << 20;
+    if bytes < 2 * HUGE {
+        return;
+    }
+    let start = (ptr as usize).next_multiple_of(HUGE);
+    let end = (ptr as usize + bytes) & !(HUGE - 1);
+    if end > start {
+        // SAFETY: the range lies inside an allocation this process owns; MADV_HUGEPAGE only
+        // changes how the kernel backs it, never its contents.
+        unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn advise(_: *const u8, _: usize) {}
