@@ -28,22 +28,112 @@ pub enum BatchFormat {
 /// Parses a rays file: one ray per line, six numbers `ox oy oz dx dy dz` separated by spaces
 /// and/or commas; `#` comments and blank lines are skipped. `name` is used in messages.
 pub fn parse_rays(text: &str, name: &str) -> Result<Vec<Ray>> {
-    let lines: Vec<(usize, &str)> = text.lines().enumerate().collect();
-    let parsed: Vec<std::result::Result<Option<Ray>, Error>> = lines
-        .par_iter()
-        .with_min_len(4096)
-        .map(|(i, line)| {
-            parse_line(line)
-                .map_err(|m| Error::BadInput { location: format!("{name}:{}", i + 1), message: m })
-        })
-        .collect();
-    let mut rays = Vec::with_capacity(parsed.len());
-    for p in parsed {
-        if let Some(r) = p? {
-            rays.push(r);
+    let mut rays = Vec::new();
+    parse_into(text, name, 0, &mut rays)?;
+    Ok(rays)
+}
+
+/// [`parse_rays`] on a stream, read in blocks of a few MiB cut at line ends, so that the
+/// text is never held whole (a million rays are 70 MB of text and 48 MB of rays).
+pub fn read_rays(mut input: impl std::io::Read, name: &str) -> Result<Vec<Ray>> {
+    const BLOCK: usize = 8 << 20;
+    let newlines = |b: &[u8]| b.iter().filter(|&&c| c == b'\n').count();
+    let mut rays = Vec::new();
+    let mut buf: Vec<u8> = Vec::new();
+    let mut lines_before = 0;
+    let mut eof = false;
+    while !eof {
+        let mut filled = buf.len();
+        buf.resize(filled + BLOCK, 0);
+        while filled < buf.len() {
+            match input.read(&mut buf[filled..]) {
+                Ok(0) => {
+                    eof = true;
+                    break;
+                }
+                Ok(n) => filled += n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => {
+                    return Err(Error::BadInput {
+                        location: name.into(),
+                        message: format!("cannot read: {e}"),
+                    });
+                }
+            }
         }
+        buf.truncate(filled);
+        // Whole lines only, until the end; a line longer than a block waits for more.
+        let cut = if eof {
+            buf.len()
+        } else {
+            match buf.iter().rposition(|&b| b == b'\n') {
+                Some(k) => k + 1,
+                None => continue,
+            }
+        };
+        let text = std::str::from_utf8(&buf[..cut]).map_err(|e| Error::BadInput {
+            location: format!("{name}:{}", lines_before + newlines(&buf[..e.valid_up_to()]) + 1),
+            message: "not valid UTF-8".into(),
+        })?;
+        parse_into(text, name, lines_before, &mut rays)?;
+        lines_before += newlines(&buf[..cut]);
+        buf.drain(..cut);
     }
     Ok(rays)
+}
+
+/// Parses `text` (whose first line is line `lines_before + 1` of `name`) onto `rays`.
+fn parse_into(text: &str, name: &str, lines_before: usize, rays: &mut Vec<Ray>) -> Result<()> {
+    // Pieces of about 256 KiB that end at line ends, parsed in parallel; a line's number is
+    // only counted when it is bad.
+    let chunks = line_chunks(text, 256 << 10);
+    let parsed: Vec<std::result::Result<Vec<Ray>, (usize, String)>> = chunks
+        .par_iter()
+        .map(|chunk| {
+            let mut rays = Vec::with_capacity(chunk.len() / 48);
+            for (i, line) in chunk.lines().enumerate() {
+                match parse_line(line) {
+                    Ok(Some(r)) => rays.push(r),
+                    Ok(None) => {}
+                    Err(m) => return Err((i, m)),
+                }
+            }
+            Ok(rays)
+        })
+        .collect();
+    rays.reserve(parsed.iter().map(|p| p.as_ref().map_or(0, Vec::len)).sum());
+    for (k, p) in parsed.into_iter().enumerate() {
+        match p {
+            Ok(part) => rays.extend(part),
+            Err((i, message)) => {
+                let before: usize = chunks[..k].iter().map(|c| c.lines().count()).sum();
+                let line = lines_before + before + i + 1;
+                return Err(Error::BadInput { location: format!("{name}:{line}"), message });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `text` cut into pieces of at least `size` bytes, each but the last ending just after a
+/// `\n` (so no line, and no `\r\n`, is split).
+fn line_chunks(text: &str, size: usize) -> Vec<&str> {
+    let mut out = Vec::with_capacity(text.len() / size + 1);
+    let mut rest = text;
+    while rest.len() > size {
+        match rest.as_bytes()[size..].iter().position(|&b| b == b'\n') {
+            Some(k) => {
+                let (head, tail) = rest.split_at(size + k + 1);
+                out.push(head);
+                rest = tail;
+            }
+            None => break,
+        }
+    }
+    if !rest.is_empty() {
+        out.push(rest);
+    }
+    out
 }
 
 fn parse_line(line: &str) -> std::result::Result<Option<Ray>, String> {
@@ -256,5 +346,56 @@ mod tests {
         assert!(e.contains("direction (0, 0, 0) is zero"), "{e}");
         let e = parse_rays("0 0 5 0 0 nan\n", "r.txt").unwrap_err().to_string();
         assert!(e.contains("not finite"), "{e}");
+    }
+
+    /// A file of many pieces: every ray in order, CRLF and comment lines across piece
+    /// boundaries, and a bad line far in named by its number (the first bad one wins).
+    #[test]
+    fn long_files_parse_in_pieces_with_the_right_line_numbers() {
+        let mut text = String::new();
+        for i in 0..100_000 {
+            match i % 7 {
+                0 => text.push_str("# a comment line\r\n"),
+                1 => text.push('\n'),
+                _ => text.push_str(&format!("{i} 0.5 -2 0 0 1\r\n")),
+            }
+        }
+        assert!(text.len() > 4 * (256 << 10), "several pieces");
+        let rays = parse_rays(&text, "big.txt").unwrap();
+        let expected: Vec<f64> = (0..100_000).filter(|i| i % 7 >= 2).map(|i| i as f64).collect();
+        assert_eq!(rays.iter().map(|r| r.origin.x).collect::<Vec<_>>(), expected);
+        let mut bad = text.clone();
+        bad.push_str("1 2 3\n0 0 0 0 0 0\n");
+        let e = parse_rays(&bad, "big.txt").unwrap_err().to_string();
+        assert!(e.starts_with("big.txt:100001: expected 6 numbers"), "{e}");
+        let e = parse_rays(&format!("{text}{text}x\n"), "big.txt").unwrap_err().to_string();
+        assert!(e.starts_with("big.txt:200001: 'x' is not a number"), "{e}");
+        // Streamed in blocks, with a reader that returns a few bytes at a time: the same.
+        struct Trickle<'a>(&'a [u8]);
+        impl std::io::Read for Trickle<'_> {
+            fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+                let n = out.len().min(self.0.len()).min(70_001);
+                out[..n].copy_from_slice(&self.0[..n]);
+                self.0 = &self.0[n..];
+                Ok(n)
+            }
+        }
+        let big = text.repeat(12);
+        assert!(big.len() > 2 * (8 << 20), "several blocks");
+        let streamed = read_rays(Trickle(big.as_bytes()), "big.txt").unwrap();
+        assert_eq!(streamed.len(), 12 * expected.len());
+        assert_eq!(streamed[..expected.len()], rays[..]);
+        let e = read_rays(Trickle(format!("{big}x\n").as_bytes()), "big.txt").unwrap_err().to_string();
+        assert!(e.starts_with("big.txt:1200001: 'x' is not a number"), "{e}");
+        let mut not_utf8 = big.as_bytes()[..(8 << 20) + 100].to_vec();
+        not_utf8.extend_from_slice(b"1 2 \xff\n");
+        let e = read_rays(Trickle(&not_utf8), "big.txt").unwrap_err().to_string();
+        let line = not_utf8.iter().filter(|&&c| c == b'\n').count();
+        assert_eq!(e, format!("big.txt:{line}: not valid UTF-8"));
+        for size in [1, 3, 17, 1000] {
+            let chunks = line_chunks(&text[..5000], size);
+            assert_eq!(chunks.concat(), &text[..5000]);
+            assert!(chunks[..chunks.len() - 1].iter().all(|c| c.ends_with('\n')));
+        }
     }
 }

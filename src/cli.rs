@@ -2,7 +2,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::DVec3;
@@ -249,6 +249,14 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// Runs `f` in `pool` when there is one, else in rayon's global pool.
+fn within<R: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> R + Send) -> R {
+    match pool {
+        Some(p) => p.install(f),
+        None => f(),
+    }
+}
+
 fn stdout() -> std::io::BufWriter<std::io::StdoutLock<'static>> {
     std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock())
 }
@@ -264,22 +272,31 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
                 return Err(Error::Usage(format!("--format {other}: with --rays use jsonl, csv or summary")));
             }
         };
-        let run = || -> Result<()> {
+        let pool = match args.threads {
+            Some(0) => return Err(Error::Usage("--threads must be at least 1".into())),
+            Some(n) => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| Error::Usage(format!("--threads {n}: {e}")))?,
+            ),
+            None => None,
+        };
+        let pool = pool.as_ref();
+        let read_rays = || -> Result<(Vec<Ray>, Duration)> {
             let t0 = Instant::now();
-            let text = if rays_file == "-" {
-                let mut s = String::new();
-                std::io::Read::read_to_string(&mut std::io::stdin(), &mut s)
-                    .map_err(|e| Error::io("stdin", e))?;
-                s
+            let rays = if rays_file == "-" {
+                batch::read_rays(std::io::stdin().lock(), "stdin")?
             } else {
-                std::fs::read_to_string(rays_file).map_err(|e| Error::BadInput {
+                let file = std::fs::File::open(rays_file).map_err(|e| Error::BadInput {
                     location: rays_file.clone(),
                     message: format!("cannot read: {e}"),
-                })?
+                })?;
+                batch::read_rays(file, rays_file)?
             };
-            let rays = batch::parse_rays(&text, if rays_file == "-" { "stdin" } else { rays_file })?;
-            drop(text);
-            let read = t0.elapsed();
+            Ok((rays, t0.elapsed()))
+        };
+        let open = || -> Result<(Scene, Bvh, Duration, Duration)> {
             let t1 = Instant::now();
             let progress = crate::progress::Progress::start(&args.scene);
             let mut scene = open_scene(&args.scene, opts)?;
@@ -287,20 +304,23 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
             progress.stage(&format!("building the BVH over {} triangles", scene.len()));
             let t2 = Instant::now();
             let bvh = Bvh::build_localized(&mut scene);
-            let build = t2.elapsed();
             progress.finish();
-            let timings = Timings { read, load, build, ..Default::default() };
+            Ok((scene, bvh, load, t2.elapsed()))
+        };
+        // The rays are read and parsed while the scene opens (its BVH conversion runs on one
+        // core); a bad rays file is still the error reported first.
+        // Neither waits inside the pool for the other (a pool of one thread would deadlock).
+        let (rays, opened) = std::thread::scope(|s| {
+            let reader = s.spawn(|| within(pool, read_rays));
+            let opened = within(pool, open);
+            (reader.join().unwrap_or_else(|p| std::panic::resume_unwind(p)), opened)
+        });
+        let (rays, read) = rays?;
+        let (scene, bvh, load, build) = opened?;
+        let timings = Timings { read, load, build, ..Default::default() };
+        return within(pool, || {
             batch::write_results(&mut stdout(), &scene, &bvh, &rays, rules, format, timings)
-        };
-        return match args.threads {
-            Some(0) => Err(Error::Usage("--threads must be at least 1".into())),
-            Some(n) => rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| Error::Usage(format!("--threads {n}: {e}")))?
-                .install(run),
-            None => run(),
-        };
+        });
     }
     let origin = parse_vec3(args.origin.as_deref().unwrap_or_default(), "--origin")?;
     let dir = parse_vec3(args.dir.as_deref().unwrap_or_default(), "--dir")?;

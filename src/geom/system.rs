@@ -299,7 +299,9 @@ impl Failure {
             Failure::Gamma => "the ray passes outside edge ab",
             Failure::Sum => "the ray passes outside edge bc",
             Failure::T => "the triangle is behind the ray's origin",
-            Failure::Unplaceable => "f64 cannot place the point on the triangle (a − r lost the digits that would)",
+            Failure::Unplaceable => {
+                "f64 cannot place the point on the triangle (a − r lost the digits that would)"
+            }
         }
     }
 
