@@ -553,11 +553,20 @@ fn an_unplaceable_point_gets_no_benefit_of_the_doubt() {
     assert!(!system::verdict(&tri, &r).expect("solvable").inside);
     let garbage = Triangle { a: tri.a, b: DVec3::new(0.5, 0.5, 0.5), c: DVec3::new(0.5, 0.5, -0.5) };
     let s = system::solve(&garbage, &r);
-    assert_eq!(s.x.map(|x| [x[0], x[1]]), Some([0.0, 0.0]), "computed β, γ inside, residual {:?}", s.residual);
+    assert_eq!(
+        s.x.map(|x| [x[0], x[1]]),
+        Some([0.0, 0.0]),
+        "computed β, γ inside, residual {:?}",
+        s.residual
+    );
     assert!(!s.hit(true) && !system::verdict(&garbage, &r).expect("solvable").inside);
     // An ordinary near-edge ray keeps its (tiny) tolerance: the cap never tightens those.
     let near = ray([0.0, 0.0, 0.0], [1e-17, 0.5, 0.25]);
-    let tri2 = Triangle { a: DVec3::new(0.0, 1.0, -1.0), b: DVec3::new(0.0, 1.0, 1.0), c: DVec3::new(2.0, 1.0, 1.0) };
+    let tri2 = Triangle {
+        a: DVec3::new(0.0, 1.0, -1.0),
+        b: DVec3::new(0.0, 1.0, 1.0),
+        c: DVec3::new(2.0, 1.0, 1.0),
+    };
     let s2 = system::solve(&tri2, &near);
     let c2 = s2.conditions.expect("conditions");
     assert!(c2.beta.tolerance < 1e-12 && c2.gamma.tolerance < 1e-12, "{c2:?}");
@@ -573,7 +582,11 @@ fn the_cheap_verdict_decides_as_the_full_solve() {
     for k in 0..60_000 {
         let size = 10f64.powf(rng.f64() * 8.0 - 4.0);
         let c = rng.vec_signed() * size * 10.0;
-        let tri = Triangle::new(c + rng.vec_signed() * size, c + rng.vec_signed() * size, c + rng.vec_signed() * size);
+        let tri = Triangle::new(
+            c + rng.vec_signed() * size,
+            c + rng.vec_signed() * size,
+            c + rng.vec_signed() * size,
+        );
         // Aim at a point on or near the triangle (barycentrics slightly outside [0, 1] too).
         let (u, v) = (rng.f64() * 1.2 - 0.1, rng.f64() * 1.2 - 0.1);
         let target = tri.point(u, v);
@@ -592,7 +605,13 @@ fn the_cheap_verdict_decides_as_the_full_solve() {
             (Some(x), Some(c), Some(v)) => {
                 assert_eq!(v.x, x, "{tri:?} {r:?}");
                 assert_eq!((v.inside, v.t_holds), (c.inside(), c.t.holds), "{tri:?} {r:?}: {c:?}");
-                counts[if c.inside() { 0 } else if c.unplaceable() { 1 } else { 2 }] += 1;
+                counts[if c.inside() {
+                    0
+                } else if c.unplaceable() {
+                    1
+                } else {
+                    2
+                }] += 1;
             }
             (None, _, None) => {}
             other => panic!("{tri:?} {r:?}: solve and verdict disagree on solvability: {other:?}"),

@@ -51,7 +51,7 @@ for t in 1 "$(nproc)"; do
   "$bin" cast "$glb" --rays "$peers/$rays" --threads "$t" --format summary > "$out/trisect.summary.t$t.txt" 2>/dev/null
 done
 /usr/bin/time -v "$bin" cast "$glb" --rays "$peers/$rays" --format summary 2> "$out/trisect.time-v.txt" >/dev/null
-hyperfine --warmup 1 --runs 10 --export-json "$out/read-bytes.json" "cat $glb > /dev/null" >/dev/null
+hyperfine -N --warmup 1 --runs 10 --export-json "$out/read-bytes.json" "cat $glb" >/dev/null
 
 python3 - "$out" <<'EOF'
 import json, os, re, sys
@@ -74,7 +74,7 @@ print(f"| what (1,310,720 triangles, 1M incoherent rays) | trisect | peer | rati
 print("|---|---:|---:|---:|")
 print(f"| load .glb → world triangles (ms) | {b['load_ms']:.0f} | numpy reader {e_load:.0f} | {e_load / b['load_ms']:.1f}× faster |")
 rb = json.load(open(f"{d}/read-bytes.json"))["results"][0]["median"] * 1e3
-print(f"| reading the file's bytes once (ms) | {rb:.0f} | | load is {b['load_ms'] / rb:.1f}× a read |")
+print(f"| reading the file's bytes once, page cache (ms) | {rb:.1f} | | load is {b['load_ms'] / rb:.0f}× a read |")
 print(f"| BVH build, all cores (ms) | {b['build_ms']:.0f} | embreex {e_build:.0f} (setup + commit) | {e_build / b['build_ms']:.2f} |")
 print(f"| closest hit, one core (Mrays/s) | {1e3 / a['cast_ms']:.2f} | embreex {e_st:.2f} | {1e3 / a['cast_ms'] / e_st:.2f} |")
 print(f"| closest hit, {n} cores (Mrays/s) | {1e3 / b['cast_ms']:.2f} | embreex {e_mt:.2f} | {1e3 / b['cast_ms'] / e_mt:.2f} |")
