@@ -28,14 +28,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8], overwrite: bool) -> std::io::Resu
         if overwrite {
             std::fs::rename(&tmp, path)
         } else {
-            std::fs::hard_link(&tmp, path).map_err(|e| {
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    std::io::Error::new(e.kind(), "the file exists (add ! to overwrite)")
-                } else {
-                    e
-                }
-            })?;
-            std::fs::remove_file(&tmp)
+            let exists = |kind| std::io::Error::new(kind, "the file exists (add ! to overwrite)");
+            match std::fs::hard_link(&tmp, path) {
+                Ok(()) => std::fs::remove_file(&tmp),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(exists(e.kind())),
+                // A file system without hard links (FAT, some network mounts): check, then
+                // rename — no longer atomic against a file appearing in between.
+                Err(_) if path.symlink_metadata().is_ok() => Err(exists(std::io::ErrorKind::AlreadyExists)),
+                Err(_) => std::fs::rename(&tmp, path),
+            }
         }
     })();
     if result.is_err() {

@@ -326,6 +326,11 @@ pub fn system_json(s: &Solution) -> Value {
         Status::Singular(why) => ("singular", Value::String(singular_key(why).into()), Value::Null),
     };
     let x = s.x.map(|x| x.map(json_num));
+    // κ∞ of A with unit columns; for a singular system the estimate the walkthrough shows
+    // beside its stop (null only when that is infinite).
+    let k =
+        if s.condition.is_finite() { s.condition } else { crate::geom::system::condition_number(&s.system) };
+    let condition = if k.is_finite() { json_num(k) } else { Value::Null };
     json!({
         "A": rows,
         "b": s.system.b.iter().map(|v| json_num(*v)).collect::<Vec<_>>(),
@@ -339,7 +344,7 @@ pub fn system_json(s: &Solution) -> Value {
         "status": status,
         "reason": reason,
         "digits_lost": digits,
-        "condition": if s.condition.is_finite() { json_num(s.condition) } else { Value::Null },
+        "condition": condition,
         "residual": s.residual.map(json_num).unwrap_or(Value::Null),
     })
 }

@@ -115,7 +115,7 @@ pub fn walkthrough() -> Vec<Binding> {
             ch('P'),
             A::CyclePrecision,
             "Walkthrough",
-            "decimal places 2 / 4 / 6 / 8 / 10 / 12 / 15 (:precision N for any from 0 to 17)",
+            "decimal places 2 / 4 / 6 / 8 / 10 / 12 / 15 (:precision N: 0 to 17)",
         ),
         b(ch('}'), A::Scroll(3), "Walkthrough", "scroll a long page down / up"),
         b(ch('{'), A::Scroll(-3), "Walkthrough", "scroll a long page down / up"),

@@ -81,6 +81,8 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
             Rect { x: inner.x + half, width: inner.width - half, ..inner },
         );
     } else {
+        // Never past the end of the page: the last line stays at the bottom.
+        let scroll = scroll.min(lines.len().saturating_sub(inner.height as usize));
         frame.render_widget(Paragraph::new(lines).scroll((scroll.min(u16::MAX as usize) as u16, 0)), inner);
     }
 }
@@ -254,7 +256,7 @@ pub fn help_lines(th: &Theme) -> Vec<Line<'static>> {
         out.push(Line::from(Span::styled(name.to_string(), th.heading)));
         for (keys, help) in rows {
             out.push(Line::from(vec![
-                Span::styled(format!("  {keys:<22}"), th.key),
+                Span::styled(format!("  {keys:<22} "), th.key),
                 Span::styled(help.to_string(), th.text),
             ]));
         }
@@ -263,7 +265,7 @@ pub fn help_lines(th: &Theme) -> Vec<Line<'static>> {
     out.push(Line::from(Span::styled("Commands (type : then Enter)", th.heading)));
     for (syntax, what) in COMMANDS {
         out.push(Line::from(vec![
-            Span::styled(format!("  {syntax:<34}"), th.key),
+            Span::styled(format!("  {syntax:<34} "), th.key),
             Span::styled(what.to_string(), th.text),
         ]));
     }
