@@ -171,6 +171,7 @@ pub fn state_json(app: &App) -> serde_json::Value {
         closest: app.hit,
         focus: app.focus,
         solution: app.solution.clone(),
+        hidden: app.focus_hidden(),
     };
     let mut v = report.to_json(&app.scene);
     let cam = app.view_camera();

@@ -28,6 +28,9 @@ pub struct CastReport {
     pub focus: Option<usize>,
     /// Its system, solved with steps.
     pub solution: Option<Solution>,
+    /// The focus triangle's node is hidden in the viewer: the ray passes through it, so
+    /// whatever its system says it is not hit.
+    pub hidden: bool,
 }
 
 impl CastReport {
@@ -37,12 +40,12 @@ impl CastReport {
         let closest = bvh.closest_hit(scene, &ray, rules);
         let focus = triangle.or(closest.map(|h| h.triangle)).or((scene.len() == 1).then_some(0));
         let solution = focus.map(|i| system::solve(&scene.triangle(i), &ray));
-        CastReport { ray, rules, closest, focus, solution }
+        CastReport { ray, rules, closest, focus, solution, hidden: false }
     }
 
     /// The focus triangle is hit under the rules.
     pub fn hit(&self) -> bool {
-        self.solution.as_ref().is_some_and(|s| s.hit(self.rules.assignment))
+        !self.hidden && self.solution.as_ref().is_some_and(|s| s.hit(self.rules.assignment))
     }
 
     /// The JSON object of SPEC §2.
@@ -57,7 +60,7 @@ impl CastReport {
                     .map(|(p, q)| (json_vec(p), json_vec(q)))
                     .unwrap_or((Value::Null, Value::Null)),
                 Value::Array(s.steps.iter().map(step_json).collect()),
-                Value::String(verdict_line(s, self.rules)),
+                Value::String(self.verdict(s)),
             ),
             None => (
                 Value::Null,
@@ -68,14 +71,12 @@ impl CastReport {
             ),
         };
         let (point, point_barycentric) = point;
-        let occluded_by = match (self.closest, self.focus) {
-            (Some(h), Some(f)) if h.triangle != f && self.hit() => json_num(h.triangle as f64),
-            _ => Value::Null,
-        };
+        let occluded_by = self.occluded_by().map(Value::from).unwrap_or(Value::Null);
         json!({
             "ray": {"origin": json_vec(self.ray.origin), "direction": json_vec(self.ray.dir)},
             "rules": if self.rules.assignment { "assignment" } else { "standard" },
             "hit": self.hit(),
+            "focus_hidden": self.hidden,
             "triangle": triangle,
             "system": system,
             "conditions": conditions,
@@ -86,6 +87,23 @@ impl CastReport {
             "verdict": verdict,
             "steps": steps,
         })
+    }
+
+    /// The closest hit, when the focus triangle is hit too but lies behind it.
+    pub fn occluded_by(&self) -> Option<usize> {
+        match (self.closest, self.focus) {
+            (Some(h), Some(f)) if h.triangle != f && self.hit() => Some(h.triangle),
+            _ => None,
+        }
+    }
+
+    /// [`verdict_line`], or why a hidden triangle is not hit.
+    pub fn verdict(&self, s: &Solution) -> String {
+        if self.hidden {
+            "MISS — the triangle's node is hidden: the ray passes through it".into()
+        } else {
+            verdict_line(s, self.rules)
+        }
     }
 
     /// The human-readable report.
@@ -118,7 +136,10 @@ impl CastReport {
             push(&mut out, "result     MISS".into());
             return out;
         };
-        push(&mut out, format!("result     {}", verdict_line(s, self.rules)));
+        push(&mut out, format!("result     {}", self.verdict(s)));
+        if let Some(k) = self.occluded_by() {
+            push(&mut out, format!("in front   triangle {k}, the closest hit, hides this one"));
+        }
         push(&mut out, format!("triangle   {}", origin_line(scene, f)));
         let t = scene.triangle(f);
         for (name, v) in [("a", t.a), ("b", t.b), ("c", t.c)] {

@@ -621,3 +621,30 @@ fn inspect_json_has_what_the_panel_shows() {
         }
     }
 }
+
+/// Hiding the node of the triangle the ray hits: the triangle stays the focus ("last
+/// focus"), but it is not hit — the panel, the status line, the JSON state and an export say
+/// the ray passes through it, while its conditions still show what its system alone says.
+#[test]
+fn a_hidden_focus_triangle_is_not_a_hit() {
+    let Some(mut app) = corpus(CAMERAS, (120, 40)) else { return };
+    assert!(app.is_hit(), "the camera sample's start ray hits");
+    let focus = app.focus.expect("a focus");
+    let node = app.scene.origin(focus).node;
+    run(&mut app, &format!("hide {node}"));
+    assert_no_error(&app, ":hide");
+    assert_eq!(app.focus, Some(focus), "the focus stays");
+    assert!(app.focus_hidden() && !app.is_hit());
+    assert!(app.solution.as_ref().unwrap().hit(false), "its system alone still says hit");
+    let text = trisect::headless::buffer_text(&draw(&app));
+    assert!(text.contains(&format!("node {node} is hidden: the ray passes through")), "{text}");
+    let status = text.lines().rev().nth(1).unwrap_or_default();
+    assert!(!status.contains("HIT") && status.contains("MISS"), "status line: {status}");
+    let j = trisect::headless::state_json(&app);
+    assert_eq!((j["hit"].as_bool(), j["focus_hidden"].as_bool()), (Some(false), Some(true)));
+    assert!(j["verdict"].as_str().unwrap().contains("hidden"), "{}", j["verdict"]);
+    // Shown again, it is the hit again.
+    run(&mut app, "show all");
+    assert!(!app.focus_hidden() && app.is_hit());
+    assert_eq!(trisect::headless::state_json(&app)["hit"].as_bool(), Some(true));
+}

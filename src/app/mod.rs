@@ -266,7 +266,12 @@ impl App {
 
     /// The focus solution is a hit under the current rules.
     pub fn is_hit(&self) -> bool {
-        self.solution.as_ref().is_some_and(|s| s.hit(self.rules.assignment))
+        !self.focus_hidden() && self.solution.as_ref().is_some_and(|s| s.hit(self.rules.assignment))
+    }
+
+    /// The focus triangle belongs to a hidden node: the ray passes through it.
+    pub fn focus_hidden(&self) -> bool {
+        self.focus.is_some_and(|f| self.nav.mask.as_ref().is_some_and(|m| m.contains(f)))
     }
 }
 

@@ -159,11 +159,17 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
             out.push(Line::from(spans));
         }
     }
-    let hit = c.hit(rules);
+    let hidden = app.focus_hidden();
+    let hit = c.hit(rules) && !hidden;
     out.push(Line::default());
     let st = if hit { th.good } else { th.bad };
     out.extend(banner(hit).iter().map(|r| Line::from(Span::styled(r.to_string(), st))));
     let explain = match c.first_failure(rules) {
+        _ if hidden => format!(
+            "node {} is hidden: the ray passes through this triangle{}",
+            o.node,
+            if c.hit(rules) { " (its system alone says hit)" } else { "" }
+        ),
         Some(fail) => format!("{}: {}", fail.inequality(), fail.meaning()),
         None if rules && !c.t.holds => "inside, but t < 0: behind the origin (a real ray misses)".to_string(),
         None => format!("at {}", v3(app.ray.at(x[2]))),

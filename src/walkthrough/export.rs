@@ -7,7 +7,7 @@ use super::text::{NumFmt, tex_num};
 use super::{Block, Mark, Page, build, text};
 use crate::app::App;
 use crate::fmt::vec_short;
-use crate::report::{CastReport, verdict_line};
+use crate::report::CastReport;
 use crate::scene::Scene;
 
 /// The walkthrough of a report as a document: its header lines, the main pages
@@ -40,7 +40,7 @@ fn doc(scene: &Scene, report: &CastReport, fmt: NumFmt) -> Doc {
                 vec_short(tri.b),
                 vec_short(tri.c)
             ));
-            header.push(format!("Verdict: {}", verdict_line(s, report.rules)));
+            header.push(format!("Verdict: {}", report.verdict(s)));
             let main = build(&tri, &report.ray, s, report.rules, fmt, false);
             let shown = fmt.with_exact(fmt.exact && main.exact_unavailable.is_none());
             header.push(match (&main.exact_unavailable, fmt.exact) {
@@ -378,6 +378,7 @@ pub fn export_to_file(app: &App, path: &str, force: bool) -> Result<String, Stri
         closest: app.hit,
         focus: app.focus,
         solution: app.solution.clone(),
+        hidden: app.focus_hidden(),
     };
     let fmt = app
         .walkthrough
