@@ -68,6 +68,12 @@ pub fn read_rays(mut input: impl std::io::Read, name: &str) -> Result<Vec<Ray>> 
         } else {
             match buf.iter().rposition(|&b| b == b'\n') {
                 Some(k) => k + 1,
+                None if buf.len() > 1 << 20 => {
+                    return Err(Error::BadInput {
+                        location: format!("{name}:{}", lines_before + 1),
+                        message: "a line longer than 1 MiB: not a rays file".into(),
+                    });
+                }
                 None => continue,
             }
         };

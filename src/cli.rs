@@ -17,7 +17,7 @@ use crate::scene::{self, Bvh, LoadOptions, Scene};
 
 /// trisect: aim a ray at a glTF scene and see the 3×3 system that decides the hit.
 #[derive(Debug, Parser)]
-#[command(name = "trisect", version, about, args_conflicts_with_subcommands = true)]
+#[command(name = "trisect", version, about, subcommand_precedence_over_arg = true)]
 pub struct Cli {
     /// A .gltf or .glb file to open in the interactive viewer; none opens the built-in
     /// assignment scene (@assignment).

@@ -542,3 +542,33 @@ fn help_and_version_exit_zero() {
     assert!(ok(&["--version"]).stdout.starts_with("trisect "));
     assert!(ok(&["cast", "--help"]).stdout.contains("--rays"));
 }
+
+/// The options every command shares may come before the command too, as the README shows.
+#[test]
+fn shared_options_go_before_or_after_the_command() {
+    let uri = fixture("uri_parent.gltf");
+    let uri = uri.to_str().unwrap();
+    assert!(fails(&["inspect", uri], None, 1).contains("outside"));
+    for args in [["--allow-outside-uris", "inspect", uri], ["inspect", "--allow-outside-uris", uri]] {
+        assert!(ok(&args).stdout.contains("triangles"), "{args:?}");
+    }
+    let Some(dir) = common::samples_dir() else { return };
+    let multi = dir.join("MultipleScenes/glTF/MultipleScenes.gltf");
+    let multi = multi.to_str().unwrap();
+    let a = json(&ok(&["--scene", "0", "inspect", multi, "--format", "json"]));
+    let b = json(&ok(&["inspect", multi, "--scene", "0", "--format", "json"]));
+    assert_eq!((a["scene"].as_u64(), b["scene"].as_u64()), (Some(0), Some(0)));
+    assert_ne!(json(&ok(&["inspect", multi, "--format", "json"]))["scene"].as_u64(), Some(0));
+}
+
+/// A rays "file" that never ends a line (here 9 MiB of zero bytes) is refused once a line
+/// passes 1 MiB, instead of being read on without bound.
+#[test]
+fn a_rays_file_without_line_ends_is_refused() {
+    let dir = scratch("cli-no-newlines");
+    let path = dir.join("zeros.rays");
+    std::fs::write(&path, vec![0u8; 9 << 20]).unwrap();
+    let e = fails(&["cast", "@assignment", "--rays", path.to_str().unwrap()], None, 2);
+    assert!(e.ends_with(":1: a line longer than 1 MiB: not a rays file"), "{e}");
+    let _ = std::fs::remove_dir_all(dir);
+}
