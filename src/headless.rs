@@ -513,11 +513,26 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
         return Err(Error::Usage("--check: no snapshot files found".into()));
     }
     let mut failed = Vec::new();
+    let mut broken = 0;
     for f in &files {
         let name = f.display().to_string();
-        let text = std::fs::read_to_string(f).map_err(|e| Error::io(&name, e))?;
-        let snap = Snapshot::parse(&text, &name)?;
-        let actual = run(&snap.run, opts)?;
+        let result = (|| -> Result<(Snapshot, String)> {
+            let text = std::fs::read_to_string(f).map_err(|e| Error::io(&name, e))?;
+            let snap = Snapshot::parse(&text, &name)?;
+            let actual = run(&snap.run, opts)?;
+            Ok((snap, actual))
+        })();
+        // One snapshot that cannot run (its scene moved, say) does not stop the others.
+        let (snap, actual) = match result {
+            Ok(r) => r,
+            Err(e) if files.len() == 1 => return Err(e),
+            Err(e) => {
+                eprintln!("ERROR   {name}: {e}");
+                failed.push(name);
+                broken += 1;
+                continue;
+            }
+        };
         if actual == snap.output {
             if files.len() > 1 {
                 eprintln!("ok      {name}");
@@ -530,16 +545,17 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
     }
     if files.len() > 1 || !failed.is_empty() {
         eprintln!(
-            "checked {} snapshots: {} ok, {} differ",
+            "checked {} snapshots: {} ok, {} differ, {broken} could not run",
             files.len(),
             files.len() - failed.len(),
-            failed.len()
+            failed.len() - broken
         );
     }
     if failed.is_empty() {
         Ok(())
     } else {
-        Err(Error::CheckFailed(format!("snapshot differs: {}", failed.join(", "))))
+        let what = if broken == 0 { "snapshot differs" } else { "snapshots differ or could not run" };
+        Err(Error::CheckFailed(format!("{what}: {}", failed.join(", "))))
     }
 }
 

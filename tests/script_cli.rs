@@ -103,6 +103,18 @@ fn snapshots_record_check_and_diff() {
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    // A snapshot that cannot run (its scene is gone) is reported and the others still run.
+    let moved = snaps.join("moved.snap");
+    let text = std::fs::read_to_string(&a).unwrap().replace("# scene: @assignment", "# scene: gone.glb");
+    std::fs::write(&moved, text).unwrap();
+    let r = trisect(&["script", "--check", snaps.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(
+        r.stderr.contains("ERROR") && r.stderr.contains("moved.snap") && r.stderr.contains("gone.glb"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("checked 3 snapshots: 1 ok, 1 differ, 1 could not run"), "{}", r.stderr);
 }
 
 #[test]
