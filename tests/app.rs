@@ -319,3 +319,53 @@ fn the_readme_lists_every_key() {
         assert!(readme.contains(&key), "README.md does not mention {key} ({})", b.help);
     }
 }
+
+/// The walkthrough's method and steps, and the focus along the ray, are reachable by
+/// commands as by keys, with the same effect.
+#[test]
+fn walkthrough_and_along_ray_keys_have_commands() {
+    let mut by_key = assignment((120, 40));
+    let mut by_cmd = assignment((120, 40));
+    update(&mut by_key, Action::ToggleWalkthrough);
+    run(&mut by_cmd, "walk on");
+    update(&mut by_key, Action::ToggleMethod);
+    run(&mut by_cmd, "method cramer");
+    run(&mut by_cmd, "method cramer"); // setting, not toggling
+    let w = |a: &App| a.walkthrough.as_ref().map(|w| (w.cramer, w.index));
+    assert_eq!(w(&by_key), w(&by_cmd));
+    assert_eq!(w(&by_cmd).map(|w| w.0), Some(true));
+    update(&mut by_key, Action::WalkJump(true));
+    run(&mut by_cmd, "page last");
+    assert_eq!(w(&by_key), w(&by_cmd));
+    assert!(w(&by_cmd).unwrap().1 > 0);
+    update(&mut by_key, Action::WalkStep(-1));
+    run(&mut by_cmd, "page prev");
+    assert_eq!(w(&by_key), w(&by_cmd));
+    run(&mut by_cmd, "page first");
+    assert_eq!(w(&by_cmd).map(|w| w.1), Some(0));
+    run(&mut by_cmd, "method elimination");
+    assert_eq!(w(&by_cmd).map(|w| w.0), Some(false));
+    run(&mut by_cmd, "page sideways");
+    assert!(by_cmd.message.as_ref().is_some_and(|m| m.error && m.text.contains(":page takes")));
+    // Along the ray (a cube seen through two faces): Tab and :along next agree.
+    let cube = scene::load("scenes/cube.glb", &Default::default()).unwrap();
+    let new = |s: &scene::Scene| {
+        App::new(
+            s.clone(),
+            Bvh::build(s),
+            false,
+            AppOptions { size: (100, 30), color: ColorMode::TrueColor, clock: false },
+        )
+    };
+    let (mut a, mut b) = (new(&cube), new(&cube));
+    for app in [&mut a, &mut b] {
+        run(app, "ray 0.1,0.2,5 0,0,-1");
+    }
+    let first = a.focus;
+    update(&mut a, Action::CycleAlongRay(1));
+    run(&mut b, "along next");
+    assert_eq!(a.focus, b.focus);
+    assert_ne!(a.focus, first, "the next triangle along the ray is another one");
+    run(&mut b, "along prev");
+    assert_eq!(b.focus, first);
+}

@@ -43,6 +43,8 @@ pub enum Setting {
     Fractions,
     /// The scene panel (node tree).
     ScenePanel,
+    /// Cramer's rule instead of elimination in the walkthrough.
+    Cramer,
 }
 
 fn vec3(s: &str, what: &str) -> Result<DVec3, String> {
@@ -223,6 +225,24 @@ pub fn parse(line: &str) -> Result<Command, String> {
             Ok(Command::Set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?))
         }
         "fractions" => Ok(Command::Set(Setting::Fractions, on_off(args.first().copied(), "fractions")?)),
+        "method" => match args.as_slice() {
+            ["cramer"] => Ok(Command::Set(Setting::Cramer, Some(true))),
+            ["elimination" | "gauss"] => Ok(Command::Set(Setting::Cramer, Some(false))),
+            [] => Ok(Command::Set(Setting::Cramer, None)),
+            _ => Err(":method takes elimination or cramer".into()),
+        },
+        "page" => match args.as_slice() {
+            ["next"] => act(Action::WalkStep(1)),
+            ["prev"] => act(Action::WalkStep(-1)),
+            ["first"] => act(Action::WalkJump(false)),
+            ["last"] => act(Action::WalkJump(true)),
+            _ => Err(":page takes next, prev, first or last".into()),
+        },
+        "along" => match args.as_slice() {
+            ["next"] => act(Action::CycleAlongRay(1)),
+            ["prev"] => act(Action::CycleAlongRay(-1)),
+            _ => Err(":along takes next or prev (the triangles the ray crosses)".into()),
+        },
         "precision" | "prec" => {
             let n = one("precision")?;
             match n.parse::<usize>() {

@@ -513,6 +513,7 @@ fn run_command(app: &mut App, text: &str) {
                 Setting::Walkthrough => app.walkthrough.is_some(),
                 Setting::Fractions => app.walkthrough.as_ref().is_some_and(|w| w.exact),
                 Setting::ScenePanel => app.nav.show,
+                Setting::Cramer => app.walkthrough.as_ref().is_some_and(|w| w.cramer),
             };
             if value.unwrap_or(!current) != current {
                 let action = match setting {
@@ -525,6 +526,7 @@ fn run_command(app: &mut App, text: &str) {
                     Setting::Walkthrough => Action::ToggleWalkthrough,
                     Setting::Fractions => Action::ToggleFractions,
                     Setting::ScenePanel => Action::ToggleScenePanel,
+                    Setting::Cramer => Action::ToggleMethod,
                 };
                 update(app, action);
             } else {
