@@ -518,3 +518,45 @@ fn symlinks_leaving_the_folder_are_refused() {
     }
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// Positions of a type glTF forbids load as the numbers say, each with a warning: 32-bit
+/// integers, and 16-bit integers without KHR_mesh_quantization declared. Declared, no warning.
+#[test]
+fn forbidden_position_types_load_with_a_warning() {
+    use base64::Engine;
+    let gltf = |component: u32, bytes: Vec<u8>, used: &str| {
+        let uri = base64::engine::general_purpose::STANDARD.encode(&bytes);
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},{used}"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+            "accessors":[{{"bufferView":0,"componentType":{component},"count":3,"type":"VEC3"}}],
+            "bufferViews":[{{"buffer":0,"byteLength":{n}}}],
+            "buffers":[{{"byteLength":{n},"uri":"data:application/octet-stream;base64,{uri}"}}]}}"#,
+            n = bytes.len()
+        )
+    };
+    let tri = [0u32, 0, 0, 1, 0, 0, 0, 1, 0];
+    let u32s: Vec<u8> = tri.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let i16s: Vec<u8> = tri.iter().flat_map(|v| (*v as i16).to_le_bytes()).collect();
+    let quant = r#""extensionsUsed":["KHR_mesh_quantization"],"#;
+    for (text, warning) in [
+        (gltf(5125, u32s.clone(), ""), Some("32-bit integer positions are not allowed")),
+        (gltf(5125, u32s, quant), Some("32-bit integer positions are not allowed")),
+        (gltf(5122, i16s.clone(), ""), Some("without KHR_mesh_quantization")),
+        (gltf(5122, i16s, quant), None),
+    ] {
+        let origin = trisect::scene::source::Origin { name: "pos.gltf".into(), dir: None };
+        let s =
+            trisect::scene::load_bytes(origin, text.into_bytes(), &LoadOptions::default()).expect("loads");
+        assert_eq!(s.len(), 1);
+        assert_eq!(s.vertices[1], glam::DVec3::X, "read as the numbers say");
+        match warning {
+            Some(w) => assert!(
+                s.warnings.iter().any(|x| x.contains(w) && x.contains("POSITION")),
+                "{:?}",
+                s.warnings
+            ),
+            None => assert!(s.warnings.is_empty(), "{:?}", s.warnings),
+        }
+    }
+}

@@ -244,6 +244,9 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
                     format!("{here}: {DRACO} ignored; reading the uncompressed fallback"),
                 );
             }
+            if let Some(w) = position_type_warning(&root, pos) {
+                warn_once(&mut warnings, format!("{here}.attributes.POSITION: {w}"));
+            }
             let targets = prim.targets.as_ref().map(|t| t.len()).unwrap_or(0);
             let w = weights.clone().filter(|w| targets > 0 && w.iter().take(targets).any(|v| *v != 0.0));
             uses_morph |= w.is_some();
@@ -475,6 +478,24 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
 fn warn_once(warnings: &mut Vec<String>, w: String) {
     if !warnings.contains(&w) {
         warnings.push(w);
+    }
+}
+
+/// A POSITION accessor of a type glTF does not allow: integers without KHR_mesh_quantization
+/// declared, or 32-bit integers at all. Such files are read as the numbers say, with a
+/// warning, since other viewers may refuse or misread them.
+fn position_type_warning(root: &Root, pos: usize) -> Option<String> {
+    use json::accessor::ComponentType as C;
+    let acc = root.accessors.get(pos)?;
+    let Checked::Valid(t) = &acc.component_type else { return None };
+    let quantized = root.extensions_used.iter().any(|e| e == "KHR_mesh_quantization");
+    match t.0 {
+        C::F32 => None,
+        C::U32 => Some("32-bit integer positions are not allowed by glTF (read as given)".into()),
+        _ if !quantized => {
+            Some("integer positions without KHR_mesh_quantization in extensionsUsed (read as given)".into())
+        }
+        _ => None,
     }
 }
 
