@@ -561,3 +561,36 @@ fn a_resize_storm_ends_at_the_final_size() {
     assert_eq!(code, 0, "{}", p.stderr());
     p.assert_restored("resizes");
 }
+
+/// What goes over the wire (SPEC: over SSH a nudge sends a few KiB at most, nothing is sent
+/// while idle): at 200×60 in true colour, an idle second sends no byte and uses almost no
+/// CPU, turning the ray sends at most 8 KiB, and the idle viewer is quiet again afterwards.
+#[test]
+fn idle_sends_nothing_and_a_nudge_a_few_kib() {
+    let mut p = Pty::spawn((200, 60), &[("COLORTERM", "truecolor")]);
+    p.wait_until_up();
+    // Let the first frame settle, then listen for a second.
+    let quiet = |p: &mut Pty, d: Duration| {
+        let end = Instant::now() + d;
+        let before = p.output.len();
+        while Instant::now() < end {
+            p.pump(Duration::from_millis(50));
+        }
+        p.output.len() - before
+    };
+    quiet(&mut p, Duration::from_millis(300));
+    assert_eq!(quiet(&mut p, Duration::from_secs(1)), 0, "the idle viewer wrote to the terminal");
+    for (key, what) in [(&b"\x1b[D"[..], "<Left>"), (b"\x1b[A", "<Up>"), (b"x", "x")] {
+        let before = p.output.len();
+        p.write(key);
+        quiet(&mut p, Duration::from_millis(400));
+        let sent = p.output.len() - before;
+        assert!(sent > 0 && sent <= 8 << 10, "{what} sent {sent} bytes");
+    }
+    assert_eq!(quiet(&mut p, Duration::from_secs(1)), 0, "idle after the keys");
+    p.write(b"q");
+    let (code, cpu) = p.wait_exit(BOUND, "q");
+    assert_eq!(code, 0, "{}", p.stderr());
+    // Start, three keys and about 3 s of idling: far below a spinning loop's second.
+    assert!(cpu < Duration::from_millis(1500), "the viewer used {cpu:?} of CPU");
+}
