@@ -369,3 +369,23 @@ fn walkthrough_and_along_ray_keys_have_commands() {
     run(&mut b, "along prev");
     assert_eq!(b.focus, first);
 }
+
+/// Aiming redraws only the overlay: the scene's render is kept (the same buffer) while the
+/// ray turns, moves or is set, and made anew when the camera moves or the size changes.
+#[test]
+fn aiming_keeps_the_scene_render_and_the_camera_renews_it() {
+    let mut app = assignment((120, 40));
+    update(&mut app, Action::ToggleAnimation);
+    let render = |a: &App| a.framebuffer.as_ref().map(|(_, fb)| fb.tri.as_ptr() as usize).expect("rendered");
+    let first = render(&app);
+    update(&mut app, Action::Yaw(1.0));
+    update(&mut app, Action::Pitch(1.0));
+    run(&mut app, "ray 0,0,5 0,0,-1");
+    run(&mut app, "origin 0.5,0,5");
+    assert_eq!(render(&app), first, "aiming re-rendered the scene");
+    update(&mut app, Action::Orbit(-15.0, 0.0));
+    let orbited = render(&app);
+    assert_ne!(orbited, first, "the camera moved but the old render is shown");
+    update(&mut app, Action::Resize(100, 30));
+    assert_ne!(render(&app), orbited, "a new size needs a new render");
+}
