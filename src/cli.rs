@@ -234,7 +234,7 @@ pub fn open_with_progress(name: &str, opts: &LoadOptions) -> Result<(Scene, Bvh)
 }
 
 fn load_opts(cli_allow: bool, scene: Option<usize>) -> LoadOptions {
-    LoadOptions { allow_outside_uris: cli_allow, scene }
+    LoadOptions { allow_outside_uris: cli_allow, scene, describe: false }
 }
 
 /// Runs the command line; returns the process exit code.
@@ -356,7 +356,9 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
 }
 
 fn inspect(args: InspectArgs, opts: &LoadOptions) -> Result<()> {
-    let scene = open_scene(&args.scene, opts)?;
+    // Describing a file needs no triangle of it: what cannot be decoded is a warning.
+    let opts = LoadOptions { describe: true, ..*opts };
+    let scene = open_scene(&args.scene, &opts)?;
     let text = match args.format {
         InspectFormat::Text => crate::inspect::to_text(&scene),
         InspectFormat::Json => {

@@ -443,9 +443,6 @@ fn inspect_follows_the_corpus() {
     assert_eq!(j["order"], serde_json::json!([0, 1, 2]));
     assert_eq!((j["nodes"][0]["depth"].as_u64(), j["nodes"][0]["primitives"].as_u64()), (Some(0), Some(1)));
     assert_eq!(j["nodes"][0]["first_triangle"], 0);
-    let draco = dir.join("Box/glTF-Draco/Box.gltf");
-    let e = fails(&["inspect", draco.to_str().unwrap()], None, 1);
-    assert!(e.contains("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported"), "{e}");
 }
 
 #[test]
@@ -571,4 +568,24 @@ fn a_rays_file_without_line_ends_is_refused() {
     let e = fails(&["cast", "@assignment", "--rays", path.to_str().unwrap()], None, 2);
     assert!(e.ends_with(":1: a line longer than 1 MiB: not a rays file"), "{e}");
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// `inspect` describes a Draco-compressed file, with a warning for each primitive it cannot
+/// decode, while `cast` (which needs the triangles) refuses it naming the primitive.
+#[test]
+fn inspect_describes_what_cast_refuses() {
+    let Some(dir) = common::samples_dir() else { return };
+    let draco = dir.join("Box/glTF-Draco/Box.gltf");
+    let draco = draco.to_str().unwrap();
+    let j = json(&ok(&["inspect", draco, "--format", "json"]));
+    let warnings: Vec<&str> = j["warnings"].as_array().unwrap().iter().filter_map(|w| w.as_str()).collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.starts_with("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported")),
+        "{warnings:?}"
+    );
+    assert_eq!(j["triangles"].as_u64(), Some(0));
+    let e = fails(&["cast", draco, "--origin", "0,0,5", "--dir", "0,0,-1"], None, 1);
+    assert!(e.contains("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported"), "{e}");
 }

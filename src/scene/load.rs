@@ -32,6 +32,9 @@ pub struct LoadOptions {
     pub allow_outside_uris: bool,
     /// Show this scene instead of the file's default.
     pub scene: Option<usize>,
+    /// Describe rather than cast (`inspect`): a primitive trisect cannot decode (Draco with
+    /// no fallback) is skipped with a warning instead of refusing the file.
+    pub describe: bool,
 }
 
 /// Loads a scene by name: a built-in (`@assignment`) or a path.
@@ -235,9 +238,15 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
             if prim.extensions.as_ref().is_some_and(|e| e.others.contains_key(DRACO)) {
                 let has_fallback = root.accessors.get(pos).is_some_and(|a| a.buffer_view.is_some());
                 if !has_fallback || root.extensions_required.iter().any(|e| e == DRACO) {
-                    return Err(format!(
-                        "{here}: {DRACO} is not supported (decompress the file first, e.g. `gltf-transform copy in.gltf out.glb`)"
-                    ));
+                    let why = format!(
+                        "{DRACO} is not supported (decompress the file first, e.g. `gltf-transform copy in.gltf out.glb`)"
+                    );
+                    if !opts.describe {
+                        return Err(format!("{here}: {why}"));
+                    }
+                    warn_once(&mut warnings, format!("{here}: {why}: skipped"));
+                    info.skipped = Some(format!("{DRACO}: not decoded"));
+                    continue;
                 }
                 warn_once(
                     &mut warnings,
