@@ -389,3 +389,37 @@ fn aiming_keeps_the_scene_render_and_the_camera_renews_it() {
     update(&mut app, Action::Resize(100, 30));
     assert_ne!(render(&app), orbited, "a new size needs a new render");
 }
+
+/// The ray is drawn green (the assignment's colour): a ray across the view in front of the
+/// triangle colours a run of cells with exactly the ray's colour, along its row; behind the
+/// triangle, it is dimmed where hidden.
+#[test]
+fn the_ray_is_green_across_the_view() {
+    let mut app = assignment((100, 30));
+    update(&mut app, Action::ToggleAnimation);
+    let vp = trisect::app::layout::layout(100, 30, true).viewport;
+    let green = |c: Color| c == Color::Rgb(40, 240, 40);
+    let dim = |c: Color| c == Color::Rgb(20, 105, 20);
+    let count = |app: &App, f: &dyn Fn(Color) -> bool| {
+        let buf = draw(app);
+        let mut rows = std::collections::BTreeSet::new();
+        let mut n = 0;
+        for y in vp.y..vp.bottom() {
+            for x in vp.x..vp.right() {
+                let c = buf.cell((x, y)).unwrap();
+                if f(c.fg) || f(c.bg) {
+                    n += 1;
+                    rows.insert(y);
+                }
+            }
+        }
+        (n, rows.len())
+    };
+    run(&mut app, "ray -3,0.3,2 1,0,0"); // in front of the triangle (z = 1), across the view
+    let (n, rows) = count(&app, &green);
+    assert!(n >= 20 && rows <= 2, "{n} green cells on {rows} rows");
+    assert_eq!(count(&app, &dim).0, 0, "nothing hides a ray in front");
+    run(&mut app, "ray -3,0.3,0 1,0,0"); // behind it: the middle part is hidden
+    let (hidden, _) = count(&app, &dim);
+    assert!(hidden >= 5, "only {hidden} dimmed cells where the triangle hides the ray");
+}

@@ -75,7 +75,9 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
             .position(|l| l.spans.first().is_some_and(|s| s.content.starts_with("β ")))
             .unwrap_or(lines.len());
         let (left, right) = lines.split_at(split.min(lines.len()));
-        frame.render_widget(Paragraph::new(left.to_vec()), Rect { width: half, ..inner });
+        // A column of space between the two, so that a clipped left line never runs into
+        // the right one.
+        frame.render_widget(Paragraph::new(left.to_vec()), Rect { width: half.saturating_sub(1), ..inner });
         frame.render_widget(
             Paragraph::new(right.to_vec()),
             Rect { x: inner.x + half, width: inner.width - half, ..inner },
