@@ -395,7 +395,7 @@ fn gen_scene(args: GenArgs) -> Result<()> {
         e => Error::io(args.out.display(), std::io::Error::other(e.to_string())),
     })?;
     eprintln!(
-        "wrote {}: {} triangles, {} vertices, {} bytes",
+        "wrote {}: {} triangles and {} vertices in its meshes (instances not counted), {} bytes",
         Path::new(&args.out).display(),
         summary.triangles,
         summary.vertices,
