@@ -30,9 +30,9 @@ np.savetxt(sys.argv[1], r, fmt="%.9g")
 EOF
 fi
 
-echo "== peers (embreex, numpy loader): one core, then all"
-$PY peer_bench.py data/ico_1m3.glb --threads 1 --engines embreex --loaders numpy --out "$out/peer.st.json" >/dev/null
-$PY peer_bench.py data/ico_1m3.glb --threads all --engines embreex --loaders numpy --out "$out/peer.mt.json" >/dev/null
+echo "== peers (embreex, trimesh, the numpy loader): one core, then all"
+$PY peer_bench.py data/ico_1m3.glb --threads 1 --engines embreex,trimesh_embree --loaders numpy,trimesh --out "$out/peer.st.json" >/dev/null
+$PY peer_bench.py data/ico_1m3.glb --threads all --engines embreex,trimesh_embree --loaders numpy,trimesh --out "$out/peer.mt.json" >/dev/null
 if [ -f /usr/include/embree3/rtcore.h ]; then
   echo "== native Embree 3"
   cc -O3 -march=native -o native/embree_bench native/embree_bench.c -lembree3 -lpthread -lm
@@ -80,6 +80,10 @@ print(f"| closest hit, one core (Mrays/s) | {1e3 / a['cast_ms']:.2f} | embreex {
 print(f"| closest hit, {n} cores (Mrays/s) | {1e3 / b['cast_ms']:.2f} | embreex {e_mt:.2f} | {1e3 / b['cast_ms'] / e_mt:.2f} |")
 print(f"| end to end, {n} cores (s): trisect reads rays text + writes JSONL | {wall(n):.2f} | embreex load+build+cast {e2e(mt):.2f} | {e2e(mt) / wall(n):.2f} |")
 print(f"| end to end, one core (s) | {wall(1):.2f} | embreex {e2e(st):.2f} | {e2e(st) / wall(1):.2f} |")
+t2e = lambda r: r["load"]["trimesh"]["median_s"] + r["build"]["trimesh_embree"]["median_s"] + r["rays"]["trimesh_embree"]["incoherent"]["median_s"]
+t_mt = mt["rays"]["trimesh_embree"]["incoherent"]["rays_per_s"] / 1e6
+print(f"| closest hit, {n} cores, vs Embree through trimesh (Mrays/s) | {1e3 / b['cast_ms']:.2f} | trimesh {t_mt:.2f} | {1e3 / b['cast_ms'] / t_mt:.2f} |")
+print(f"| end to end, {n} cores, vs trimesh load+build+cast (s) | {wall(n):.2f} | trimesh {t2e(mt):.2f} | {t2e(mt) / wall(n):.2f} |")
 print(f"| peak RSS of a {n}-core cast (MiB, /usr/bin/time -v) | {int(rss) / 1024:.0f} ({int(rss) * 1024 / tris:.0f} B/tri) | | |")
 p = f"{d}/native.jsonl"
 if os.path.exists(p):
