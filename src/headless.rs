@@ -16,7 +16,6 @@ use crate::driver::{self, Event, EventSource};
 use crate::error::{Error, Result};
 use crate::input::{self, ScriptItem};
 use crate::render::ColorMode;
-use crate::report::CastReport;
 use crate::scene::LoadOptions;
 
 /// `trisect script`.
@@ -165,14 +164,7 @@ fn frame(buf: &Buffer, app: &App, format: ScriptFormat, n: usize) -> String {
 
 /// The state at a dump: `cast --format json`'s object plus the camera and the view.
 pub fn state_json(app: &App) -> serde_json::Value {
-    let report = CastReport {
-        ray: app.ray,
-        rules: app.rules,
-        closest: app.hit,
-        focus: app.focus,
-        solution: app.solution.clone(),
-        hidden: app.focus_hidden(),
-    };
+    let report = app.report();
     let mut v = report.to_json(&app.scene);
     let cam = app.view_camera();
     let fov = match cam.projection {

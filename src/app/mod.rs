@@ -269,6 +269,18 @@ impl App {
         !self.focus_hidden() && self.solution.as_ref().is_some_and(|s| s.hit(self.rules.assignment))
     }
 
+    /// What `cast` would report for the current ray and focus (for JSON dumps and exports).
+    pub fn report(&self) -> crate::report::CastReport {
+        crate::report::CastReport {
+            ray: self.ray,
+            rules: self.rules,
+            closest: self.hit,
+            focus: self.focus,
+            solution: self.solution.clone(),
+            hidden: self.focus_hidden(),
+        }
+    }
+
     /// The focus triangle belongs to a hidden node: the ray passes through it.
     pub fn focus_hidden(&self) -> bool {
         self.focus.is_some_and(|f| self.nav.mask.as_ref().is_some_and(|m| m.contains(f)))

@@ -372,14 +372,7 @@ fn tex_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
 pub fn export_to_file(app: &App, path: &str, force: bool) -> Result<String, String> {
     let p = Path::new(path);
     let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let report = CastReport {
-        ray: app.ray,
-        rules: app.rules,
-        closest: app.hit,
-        focus: app.focus,
-        solution: app.solution.clone(),
-        hidden: app.focus_hidden(),
-    };
+    let report = app.report();
     let fmt = app
         .walkthrough
         .as_ref()
