@@ -519,7 +519,7 @@ pub fn gltf_camera(app: &App, pose: &CameraPose) -> Camera {
 fn projection_text(p: &CameraProjection) -> String {
     match p {
         CameraProjection::Perspective { yfov, .. } => {
-            format!("perspective {}°", crate::fmt::short(yfov.to_degrees()))
+            format!("perspective {:.1}°", yfov.to_degrees())
         }
         CameraProjection::Orthographic { ymag, .. } => {
             format!("orthographic ymag {}", crate::fmt::short(*ymag))
