@@ -583,23 +583,29 @@ fn mesh_infos(root: &Root) -> Vec<MeshInfo> {
                         .map(|(k, v)| (semantic_name(k), type_label(root, v.value())))
                         .collect();
                     attributes.sort();
+                    let vertices =
+                        pos.and_then(|i| root.accessors.get(i)).map(|a| a.count.0 as usize).unwrap_or(0);
+                    let indices =
+                        p.indices.and_then(|i| root.accessors.get(i.value())).map(|a| a.count.0 as usize);
+                    // What the mode makes of the counts; replaced by the real count for the
+                    // primitives of the scene shown (a mesh outside it keeps this).
+                    let n = indices.unwrap_or(vertices);
+                    let triangles = match p.mode {
+                        Checked::Valid(Mode::Triangles) => n / 3,
+                        Checked::Valid(Mode::TriangleStrip | Mode::TriangleFan) => n.saturating_sub(2),
+                        _ => 0,
+                    };
                     PrimitiveInfo {
                         mode: mode_name(&p.mode),
-                        vertices: pos
-                            .and_then(|i| root.accessors.get(i))
-                            .map(|a| a.count.0 as usize)
-                            .unwrap_or(0),
-                        indices: p
-                            .indices
-                            .and_then(|i| root.accessors.get(i.value()))
-                            .map(|a| a.count.0 as usize),
+                        vertices,
+                        indices,
                         index_type: p
                             .indices
                             .and_then(|i| accessor::layout(root, i.value()).ok())
                             .map(|l| l.type_name()),
                         attributes,
                         targets: p.targets.as_ref().map(|t| t.len()).unwrap_or(0),
-                        triangles: 0,
+                        triangles,
                         skipped: None,
                     }
                 })
