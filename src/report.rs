@@ -186,7 +186,7 @@ impl CastReport {
                 let note = if !cond.holds && failure != Failure::T && c.unplaceable() {
                     format!(
                         "  unplaceable: β and γ are known only to within {} (more than {} of the triangle)",
-                        short(c.beta.tolerance.max(c.gamma.tolerance)),
+                        short(c.placement_error()),
                         short(crate::geom::system::PLACEABLE_BOUND)
                     )
                 } else if !cond.holds {

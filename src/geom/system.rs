@@ -243,7 +243,14 @@ impl Conditions {
     /// The rounding error bound of β or γ exceeds [`PLACEABLE_BOUND`]: the system cannot
     /// place the point, and the three barycentric conditions fail.
     pub fn unplaceable(&self) -> bool {
-        !(self.beta.tolerance <= PLACEABLE_BOUND && self.gamma.tolerance <= PLACEABLE_BOUND)
+        // Tolerances are never NaN (a non-finite bound is stored as infinity).
+        self.placement_error() > PLACEABLE_BOUND
+    }
+
+    /// The larger rounding error bound of β and γ: how precisely the point is placed on the
+    /// triangle (in units of the triangle).
+    pub fn placement_error(&self) -> f64 {
+        self.beta.tolerance.max(self.gamma.tolerance)
     }
 
     /// The first condition that fails, in the order β, γ, β+γ, t (t skipped under assignment
@@ -561,17 +568,21 @@ pub fn verdict(tri: &Triangle, ray: &Ray) -> Option<Verdict> {
 #[inline]
 fn placeable_without_bounds(sys: &System, x: &[f64; 3], det: f64, col_norms: &[f64; 3]) -> bool {
     let det_rel = (det / col_norms[0] / col_norms[1] / col_norms[2]).abs();
-    let w = (0..3)
-        .map(|i| {
-            sys.a[i][0].abs() * x[0].abs()
-                + sys.a[i][1].abs() * x[1].abs()
-                + sys.a[i][2].abs() * x[2].abs()
-                + sys.b[i].abs()
-        })
-        .fold(0.0, f64::max);
+    let w = magnitudes(sys, x).into_iter().fold(0.0, f64::max);
     let edge = col_norms[0].min(col_norms[1]);
     // Written so that NaN or an overflow fails the test.
     TOLERANCE_FACTOR * 6.0 * w <= 0.5 * PLACEABLE_BOUND * det_rel * edge
+}
+
+/// w = |A||x̂| + |b|, row by row: the magnitudes the rounding of A·x = b is relative to, in
+/// the units of b.
+fn magnitudes(sys: &System, x: &[f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| {
+        sys.a[i][0].abs() * x[0].abs()
+            + sys.a[i][1].abs() * x[1].abs()
+            + sys.a[i][2].abs() * x[2].abs()
+            + sys.b[i].abs()
+    })
 }
 
 /// The relative determinant computed on the column-normalised matrix, for scales whose
@@ -665,14 +676,7 @@ fn forward_error_bound(
     col_norms: &[f64; 3],
     inv_scaled: &[[f64; 3]; 3],
 ) -> [f64; 3] {
-    // w = |A||x̂| + |b|, a vector in the units of b.
-    let mut w = [0.0; 3];
-    for (i, wi) in w.iter_mut().enumerate() {
-        *wi = sys.a[i][0].abs() * x[0].abs()
-            + sys.a[i][1].abs() * x[1].abs()
-            + sys.a[i][2].abs() * x[2].abs()
-            + sys.b[i].abs();
-    }
+    let w = magnitudes(sys, x);
     let mut bound = [0.0; 3];
     for (j, bj) in bound.iter_mut().enumerate() {
         let s: f64 = (0..3).map(|i| inv_scaled[j][i].abs() * w[i]).sum();

@@ -273,6 +273,13 @@ impl Bvh {
         self.wide = on && wide::available();
     }
 
+    /// obvhs' closest-hit walk with this BVH's node test and prefetching; `leaf` gets the
+    /// traversal ray and a slot and returns the candidate's traversal parameter, or ∞.
+    #[inline(always)]
+    fn walk_closest(&self, ob: ObRay, hit: &mut RayHit, leaf: impl FnMut(&ObRay, usize) -> f32) -> bool {
+        wide::closest(&self.cw, ob, hit, self.wide, |a, b| self.prefetch(a, b), leaf)
+    }
+
     /// Requests the f32 triangles and metadata of slots `first..=last` (a hint).
     #[inline(always)]
     fn prefetch(&self, first: usize, last: usize) {
@@ -332,42 +339,35 @@ impl Bvh {
         let filter = Filter::new(&ob);
         let backwards = along != ray.dir;
         let mut hit = RayHit::none();
-        wide::closest(
-            &self.cw,
-            ob,
-            &mut hit,
-            self.wide,
-            |a, b| self.prefetch(a, b),
-            |_, slot| {
-                let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden) else {
-                    return f32::INFINITY;
-                };
-                if !v.inside {
+        self.walk_closest(ob, &mut hit, |_, slot| {
+            let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden) else {
+                return f32::INFINITY;
+            };
+            if !v.inside {
+                return f32::INFINITY;
+            }
+            let x = v.x;
+            let t = x[2];
+            let key = if rules.assignment {
+                // The backward pass only owns t < 0, the forward pass t ≥ 0.
+                if backwards == (t >= 0.0) {
                     return f32::INFINITY;
                 }
-                let x = v.x;
-                let t = x[2];
-                let key = if rules.assignment {
-                    // The backward pass only owns t < 0, the forward pass t ≥ 0.
-                    if backwards == (t >= 0.0) {
-                        return f32::INFINITY;
-                    }
-                    t.abs()
-                } else {
-                    if !v.t_holds {
-                        return f32::INFINITY;
-                    }
-                    t
-                };
-                best.offer(key, Hit { triangle: id, t, beta: x[0], gamma: x[1] });
-                // Prune beyond this hit, generously: ties and rounding must not be culled. Ties
-                // are relative to t, which for a far origin is much larger than the distance
-                // from `start` (a small difference of large numbers): the margin covers both.
-                let s_trav = to_trav(key);
-                let tie = (key.abs() * len / self.frame.scale * 8.0 * TIE) as f32;
-                s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD + tie
-            },
-        );
+                t.abs()
+            } else {
+                if !v.t_holds {
+                    return f32::INFINITY;
+                }
+                t
+            };
+            best.offer(key, Hit { triangle: id, t, beta: x[0], gamma: x[1] });
+            // Prune beyond this hit, generously: ties and rounding must not be culled. Ties
+            // are relative to t, which for a far origin is much larger than the distance
+            // from `start` (a small difference of large numbers): the margin covers both.
+            let s_trav = to_trav(key);
+            let tie = (key.abs() * len / self.frame.scale * 8.0 * TIE) as f32;
+            s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD + tie
+        });
     }
 
     /// The first surface along `origin + s·dir` for display (the viewport's primary rays):
@@ -388,19 +388,12 @@ impl Bvh {
         // before it).
         let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
         let mut hit = RayHit::none();
-        let found = wide::closest(
-            &self.cw,
-            ob,
-            &mut hit,
-            self.wide,
-            |a, b| self.prefetch(a, b),
-            |r, slot| {
-                if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
-                    return f32::INFINITY;
-                }
-                intersect_f32(&self.tris[slot], r)
-            },
-        );
+        let found = self.walk_closest(ob, &mut hit, |r, slot| {
+            if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
+                return f32::INFINITY;
+            }
+            intersect_f32(&self.tris[slot], r)
+        });
         found.then(|| {
             let id = self.meta[hit.primitive_id as usize].id as usize;
             (id, (t0 + hit.t as f64) * self.frame.scale / len)

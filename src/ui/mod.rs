@@ -254,30 +254,25 @@ pub fn help_lines(th: &Theme) -> Vec<Line<'static>> {
             None => g.1.push((b.key.to_string(), b.help)),
         }
     }
+    // A key (or command, or character) column, already padded, then its text.
+    let row = |left: String, right: &str| {
+        Line::from(vec![Span::styled(left, th.key), Span::styled(right.to_string(), th.text)])
+    };
     for (name, rows) in groups {
         out.push(Line::from(Span::styled(name.to_string(), th.heading)));
         for (keys, help) in rows {
-            out.push(Line::from(vec![
-                Span::styled(format!("  {keys:<22} "), th.key),
-                Span::styled(help.to_string(), th.text),
-            ]));
+            out.push(row(format!("  {keys:<22} "), help));
         }
         out.push(Line::default());
     }
     out.push(Line::from(Span::styled("Commands (type : then Enter)", th.heading)));
     for (syntax, what) in COMMANDS {
-        out.push(Line::from(vec![
-            Span::styled(format!("  {syntax:<34} "), th.key),
-            Span::styled(what.to_string(), th.text),
-        ]));
+        out.push(row(format!("  {syntax:<34} "), what));
     }
     out.push(Line::default());
     out.push(Line::from(Span::styled("ASCII mode characters", th.heading)));
     for (c, what) in crate::render::ASCII_LEGEND {
-        out.push(Line::from(vec![
-            Span::styled(format!("  {c}  "), th.key),
-            Span::styled(what.to_string(), th.text),
-        ]));
+        out.push(row(format!("  {c}  "), what));
     }
     out.push(Line::default());
     out.push(Line::from(Span::styled(

@@ -846,7 +846,7 @@ fn conditions_page(cx: &Ctx) -> Option<Page> {
     };
     let unplaceable = format!(
         "unplaceable: β and γ are known only to within {} (more than {} of the triangle): {}",
-        text::sci(c.beta.tolerance.max(c.gamma.tolerance)),
+        text::sci(c.placement_error()),
         crate::geom::system::PLACEABLE_BOUND,
         Failure::Unplaceable.meaning()
     );
