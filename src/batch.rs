@@ -81,44 +81,52 @@ pub fn read_rays(mut input: impl std::io::Read, name: &str) -> Result<Vec<Ray>> 
             location: format!("{name}:{}", lines_before + newlines(&buf[..e.valid_up_to()]) + 1),
             message: "not valid UTF-8".into(),
         })?;
-        parse_into(text, name, lines_before, &mut rays)?;
-        lines_before += newlines(&buf[..cut]);
+        lines_before += parse_into(text, name, lines_before, &mut rays)?;
         buf.drain(..cut);
     }
     Ok(rays)
 }
 
-/// Parses `text` (whose first line is line `lines_before + 1` of `name`) onto `rays`.
-fn parse_into(text: &str, name: &str, lines_before: usize, rays: &mut Vec<Ray>) -> Result<()> {
-    // Pieces of about 256 KiB that end at line ends, parsed in parallel; a line's number is
-    // only counted when it is bad.
+/// A parsed piece: its rays and its number of lines, or its bad line (counted within the
+/// piece) and why.
+type Piece = std::result::Result<(Vec<Ray>, usize), (usize, String)>;
+
+/// Parses `text` (whose first line is line `lines_before + 1` of `name`) onto `rays`;
+/// returns the number of lines read.
+fn parse_into(text: &str, name: &str, lines_before: usize, rays: &mut Vec<Ray>) -> Result<usize> {
+    // Pieces of about 256 KiB that end at line ends, parsed in parallel; each counts its
+    // lines, so a bad line's number is the sum over the pieces before it.
     let chunks = line_chunks(text, 256 << 10);
-    let parsed: Vec<std::result::Result<Vec<Ray>, (usize, String)>> = chunks
+    let parsed: Vec<Piece> = chunks
         .par_iter()
         .map(|chunk| {
             let mut rays = Vec::with_capacity(chunk.len() / 48);
+            let mut lines = 0;
             for (i, line) in chunk.lines().enumerate() {
                 match parse_line(line) {
                     Ok(Some(r)) => rays.push(r),
                     Ok(None) => {}
                     Err(m) => return Err((i, m)),
                 }
+                lines = i + 1;
             }
-            Ok(rays)
+            Ok((rays, lines))
         })
         .collect();
-    rays.reserve(parsed.iter().map(|p| p.as_ref().map_or(0, Vec::len)).sum());
-    for (k, p) in parsed.into_iter().enumerate() {
+    rays.reserve(parsed.iter().map(|p| p.as_ref().map_or(0, |(r, _)| r.len())).sum());
+    let mut line = lines_before;
+    for p in parsed {
         match p {
-            Ok(part) => rays.extend(part),
+            Ok((part, lines)) => {
+                rays.extend(part);
+                line += lines;
+            }
             Err((i, message)) => {
-                let before: usize = chunks[..k].iter().map(|c| c.lines().count()).sum();
-                let line = lines_before + before + i + 1;
-                return Err(Error::BadInput { location: format!("{name}:{line}"), message });
+                return Err(Error::BadInput { location: format!("{name}:{}", line + i + 1), message });
             }
         }
     }
-    Ok(())
+    Ok(line - lines_before)
 }
 
 /// `text` cut into pieces of at least `size` bytes, each but the last ending just after a
