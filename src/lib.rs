@@ -5,7 +5,7 @@
 //! ```text
 //! .gltf/.glb ──scene::load──▶ Scene (world triangles in f64, each with its origin)
 //!                                  │
-//!                     scene::Bvh::build (obvhs, f32, conservative)
+//!                     scene::Bvh::build (obvhs PLOC → 8-wide, f32, conservative)
 //!                                  │
 //! Ray (r, d) ──Bvh::closest_hit──▶ Hit (triangle id) ──geom::system::solve──▶ Solution
 //!                                                      (A, b, steps, det, β, γ, t, verdict)

@@ -161,9 +161,9 @@ fn tiny_and_huge_scenes_agree_with_brute_force() {
 }
 
 /// Directions with zero components, signed either way, forwards and (under assignment
-/// rules) backwards: obvhs takes the octant from `d < 0` but inverts −0.0 to −1/ε, so a
-/// −0.0 that reached it made the traversal miss everything (`--dir -0,0,-1`, and every
-/// axis-aligned ray's backward half-line under assignment rules).
+/// rules) backwards: a walk that takes the octant from `d < 0` but inverts −0.0 to −∞ misses
+/// everything (`--dir -0,0,-1`, and every axis-aligned ray's backward half-line under
+/// assignment rules).
 #[test]
 fn signed_zero_directions_find_the_same_hits() {
     let scene = generated("cube.glb", trisect::generate::GenKind::Cube);
@@ -196,8 +196,9 @@ fn signed_zero_directions_find_the_same_hits() {
 
 /// The f32 display path (`first_hit_f32`, the viewport's primary rays) sees the same first
 /// surface as the f64 closest hit wherever the hit is not within rounding of an edge: in
-/// particular the faces that lie on the scene's bounds, which obvhs' 1e-4 near limit used
-/// to cull for rays entering against an axis (a cube seen from +z showed its bottom face).
+/// particular the faces that lie on the scene's bounds, which a near limit of 1e-4 at the
+/// bounds culled for rays entering against an axis (a cube seen from +z showed its bottom
+/// face).
 #[test]
 fn the_display_path_sees_the_same_first_surface() {
     let scenes = [
@@ -318,8 +319,7 @@ fn bvh_equals_brute_force_with_hidden_nodes() {
     }
 }
 
-/// The eight-wide node test (AVX2, where the CPU has it) visits what obvhs' four-wide one
-/// does: closest hits and display hits are bit-for-bit the same, on generated scenes and a
+/// The AVX2 node test (where the CPU has it) visits what the portable one does: closest hits and display hits are bit-for-bit the same, on generated scenes and a
 /// sample model, for rays from outside, from inside, along the axes and with signed zeros.
 #[test]
 fn wide_and_narrow_node_tests_give_identical_hits() {
@@ -332,7 +332,7 @@ fn wide_and_narrow_node_tests_give_identical_hits() {
     scenes.extend(sample("Fox/glTF/Fox.gltf"));
     let wide_cpu = Bvh::build(&scenes[0]).is_wide();
     if !wide_cpu {
-        eprintln!("this CPU has no AVX2: only the four-wide node test runs here");
+        eprintln!("this CPU has no AVX2: only the portable node test runs here");
     }
     for (k, scene) in scenes.iter().enumerate() {
         let mut wide = Bvh::build(scene);

@@ -1,7 +1,8 @@
-//! The one wrapper around obvhs: closest hit as `Option<Hit>` with our triangle ids.
+//! The acceleration structure: closest hit as `Option<Hit>` with our triangle ids.
 //!
-//! obvhs reorders primitives (`primitive_indices`) and reports misses as `INFINITY`; nothing
-//! outside this module sees either. The BVH works in f32 in a normalised frame (the scene's
+//! obvhs builds a binary PLOC tree, which [`wide`] collapses into eight-wide nodes and walks;
+//! the triangles are stored in the tree's slot order, which nothing outside this module
+//! sees. The BVH works in f32 in a normalised frame (the scene's
 //! bounds mapped to about [−1, 1]³ by a power-of-two scale, so any scene from 1e−20 to 1e20
 //! metres fits f32 well). Its tests are conservative — padded boxes and a triangle filter
 //! that only rejects what its own rounding-error bound proves to be a miss — and every
@@ -18,13 +19,11 @@ use glam::{DVec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::PlocBuilder;
-use obvhs::ray::{Ray as ObRay, RayHit};
 use rayon::prelude::*;
 
-use super::{Bounds, Scene, TriangleMask, pages, wide};
+use super::wide::{self, WalkRay};
+use super::{Bounds, Scene, TriangleMask, pages};
 use crate::geom::{Ray, system};
 
 /// A closest hit.
@@ -62,10 +61,10 @@ struct Packed {
     v: [[f32; 3]; 3],
 }
 
-/// The obvhs ray of a query, with the parameter it starts at and the length of the world
+/// The walk's ray of a query, with the parameter it starts at and the length of the world
 /// direction (t = (t0 + s)·scale / len).
 struct TraversalRay {
-    ob: ObRay,
+    ob: WalkRay,
     t0: f64,
     len: f64,
 }
@@ -101,14 +100,14 @@ impl Frame {
 
 /// The acceleration structure over a scene's triangles.
 pub struct Bvh {
-    cw: CwBvh,
+    nodes: Vec<wide::Node>,
     tris: Vec<Packed>,
     meta: Vec<Meta>,
     frame: Frame,
     /// Padded bounds in the normalised frame.
     lo: DVec3,
     hi: DVec3,
-    /// Closest-hit queries test a node's eight children at once (AVX2, found at run time).
+    /// Node tests take eight lanes of AVX2 (found at run time) rather than a portable loop.
     wide: bool,
 }
 
@@ -142,20 +141,12 @@ impl BuildQuality {
 /// Build timings, for benchmarks and the progress line.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BuildStats {
-    /// Time inside obvhs (PLOC, reinsertion, CWBVH conversion).
+    /// Time of the tree itself (obvhs' PLOC and reinsertion, our collapse to eight-wide).
     pub core: Duration,
 }
 
 fn to_f32(p: DVec3) -> [f32; 3] {
     [p.x as f32, p.y as f32, p.z as f32]
-}
-
-/// A direction for obvhs, with zero components as +0.0. obvhs takes a ray's octant from
-/// `d < 0` but inverts −0.0 to −1/ε, so a −0.0 component (a user's `-0`, the negated zero
-/// of the backward half-line, or a tiny f64 that rounds to −0 in f32) puts the two out of
-/// step and the traversal misses every box.
-fn ob_direction(d: DVec3) -> Vec3A {
-    Vec3A::from_array(to_f32(d).map(|c| if c == 0.0 { 0.0 } else { c }))
 }
 
 impl Bvh {
@@ -224,8 +215,8 @@ impl Bvh {
             })
             .collect();
         let start = std::time::Instant::now();
-        let mut cw = if aabbs.is_empty() {
-            CwBvh::default()
+        let tree = if aabbs.is_empty() {
+            wide::Tree::default()
         } else {
             let params = quality.params();
             let mut bvh2 = PlocBuilder::with_capacity(aabbs.len()).build(
@@ -236,13 +227,16 @@ impl Bvh {
                 params.search_depth_threshold,
             );
             ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-            bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false)
+            drop(aabbs);
+            let n = bvh2.primitive_indices.len();
+            // At most one node per two binary nodes' worth of primitives (each has at least two
+            // children); far fewer in practice.
+            wide::Tree::collapse(&bvh2, pages::huge_vec(n / 4 + 1), Vec::with_capacity(n))
         };
         let core = start.elapsed();
-        drop(aabbs);
         // Traversal hands us slots; everything a candidate needs is stored by slot, so a leaf's
         // triangles are read from consecutive memory.
-        let order = std::mem::take(&mut cw.primitive_indices);
+        let order = tree.order;
         let mut tris = pages::huge_vec(order.len());
         order
             .par_iter()
@@ -255,7 +249,7 @@ impl Bvh {
             .with_min_len(4096)
             .map(|&i| Meta { id: i, v: scene.triangles[i as usize] })
             .collect_into_vec(&mut meta);
-        cw.nodes = pages::huge_copy(&cw.nodes);
+        let nodes = tree.nodes;
         let (lo, hi) = match scene.bounds {
             Some(b) => {
                 let pad = 2.0 * PAD as f64;
@@ -263,21 +257,22 @@ impl Bvh {
             }
             None => (DVec3::ONE, -DVec3::ONE),
         };
-        (Bvh { cw, tris, meta, frame, lo, hi, wide: wide::available() }, BuildStats { core })
+        (Bvh { nodes, tris, meta, frame, lo, hi, wide: wide::available() }, BuildStats { core })
     }
 
-    /// Chooses obvhs' own four-wide node test (`false`) or the eight-wide one (`true`, the
-    /// default where the CPU has AVX2; ignored where it has not). Both visit the same nodes
-    /// and give the same hits; the choice exists for benchmarks and the test that checks it.
+    /// Chooses the portable node test (`false`) or the AVX2 one (`true`, the default where
+    /// the CPU has AVX2; ignored where it has not). Both visit the same nodes and give the
+    /// same hits; the choice exists for benchmarks and the test that checks it.
     pub fn set_wide(&mut self, on: bool) {
         self.wide = on && wide::available();
     }
 
-    /// obvhs' closest-hit walk with this BVH's node test and prefetching; `leaf` gets the
-    /// traversal ray and a slot and returns the candidate's traversal parameter, or ∞.
+    /// The closest-hit walk with this BVH's node test and prefetching; `leaf` gets the
+    /// traversal ray and a slot and returns the candidate's traversal parameter, or ∞. The
+    /// slot and parameter of the closest, if any.
     #[inline(always)]
-    fn walk_closest(&self, ob: ObRay, hit: &mut RayHit, leaf: impl FnMut(&ObRay, usize) -> f32) -> bool {
-        wide::closest(&self.cw, ob, hit, self.wide, |a, b| self.prefetch(a, b), leaf)
+    fn walk_closest(&self, ob: WalkRay, leaf: impl FnMut(&WalkRay, usize) -> f32) -> Option<(usize, f32)> {
+        wide::closest(&self.nodes, ob, self.wide, |a, b| self.prefetch(a, b), leaf)
     }
 
     /// Requests the f32 triangles and metadata of slots `first..=last` (a hint).
@@ -295,7 +290,7 @@ impl Bvh {
 
     /// Bytes held (approximate), for the memory figures.
     pub fn heap_bytes(&self) -> usize {
-        std::mem::size_of_val(&self.cw.nodes[..])
+        std::mem::size_of_val(&self.nodes[..])
             + self.tris.len() * std::mem::size_of::<Packed>()
             + self.meta.len() * std::mem::size_of::<Meta>()
     }
@@ -338,8 +333,7 @@ impl Bvh {
         let to_trav = |t: f64| (t * len / self.frame.scale - t0) as f32;
         let filter = Filter::new(&ob);
         let backwards = along != ray.dir;
-        let mut hit = RayHit::none();
-        self.walk_closest(ob, &mut hit, |_, slot| {
+        self.walk_closest(ob, |_, slot| {
             let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden) else {
                 return f32::INFINITY;
             };
@@ -387,16 +381,15 @@ impl Bvh {
         // `tmin` keeps the surfaces behind the true origin out (the traversal starts a little
         // before it).
         let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
-        let mut hit = RayHit::none();
-        let found = self.walk_closest(ob, &mut hit, |r, slot| {
+        let found = self.walk_closest(ob, |r, slot| {
             if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
                 return f32::INFINITY;
             }
             intersect_f32(&self.tris[slot], r)
         });
-        found.then(|| {
-            let id = self.meta[hit.primitive_id as usize].id as usize;
-            (id, (t0 + hit.t as f64) * self.frame.scale / len)
+        found.map(|(slot, t)| {
+            let id = self.meta[slot].id as usize;
+            (id, (t0 + t as f64) * self.frame.scale / len)
         })
     }
 
@@ -421,7 +414,7 @@ impl Bvh {
         let mut visit = |along: DVec3| {
             let Some(TraversalRay { ob, .. }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
             let filter = Filter::new(&ob);
-            self.cw.ray_traverse_anyhit(ob, |_, slot| {
+            self.walk_closest(ob, |_, slot| {
                 if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
                     && v.inside
                     && (rules.assignment || v.t_holds)
@@ -429,6 +422,7 @@ impl Bvh {
                     let x = v.x;
                     out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
                 }
+                f32::INFINITY
             });
         };
         visit(ray.dir);
@@ -440,11 +434,11 @@ impl Bvh {
         out
     }
 
-    /// The obvhs ray for `origin + s·along` in the normalised frame, clipped to the padded
+    /// The walk's ray for `origin + s·along` in the normalised frame, clipped to the padded
     /// bounds in f64 so that the f32 traversal starts close to the geometry (rounding in the
     /// slab tests then stays far below the padding), and started a little before the entry
-    /// (or the origin): obvhs culls boxes the ray leaves within its EPSILON near limit, and
-    /// faces may lie on the bounds or at t ≈ 0. `tmin` is the traversal's near limit, or NaN
+    /// (or the origin): faces may lie on the bounds, and hits at t ≈ 0 may come out of f32
+    /// rounding a hair behind the origin. `tmin` is the traversal's near limit, or NaN
     /// for "the true origin". `None` when the ray misses the bounds.
     fn traversal_ray(&self, origin: DVec3, along: DVec3, tmin: f32) -> Option<TraversalRay> {
         if self.tris.is_empty() {
@@ -462,12 +456,12 @@ impl Bvh {
             return None;
         }
         // Start a little before the entry (or before the origin), so that hits at t ≈ 0 stay
-        // strictly ahead of obvhs' EPSILON near limit.
+        // strictly ahead of the walk's near limit.
         let (t0, start) = start_before(o, dir, t_in, self.lo, self.hi);
         let tmin = if tmin.is_nan() { (-t0).max(0.0) as f32 } else { tmin };
-        let ob = ObRay::new(
+        let ob = WalkRay::new(
             Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
-            ob_direction(dir),
+            Vec3A::from_array(to_f32(dir)),
             tmin,
             f32::INFINITY,
         );
@@ -599,7 +593,7 @@ pub fn brute_force_masked(
 /// Möller–Trumbore in f32, two-sided, with a hair of slack so that the viewport shows no
 /// cracks between triangles. Returns INFINITY on a miss.
 #[inline(always)]
-fn intersect_f32(t: &Packed, r: &ObRay) -> f32 {
+fn intersect_f32(t: &Packed, r: &WalkRay) -> f32 {
     let a = Vec3A::from_array(t.v[0]);
     let e1 = Vec3A::from_array(t.v[1]) - a;
     let e2 = Vec3A::from_array(t.v[2]) - a;
@@ -725,7 +719,7 @@ struct Filter {
 }
 
 impl Filter {
-    fn new(r: &ObRay) -> Filter {
+    fn new(r: &WalkRay) -> Filter {
         let d = r.direction;
         let ad = d.abs();
         let kz = if ad.x >= ad.y && ad.x >= ad.z {

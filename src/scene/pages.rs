@@ -11,13 +11,6 @@ pub fn huge_vec<T>(n: usize) -> Vec<T> {
     v
 }
 
-/// A copy of `src` in a [`huge_vec`].
-pub fn huge_copy<T: Copy>(src: &[T]) -> Vec<T> {
-    let mut v = huge_vec(src.len());
-    v.extend_from_slice(src);
-    v
-}
-
 #[cfg(target_os = "linux")]
 fn advise(ptr: *const u8, bytes: usize) {
     const HUGE: usize = 2 << 20;

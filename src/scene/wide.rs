@@ -1,20 +1,152 @@
-//! Closest-hit traversal of obvhs' CWBVH with all eight children of a node tested at once,
-//! and the memory of the next steps requested ahead.
+//! trisect's eight-wide BVH: obvhs' binary PLOC tree collapsed into nodes of eight children
+//! with plain f32 boxes, and its closest-hit walk.
 //!
-//! obvhs tests a node's children four at a time with SSE2, converting each quantized plane
-//! from `u8` to `f32` one scalar at a time. On a CPU with AVX2 (detected at run time, so the
-//! default build still runs on any x86-64) this module does the same arithmetic eight lanes
-//! wide: every child's slab interval is computed with the same operations in the same order
-//! (multiply, then add; no fused multiply-add), so the set of children visited — and with it
-//! every hit — is bit-for-bit obvhs' own. Everything else (the traversal order, the stack,
-//! the leaf loop) is obvhs' `traverse!` macro.
+//! A node holds its children's boxes as structure-of-arrays, so one node test computes all
+//! eight slab intervals at once: eight lanes of AVX2 where the CPU has it (detected at run
+//! time, so the default build still runs on any x86-64), or a portable loop that performs the
+//! same operations in the same order (subtract, then multiply; no fused multiply-add), so
+//! both visit the same children and give bit-for-bit the same hits.
+//!
+//! The collapse is greedy and linear: a node's children start as its binary children, and
+//! the child with the largest surface area is opened until there are eight (or nothing left
+//! to open). A child of at most [`LEAF_MAX`] triangles becomes a leaf; its triangles take
+//! consecutive slots, in depth-first order, so a leaf reads consecutive memory.
+//!
+//! The walk is front to back: the children a node test enters are visited nearest first, the
+//! others wait on a stack with their entry distance and are dropped when a hit found since
+//! lies in front of them.
 
-use glam::UVec2;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::node::CwBvhNode;
-use obvhs::ray::{Ray as ObRay, RayHit};
+use glam::Vec3A;
+use obvhs::bvh2::Bvh2;
 
-/// Whether this CPU takes the wide path.
+/// The most triangles in a leaf.
+pub const LEAF_MAX: usize = 4;
+
+/// Eight children: their boxes (`lo[axis][lane]`, `hi[axis][lane]`), and what each is.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+pub struct Node {
+    lo: [[f32; 8]; 3],
+    hi: [[f32; 8]; 3],
+    /// An inner child's node index, or a leaf's first slot.
+    child: [u32; 8],
+    /// 0 for an inner child (or an unused lane), else the leaf's triangle count.
+    count: [u8; 8],
+}
+
+impl Node {
+    /// A node whose lanes are all unused: inverted boxes that no ray enters.
+    const EMPTY: Node =
+        Node { lo: [[f32::INFINITY; 8]; 3], hi: [[f32::NEG_INFINITY; 8]; 3], child: [0; 8], count: [0; 8] };
+}
+
+/// The collapsed tree: its nodes (the root at 0) and, per slot, the primitive it holds.
+#[derive(Debug, Default)]
+pub struct Tree {
+    pub nodes: Vec<Node>,
+    pub order: Vec<u32>,
+}
+
+impl Tree {
+    /// Collapses `bvh2` (built over `primitive count` primitives, nodes in obvhs' layout:
+    /// the root at 0, an inner node's children at `first_index` and `first_index + 1`).
+    pub fn collapse(bvh2: &Bvh2, nodes_out: Vec<Node>, order_out: Vec<u32>) -> Tree {
+        let mut tree = Tree { nodes: nodes_out, order: order_out };
+        let b = &bvh2.nodes;
+        if b.is_empty() {
+            return tree;
+        }
+        let mut gather = Vec::new();
+        let mut work = vec![(0u32, 0u32)];
+        tree.nodes.push(Node::EMPTY);
+        while let Some((at, slot)) = work.pop() {
+            let mut kids = [0u32; 8];
+            let mut n = if b[at as usize].is_leaf() {
+                kids[0] = at;
+                1
+            } else {
+                let first = b[at as usize].first_index;
+                kids[0] = first;
+                kids[1] = first + 1;
+                2
+            };
+            while n < 8 {
+                let widest = (0..n).filter(|&k| !b[kids[k] as usize].is_leaf()).max_by(|&x, &y| {
+                    let area = |k: usize| b[kids[k] as usize].aabb().half_area();
+                    area(x).total_cmp(&area(y)).then(y.cmp(&x))
+                });
+                let Some(k) = widest else { break };
+                let first = b[kids[k] as usize].first_index;
+                kids[k] = first;
+                kids[n] = first + 1;
+                n += 1;
+            }
+            let mut node = Node::EMPTY;
+            for (lane, &kid) in kids[..n].iter().enumerate() {
+                let aabb = b[kid as usize].aabb();
+                for axis in 0..3 {
+                    node.lo[axis][lane] = aabb.min[axis];
+                    node.hi[axis][lane] = aabb.max[axis];
+                }
+                if let Some(count) = small_subtree(b, kid, &mut gather) {
+                    node.child[lane] = tree.order.len() as u32;
+                    node.count[lane] = count;
+                    for &leaf in &gather {
+                        let l = &b[leaf as usize];
+                        let first = l.first_index as usize;
+                        let prims = &bvh2.primitive_indices[first..first + l.prim_count as usize];
+                        tree.order.extend_from_slice(prims);
+                    }
+                } else {
+                    node.child[lane] = tree.nodes.len() as u32;
+                    tree.nodes.push(Node::EMPTY);
+                    work.push((kid, node.child[lane]));
+                }
+            }
+            tree.nodes[slot as usize] = node;
+        }
+        tree
+    }
+}
+
+/// When the subtree at `at` holds at most [`LEAF_MAX`] primitives (or is one binary leaf,
+/// whatever it holds, up to 255), its primitive count, with its binary leaves in `leaves`
+/// (left to right). Looks at no more than a few nodes.
+fn small_subtree(b: &[obvhs::bvh2::node::Bvh2Node], at: u32, leaves: &mut Vec<u32>) -> Option<u8> {
+    leaves.clear();
+    let node = &b[at as usize];
+    if node.is_leaf() {
+        leaves.push(at);
+        return u8::try_from(node.prim_count).ok();
+    }
+    let mut total = 0usize;
+    let mut stack = [0u32; 2 * LEAF_MAX + 2];
+    let mut top = 1;
+    stack[0] = at;
+    while top > 0 {
+        top -= 1;
+        let n = &b[stack[top] as usize];
+        if n.is_leaf() {
+            total += n.prim_count as usize;
+            if total > LEAF_MAX {
+                return None;
+            }
+            leaves.push(stack[top]);
+        } else {
+            // Every inner node has two children and every leaf at least one primitive, so a
+            // subtree of at most LEAF_MAX primitives never needs more than this stack.
+            if top + 2 > stack.len() {
+                return None;
+            }
+            stack[top] = n.first_index + 1;
+            stack[top + 1] = n.first_index;
+            top += 2;
+        }
+    }
+    Some(total as u8)
+}
+
+/// Whether this CPU takes the AVX2 node test.
 pub fn available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -26,78 +158,186 @@ pub fn available() -> bool {
     }
 }
 
-/// obvhs' closest-hit traversal (`CwBvh::ray_traverse`, the same walk through its
-/// `traverse!` macro), with the wide node test when `wide` (which the caller has checked
-/// with [`available`]), and with the memory a step will need requested ahead: the children
-/// a node test finds entered, and — through `prefetch(first, last)` — the caller's data for
-/// the primitive slots of the leaves it finds entered. `leaf` returns a candidate's
-/// traversal parameter, or ∞; the smallest so far bounds the rest of the walk.
+/// A ray as the walk sees it: `origin + s·direction` for `tmin ≤ s ≤ tmax`.
+#[derive(Debug, Clone, Copy)]
+pub struct WalkRay {
+    pub origin: Vec3A,
+    pub direction: Vec3A,
+    pub tmin: f32,
+    pub tmax: f32,
+    /// Per axis 1/direction, with a zero (of either sign) or subnormal component as ±1e30 of
+    /// its sign: finite, so that no slab product is 0·∞.
+    inv: Vec3A,
+}
+
+impl WalkRay {
+    pub fn new(origin: Vec3A, direction: Vec3A, tmin: f32, tmax: f32) -> WalkRay {
+        let inv = |d: f32| {
+            let i = 1.0 / d;
+            if i.is_finite() && i.abs() <= 1e30 { i } else { 1e30f32.copysign(d) }
+        };
+        let inv = Vec3A::new(inv(direction.x), inv(direction.y), inv(direction.z));
+        WalkRay { origin, direction, tmin, tmax, inv }
+    }
+}
+
+/// A child waiting to be visited: its entry distance, node index or first slot, and count
+/// (0 for a node).
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    t: f32,
+    child: u32,
+    count: u32,
+}
+
+/// The walk's stack: a fixed array for every ordinary tree, spilling to the heap for a
+/// degenerate deep one.
+struct Stack {
+    inline: [Entry; 128],
+    len: usize,
+    spill: Vec<Entry>,
+}
+
+impl Stack {
+    fn new() -> Stack {
+        Stack { inline: [Entry { t: 0.0, child: 0, count: 0 }; 128], len: 0, spill: Vec::new() }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        if self.len < self.inline.len() {
+            self.inline[self.len] = e;
+            self.len += 1;
+        } else {
+            self.spill.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Entry> {
+        if let Some(e) = self.spill.pop() {
+            return Some(e);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.inline[self.len])
+    }
+}
+
+/// The slab intervals a ray's node tests share: per axis whether the near plane is `hi`.
+#[derive(Clone, Copy)]
+struct Octant {
+    near_hi: [bool; 3],
+}
+
+/// The closest-hit walk. `leaf(ray, slot)` tests the primitive in `slot` and returns the
+/// new far limit (a hit's parameter, perhaps with a margin), or ∞; the smallest so far
+/// bounds the rest of the walk. `prefetch(first, last)` is told the slots of each leaf the
+/// walk will visit, ahead of time. With `avx2` (which the caller has checked with
+/// [`available`]) nodes are tested eight lanes at a time. Returns the slot whose test set
+/// the final far limit, and that limit.
 #[inline(always)]
-pub fn closest<F, P>(cw: &CwBvh, ray: ObRay, hit: &mut RayHit, wide: bool, prefetch: P, leaf: F) -> bool
+pub fn closest<F, P>(nodes: &[Node], ray: WalkRay, avx2: bool, prefetch: P, leaf: F) -> Option<(usize, f32)>
 where
-    F: FnMut(&ObRay, usize) -> f32,
+    F: FnMut(&WalkRay, usize) -> f32,
     P: Fn(usize, usize),
 {
     #[cfg(target_arch = "x86_64")]
-    if wide {
-        // SAFETY: `wide` is only set where `available()` found AVX2.
-        return unsafe { x86::closest(cw, ray, hit, prefetch, leaf) };
+    if avx2 {
+        // SAFETY: `avx2` is only set where `available()` found AVX2.
+        return unsafe { x86::closest(nodes, ray, prefetch, leaf) };
     }
-    let _ = wide;
-    walk(cw, ray, hit, |n, r, o| n.intersect_ray(r, o), prefetch, leaf)
+    let _ = avx2;
+    walk(nodes, ray, test_portable, prefetch, leaf)
 }
 
 #[inline(always)]
-fn walk<N, F, P>(cw: &CwBvh, ray: ObRay, hit: &mut RayHit, node_test: N, prefetch: P, mut leaf: F) -> bool
+fn walk<T, F, P>(nodes: &[Node], ray: WalkRay, test: T, prefetch: P, mut leaf: F) -> Option<(usize, f32)>
 where
-    N: Fn(&CwBvhNode, &ObRay, u32) -> u32,
-    F: FnMut(&ObRay, usize) -> f32,
+    T: Fn(&Node, &WalkRay, Octant) -> (u32, [f32; 8]),
+    F: FnMut(&WalkRay, usize) -> f32,
     P: Fn(usize, usize),
 {
-    let mut traverse_ray = ray;
-    let mut state = cw.new_traversal(ray.direction);
-    let mut node;
-    obvhs::traverse!(
-        cw,
-        node,
-        state,
-        {
-            let mask = node_test(node, &traverse_ray, state.oct_inv4);
-            prefetch_children(cw, node, mask, state.oct_inv4);
-            let leaves = mask & 0x00ff_ffff;
-            if leaves != 0 {
-                let base = node.primitive_base_idx as usize;
-                prefetch(
-                    base + leaves.trailing_zeros() as usize,
-                    base + 31 - leaves.leading_zeros() as usize,
-                );
-            }
-            mask
-        },
-        {
-            let t = leaf(&traverse_ray, state.primitive_id as usize);
-            if t < traverse_ray.tmax {
-                hit.primitive_id = state.primitive_id;
-                hit.t = t;
-                traverse_ray.tmax = t;
-            }
+    if nodes.is_empty() {
+        return None;
+    }
+    let mut r = ray;
+    let octant = Octant { near_hi: [r.inv.x < 0.0, r.inv.y < 0.0, r.inv.z < 0.0] };
+    let mut best = None;
+    let mut stack = Stack::new();
+    let mut next = Some(Entry { t: r.tmin, child: 0, count: 0 });
+    while let Some(e) = next.take().or_else(|| stack.pop()) {
+        if e.t > r.tmax {
+            continue;
         }
-    );
-    hit.t < ray.tmax
+        if e.count > 0 {
+            for slot in e.child as usize..(e.child + e.count) as usize {
+                let t = leaf(&r, slot);
+                if t < r.tmax {
+                    r.tmax = t;
+                    best = Some((slot, t));
+                }
+            }
+            continue;
+        }
+        let node = &nodes[e.child as usize];
+        let (mut mask, t) = test(node, &r, octant);
+        // The entered children, nearest first (insertion sort: there are at most eight).
+        let mut hits = [Entry { t: 0.0, child: 0, count: 0 }; 8];
+        let mut n = 0;
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let h = Entry { t: t[lane], child: node.child[lane], count: node.count[lane] as u32 };
+            if h.count == 0 {
+                prefetch_bytes(nodes.as_ptr().wrapping_add(h.child as usize), 1);
+            } else {
+                prefetch(h.child as usize, (h.child + h.count - 1) as usize);
+            }
+            let mut k = n;
+            while k > 0 && hits[k - 1].t > h.t {
+                hits[k] = hits[k - 1];
+                k -= 1;
+            }
+            hits[k] = h;
+            n += 1;
+        }
+        if n == 0 {
+            continue;
+        }
+        for h in hits[1..n].iter().rev() {
+            stack.push(*h);
+        }
+        next = Some(hits[0]);
+    }
+    best
 }
 
-/// Requests the inner children a node test found entered (bits 24..32 of `mask`, decoded
-/// as the `traverse!` macro decodes them).
+/// The eight children's slab test, one lane at a time (the reference for the AVX2 test).
 #[inline(always)]
-fn prefetch_children(cw: &CwBvh, node: &CwBvhNode, mask: u32, oct_inv4: u32) {
-    let mut inner = mask >> 24;
-    while inner != 0 {
-        let bit = inner.trailing_zeros();
-        inner &= inner - 1;
-        let slot = bit ^ (oct_inv4 & 0xff);
-        let relative = (node.imask as u32 & !(u32::MAX << slot)).count_ones();
-        prefetch_bytes(cw.nodes.as_ptr().wrapping_add((node.child_base_idx + relative) as usize), 1);
+fn test_portable(node: &Node, r: &WalkRay, octant: Octant) -> (u32, [f32; 8]) {
+    let o = r.origin.to_array();
+    let inv = r.inv.to_array();
+    let mut near = [r.tmin; 8];
+    let mut far = [r.tmax; 8];
+    for axis in 0..3 {
+        let (n, f) = if octant.near_hi[axis] {
+            (&node.hi[axis], &node.lo[axis])
+        } else {
+            (&node.lo[axis], &node.hi[axis])
+        };
+        for lane in 0..8 {
+            near[lane] = near[lane].max((n[lane] - o[axis]) * inv[axis]);
+            far[lane] = far[lane].min((f[lane] - o[axis]) * inv[axis]);
+        }
     }
+    let mut mask = 0;
+    for lane in 0..8 {
+        mask |= ((near[lane] <= far[lane]) as u32) << lane;
+    }
+    (mask, near)
 }
 
 /// Asks for the cache lines of `count` values of `T` from `at` (a hint: never faults, even
@@ -124,59 +364,173 @@ pub fn prefetch_bytes<T>(at: *const T, count: usize) {
 mod x86 {
     use std::arch::x86_64::*;
 
-    use glam::Vec3A;
-    use obvhs::cwbvh::CwBvh;
-    use obvhs::cwbvh::node::CwBvhNode;
-    use obvhs::ray::{Ray as ObRay, RayHit};
-
-    /// obvhs' near limit for node intervals (`cwbvh::node::EPSILON`, crate-private there).
-    const EPSILON: f32 = 0.0001;
+    use super::{Node, Octant, WalkRay};
 
     #[target_feature(enable = "avx2")]
-    pub(super) fn closest<F, P>(cw: &CwBvh, ray: ObRay, hit: &mut RayHit, prefetch: P, leaf: F) -> bool
+    pub(super) fn closest<F, P>(nodes: &[Node], ray: WalkRay, prefetch: P, leaf: F) -> Option<(usize, f32)>
     where
-        F: FnMut(&ObRay, usize) -> f32,
+        F: FnMut(&WalkRay, usize) -> f32,
         P: Fn(usize, usize),
     {
-        super::walk(cw, ray, hit, |n, r, o| intersect8(n, r, o), prefetch, leaf)
+        super::walk(nodes, ray, |n, r, o| test8(n, r, o), prefetch, leaf)
     }
 
-    /// Eight quantized planes as f32 lanes (exact: every u8 is an f32).
+    /// [`super::test_portable`], eight lanes at once: the same subtractions, products,
+    /// maxima and minima, so the same mask and distances (as values: where both operands of
+    /// a maximum are zeros the sign of the result may differ, which no comparison sees).
     #[target_feature(enable = "avx2")]
-    fn planes(q: &[u8; 8]) -> __m256 {
-        // SAFETY: `q` is 8 readable bytes; the load is unaligned.
-        let bytes = unsafe { _mm_loadl_epi64(q.as_ptr().cast()) };
-        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(bytes))
+    pub(super) fn test8(node: &Node, r: &WalkRay, octant: Octant) -> (u32, [f32; 8]) {
+        let o = r.origin.to_array();
+        let inv = r.inv.to_array();
+        let mut near = _mm256_set1_ps(r.tmin);
+        let mut far = _mm256_set1_ps(r.tmax);
+        for axis in 0..3 {
+            let (n, f) = if octant.near_hi[axis] {
+                (&node.hi[axis], &node.lo[axis])
+            } else {
+                (&node.lo[axis], &node.hi[axis])
+            };
+            // SAFETY: each plane row is eight f32 (32 bytes, aligned to 32 within the node).
+            let (n, f) = unsafe { (_mm256_load_ps(n.as_ptr()), _mm256_load_ps(f.as_ptr())) };
+            let (oa, ia) = (_mm256_set1_ps(o[axis]), _mm256_set1_ps(inv[axis]));
+            // `max(a, b)` and `min(a, b)` of the portable test: no NaN arises (finite origin,
+            // finite nonzero inverse), so the operand order does not matter.
+            near = _mm256_max_ps(near, _mm256_mul_ps(_mm256_sub_ps(n, oa), ia));
+            far = _mm256_min_ps(far, _mm256_mul_ps(_mm256_sub_ps(f, oa), ia));
+        }
+        let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32;
+        let mut t = [0f32; 8];
+        // SAFETY: `t` is eight writable f32; the store is unaligned.
+        unsafe { _mm256_storeu_ps(t.as_mut_ptr(), near) };
+        (mask, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn node_with(lane: usize, lo: [f32; 3], hi: [f32; 3]) -> Node {
+        let mut n = Node::EMPTY;
+        for a in 0..3 {
+            n.lo[a][lane] = lo[a];
+            n.hi[a][lane] = hi[a];
+        }
+        n
     }
 
-    /// The children of `node` that `ray` enters: obvhs' `CwBvhNode::intersect_ray_simd`,
-    /// eight lanes at a time, returning the same hit mask.
-    #[target_feature(enable = "avx2")]
-    fn intersect8(node: &CwBvhNode, ray: &ObRay, oct_inv4: u32) -> u32 {
-        let dir_inv = node.compute_extent() * ray.inv_direction;
-        let orig = (Vec3A::from(node.p) - ray.origin) * ray.inv_direction;
-        let axis = |lo: &[u8; 8], hi: &[u8; 8], d: f32, o: f32, negative: bool| {
-            let (near, far) = if negative { (planes(hi), planes(lo)) } else { (planes(lo), planes(hi)) };
-            let (d, o) = (_mm256_set1_ps(d), _mm256_set1_ps(o));
-            (_mm256_add_ps(_mm256_mul_ps(near, d), o), _mm256_add_ps(_mm256_mul_ps(far, d), o))
-        };
-        let (x0, x1) = axis(&node.child_min_x, &node.child_max_x, dir_inv.x, orig.x, ray.direction.x < 0.0);
-        let (y0, y1) = axis(&node.child_min_y, &node.child_max_y, dir_inv.y, orig.y, ray.direction.y < 0.0);
-        let (z0, z1) = axis(&node.child_min_z, &node.child_max_z, dir_inv.z, orig.z, ray.direction.z < 0.0);
-        let tmin = _mm256_max_ps(x0, _mm256_max_ps(y0, z0));
-        let tmax = _mm256_min_ps(x1, _mm256_min_ps(y1, z1));
-        let tmin = _mm256_max_ps(tmin, _mm256_set1_ps(EPSILON));
-        let tmax = _mm256_min_ps(tmax, _mm256_set1_ps(ray.tmax));
-        let entered = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LE_OS>(tmin, tmax));
+    #[test]
+    fn the_slab_test_enters_boxes_along_and_off_the_axes() {
+        let n = node_with(3, [-1.0; 3], [1.0; 3]);
+        let cases = [
+            (Vec3A::new(-3.0, 0.0, 0.0), Vec3A::X, true),
+            (Vec3A::new(-3.0, 0.0, 0.0), -Vec3A::X, false),
+            (Vec3A::new(-3.0, 2.0, 0.0), Vec3A::X, false),
+            (Vec3A::new(0.0, 1.0, 0.0), Vec3A::new(-0.0, -1.0, 0.0), true),
+            (Vec3A::new(2.0, 0.0, 0.0), Vec3A::new(0.0, 0.0, -0.0), false),
+            (Vec3A::new(-3.0, -3.0, -3.0), Vec3A::ONE.normalize(), true),
+        ];
+        for (o, d, enters) in cases {
+            let r = WalkRay::new(o, d, 0.0, f32::INFINITY);
+            let octant = Octant { near_hi: [r.inv.x < 0.0, r.inv.y < 0.0, r.inv.z < 0.0] };
+            let (mask, t) = test_portable(&n, &r, octant);
+            let wanted = if enters { 1 << 3 } else { 0 };
+            assert_eq!(mask, wanted, "{o} {d}");
+            #[cfg(target_arch = "x86_64")]
+            if available() {
+                // SAFETY: AVX2 was found.
+                let (m8, t8) = unsafe { x86_test(&n, &r, octant) };
+                // Equal values (a zero may differ in sign: `max(−0, +0)` picks either).
+                assert_eq!((m8, t8[3]), (mask, t[3]));
+            }
+        }
+    }
 
-        // Per child: its bits shifted to its slot (obvhs' `child_bits << bit_index`), kept for
-        // the children entered, OR-ed together.
-        let (child_bits, bit_index) = node.get_child_and_index_bits(oct_inv4);
-        let lanes = |x: u64| _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(x as i64));
-        let bits = _mm256_and_si256(_mm256_sllv_epi32(lanes(child_bits), lanes(bit_index)), entered);
-        let x = _mm_or_si128(_mm256_castsi256_si128(bits), _mm256_extracti128_si256::<1>(bits));
-        let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b01_00_11_10>(x));
-        let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b10_11_00_01>(x));
-        _mm_cvtsi128_si32(x) as u32
+    /// The boxes beneath each lane of `tree`, checked against the lane's box, and every slot
+    /// reached exactly once.
+    fn check_tree(tree: &Tree, boxes: &[obvhs::aabb::Aabb]) {
+        let mut seen = vec![0u32; boxes.len()];
+        let mut nodes_seen = vec![false; tree.nodes.len()];
+        // (node, the box it must lie in)
+        let mut stack = vec![(0usize, None::<([f32; 3], [f32; 3])>)];
+        while let Some((at, outer)) = stack.pop() {
+            assert!(!std::mem::replace(&mut nodes_seen[at], true), "node {at} reached twice");
+            let node = &tree.nodes[at];
+            let mut used = 0;
+            for lane in 0..8 {
+                let lo = [node.lo[0][lane], node.lo[1][lane], node.lo[2][lane]];
+                let hi = [node.hi[0][lane], node.hi[1][lane], node.hi[2][lane]];
+                if lo[0] > hi[0] {
+                    assert_eq!(node.count[lane], 0);
+                    continue;
+                }
+                used += 1;
+                if let Some((olo, ohi)) = outer {
+                    assert!((0..3).all(|a| olo[a] <= lo[a] && hi[a] <= ohi[a]), "lane outside its node");
+                }
+                let count = node.count[lane] as usize;
+                if count == 0 {
+                    stack.push((node.child[lane] as usize, Some((lo, hi))));
+                    continue;
+                }
+                assert!(count <= LEAF_MAX);
+                let first = node.child[lane] as usize;
+                for &p in &tree.order[first..first + count] {
+                    seen[p as usize] += 1;
+                    let b = &boxes[p as usize];
+                    assert!(
+                        (0..3).all(|a| lo[a] <= b.min[a] && b.max[a] <= hi[a]),
+                        "primitive outside its leaf"
+                    );
+                }
+            }
+            assert!(used >= 1 && (at == 0 || used >= 2), "node {at} has {used} children");
+        }
+        assert!(seen.iter().all(|&n| n == 1), "every primitive in exactly one leaf");
+        assert!(nodes_seen.iter().all(|&s| s), "every node reachable");
+        assert_eq!(tree.order.len(), boxes.len());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// Seeded boxes — scattered, or many of them identical — collapse into a tree that
+        /// holds every primitive once, in boxes that contain what lies beneath them, with
+        /// every node holding at least two children (one only for a one-primitive root).
+        #[test]
+        fn the_collapse_keeps_every_primitive_inside_its_boxes(
+            seed in 0u64..1_000_000,
+            n in 1usize..2500,
+            same in proptest::bool::ANY,
+        ) {
+            let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+            let mut next = move || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+            };
+            let boxes: Vec<obvhs::aabb::Aabb> = (0..n)
+                .map(|_| {
+                    let c = if same { Vec3A::splat(0.25) } else { Vec3A::new(next(), next(), next()) };
+                    let h = Vec3A::new(next(), next(), next()).abs() * 0.01 + 1e-4;
+                    obvhs::aabb::Aabb::new(c - h, c + h)
+                })
+                .collect();
+            let bvh2 = obvhs::ploc::PlocBuilder::with_capacity(n).build(
+                obvhs::ploc::PlocSearchDistance::Minimum,
+                &boxes,
+                (0..n as u32).collect(),
+                obvhs::ploc::SortPrecision::U64,
+                1,
+            );
+            let tree = Tree::collapse(&bvh2, Vec::new(), Vec::new());
+            check_tree(&tree, &boxes);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn x86_test(n: &Node, r: &WalkRay, o: Octant) -> (u32, [f32; 8]) {
+        x86::test8(n, r, o)
     }
 }
