@@ -370,3 +370,30 @@ fn wide_and_narrow_node_tests_give_identical_hits() {
         assert!(hits > rays.len() / 2, "{}: only {hits} hits in {} rays", scene.name, rays.len());
     }
 }
+
+/// `cast_many` sorts its rays and walks them in interleaved groups: every result is still
+/// the brute-force one, in input order, under both rules, for batches above and below the
+/// size at which it sorts (and a last group that is not full).
+#[test]
+fn batches_of_interleaved_walks_equal_brute_force() {
+    let scene = generated("soup.glb", trisect::generate::GenKind::Soup { count: 2000, size: 0.08, seed: 21 });
+    let bvh = Bvh::build(&scene);
+    for n in [1, 37, 5003] {
+        let rays = seeded_rays(&scene, 4000 + n as u64, n);
+        for rules in [Rules::default(), Rules { assignment: true }] {
+            let many = bvh.cast_many(&scene, &rays, rules);
+            assert_eq!(many.len(), rays.len());
+            let mut hits = 0;
+            for (k, (ray, got)) in rays.iter().zip(&many).enumerate() {
+                assert_eq!(*got, bvh.closest_hit(&scene, ray, rules), "ray {k} of {n} ({rules:?})");
+                // The brute force costs a pass over every triangle: every seventh ray.
+                if k % 7 == 0 {
+                    let slow = brute_force(&scene, ray, rules);
+                    assert_eq!(got.map(|h| (h.triangle, h.t)), slow.map(|h| (h.triangle, h.t)), "ray {k}");
+                }
+                hits += got.is_some() as usize;
+            }
+            assert!(n < 100 || hits > n / 10, "only {hits} of {n} rays hit: the test is not testing much");
+        }
+    }
+}

@@ -69,6 +69,20 @@ struct TraversalRay {
     len: f64,
 }
 
+/// How many rays [`Bvh::cast_many`] walks together on one thread.
+const GROUP: usize = 32;
+
+/// What a closest-hit walk's leaf test needs: the conservative filter, the walk's start
+/// (`t0`) and the world direction's length, which half-line it walks, and which of the
+/// group's rays it serves.
+struct Pass {
+    filter: Filter,
+    t0: f64,
+    len: f64,
+    backwards: bool,
+    query: usize,
+}
+
 /// What a candidate needs besides its f32 copy: the triangle's id and vertex indices (so
 /// that the f64 vertices are fetched without going through the scene's triangle table).
 #[derive(Debug, Clone, Copy)]
@@ -114,12 +128,12 @@ pub struct Bvh {
 /// obvhs build presets, fastest build first (slower traversal) to best traversal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BuildQuality {
-    /// PLOC with the minimal search, no reinsertion.
-    Fastest,
-    /// Minimal search, a little reinsertion (the default: on the 1.3M-triangle icosphere it
-    /// builds fastest of the presets with reinsertion and its traversal executes the fewest
-    /// instructions and cache misses per ray of all four).
+    /// PLOC with the minimal search, no reinsertion (the default: on the 1.3M-triangle
+    /// icosphere, once collapsed to eight-wide nodes, it casts as fast as the others within
+    /// the noise and builds 15 % faster than the next).
     #[default]
+    Fastest,
+    /// Minimal search, a little reinsertion.
     VeryFast,
     /// Low search, some reinsertion.
     Fast,
@@ -267,14 +281,6 @@ impl Bvh {
         self.wide = on && wide::available();
     }
 
-    /// The closest-hit walk with this BVH's node test and prefetching; `leaf` gets the
-    /// traversal ray and a slot and returns the candidate's traversal parameter, or ∞. The
-    /// slot and parameter of the closest, if any.
-    #[inline(always)]
-    fn walk_closest(&self, ob: WalkRay, leaf: impl FnMut(&WalkRay, usize) -> f32) -> Option<(usize, f32)> {
-        wide::closest(&self.nodes, ob, self.wide, |a, b| self.prefetch(a, b), leaf)
-    }
-
     /// Requests the f32 triangles and metadata of slots `first..=last` (a hint).
     #[inline(always)]
     fn prefetch(&self, first: usize, last: usize) {
@@ -309,59 +315,95 @@ impl Bvh {
         rules: Rules,
         hidden: Option<&TriangleMask>,
     ) -> Option<Hit> {
-        let mut best = Best::default();
-        self.traverse(scene, ray, ray.dir, rules, hidden, &mut best);
-        if rules.assignment {
-            self.traverse(scene, ray, -ray.dir, rules, hidden, &mut best);
-        }
-        best.winner()
+        let mut out = [None];
+        self.closest_group(scene, &[ray], rules, hidden, &mut out);
+        out[0]
     }
 
-    /// Walks the BVH along `along` (= d, or −d for the backward half of a line) and offers
-    /// every f64-verified hit of a triangle not in `hidden` to `best`.
-    fn traverse(
+    /// The closest hits of a few rays (at most [`GROUP`]), into `out`: their walks (one per
+    /// half-line: two per ray under assignment rules) run interleaved on this thread.
+    fn closest_group(
+        &self,
+        scene: &Scene,
+        rays: &[&Ray],
+        rules: Rules,
+        hidden: Option<&TriangleMask>,
+        out: &mut [Option<Hit>],
+    ) {
+        let halves = if rules.assignment { 2 } else { 1 };
+        let mut walks = Vec::with_capacity(halves * rays.len());
+        let mut passes = Vec::with_capacity(halves * rays.len());
+        for (query, ray) in rays.iter().enumerate() {
+            for along in [ray.dir, -ray.dir].into_iter().take(halves) {
+                if let Some(TraversalRay { ob, t0, len }) = self.traversal_ray(ray.origin, along, 0.0) {
+                    passes.push(Pass {
+                        filter: Filter::new(&ob),
+                        t0,
+                        len,
+                        backwards: along != ray.dir,
+                        query,
+                    });
+                    walks.push(wide::Walk::new(ob));
+                }
+            }
+        }
+        let mut bests: Vec<Best> = rays.iter().map(|_| Best::default()).collect();
+        wide::run(
+            &self.nodes,
+            &mut walks,
+            self.wide,
+            |a, b| self.prefetch(a, b),
+            |k, _, slot| {
+                let pass = &passes[k];
+                self.leaf_hit(scene, rays[pass.query], pass, slot, rules, hidden, &mut bests[pass.query])
+            },
+        );
+        for (o, best) in out.iter_mut().zip(&bests) {
+            *o = best.winner();
+        }
+    }
+
+    /// A closest-hit walk's leaf test: offers the triangle in `slot` to `best` when its f64
+    /// system says hit (and it is not hidden), and returns the walk's new far limit, or ∞.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn leaf_hit(
         &self,
         scene: &Scene,
         ray: &Ray,
-        along: DVec3,
+        pass: &Pass,
+        slot: usize,
         rules: Rules,
         hidden: Option<&TriangleMask>,
         best: &mut Best,
-    ) {
-        let Some(TraversalRay { ob, t0, len }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
-        // The traversal parameter of a world t (units of d).
-        let to_trav = |t: f64| (t * len / self.frame.scale - t0) as f32;
-        let filter = Filter::new(&ob);
-        let backwards = along != ray.dir;
-        self.walk_closest(ob, |_, slot| {
-            let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden) else {
-                return f32::INFINITY;
-            };
-            if !v.inside {
+    ) -> f32 {
+        let Some((id, v)) = self.candidate(scene, ray, &pass.filter, slot, hidden) else {
+            return f32::INFINITY;
+        };
+        if !v.inside {
+            return f32::INFINITY;
+        }
+        let x = v.x;
+        let t = x[2];
+        let key = if rules.assignment {
+            // The backward pass only owns t < 0, the forward pass t ≥ 0.
+            if pass.backwards == (t >= 0.0) {
                 return f32::INFINITY;
             }
-            let x = v.x;
-            let t = x[2];
-            let key = if rules.assignment {
-                // The backward pass only owns t < 0, the forward pass t ≥ 0.
-                if backwards == (t >= 0.0) {
-                    return f32::INFINITY;
-                }
-                t.abs()
-            } else {
-                if !v.t_holds {
-                    return f32::INFINITY;
-                }
-                t
-            };
-            best.offer(key, Hit { triangle: id, t, beta: x[0], gamma: x[1] });
-            // Prune beyond this hit, generously: ties and rounding must not be culled. Ties
-            // are relative to t, which for a far origin is much larger than the distance
-            // from `start` (a small difference of large numbers): the margin covers both.
-            let s_trav = to_trav(key);
-            let tie = (key.abs() * len / self.frame.scale * 8.0 * TIE) as f32;
-            s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD + tie
-        });
+            t.abs()
+        } else {
+            if !v.t_holds {
+                return f32::INFINITY;
+            }
+            t
+        };
+        best.offer(key, Hit { triangle: id, t, beta: x[0], gamma: x[1] });
+        // Prune beyond this hit, generously: ties and rounding must not be culled. Ties are
+        // relative to t, which for a far origin is much larger than the distance from the
+        // walk's start (a small difference of large numbers): the margin covers both.
+        let s_trav = (key * pass.len / self.frame.scale - pass.t0) as f32;
+        let tie = (key.abs() * pass.len / self.frame.scale * 8.0 * TIE) as f32;
+        s_trav + s_trav.abs() * 1e-4 + 8.0 * PAD + tie
     }
 
     /// The first surface along `origin + s·dir` for display (the viewport's primary rays):
@@ -381,13 +423,20 @@ impl Bvh {
         // `tmin` keeps the surfaces behind the true origin out (the traversal starts a little
         // before it).
         let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
-        let found = self.walk_closest(ob, |r, slot| {
-            if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
-                return f32::INFINITY;
-            }
-            intersect_f32(&self.tris[slot], r)
-        });
-        found.map(|(slot, t)| {
+        let mut walks = [wide::Walk::new(ob)];
+        wide::run(
+            &self.nodes,
+            &mut walks,
+            self.wide,
+            |a, b| self.prefetch(a, b),
+            |_, r, slot| {
+                if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
+                    return f32::INFINITY;
+                }
+                intersect_f32(&self.tris[slot], r)
+            },
+        );
+        walks[0].result().map(|(slot, t)| {
             let id = self.meta[slot].id as usize;
             (id, (t0 + t as f64) * self.frame.scale / len)
         })
@@ -414,16 +463,23 @@ impl Bvh {
         let mut visit = |along: DVec3| {
             let Some(TraversalRay { ob, .. }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
             let filter = Filter::new(&ob);
-            self.walk_closest(ob, |_, slot| {
-                if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
-                    && v.inside
-                    && (rules.assignment || v.t_holds)
-                {
-                    let x = v.x;
-                    out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
-                }
-                f32::INFINITY
-            });
+            let mut walks = [wide::Walk::new(ob)];
+            wide::run(
+                &self.nodes,
+                &mut walks,
+                self.wide,
+                |a, b| self.prefetch(a, b),
+                |_, _, slot| {
+                    if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
+                        && v.inside
+                        && (rules.assignment || v.t_holds)
+                    {
+                        let x = v.x;
+                        out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
+                    }
+                    f32::INFINITY
+                },
+            );
         };
         visit(ray.dir);
         if rules.assignment {
@@ -492,19 +548,28 @@ impl Bvh {
 
     /// Casts many rays in parallel; results in input order. The rays are cast sorted by a
     /// Morton key of their origin and direction, so that neighbours in the order visit
-    /// similar nodes and the caches stay warm; each result is the same as `closest_hit`'s.
+    /// similar nodes and the caches stay warm, in groups of [`GROUP`] whose walks each
+    /// thread interleaves (one waits for memory while the others work); each result is the
+    /// same as `closest_hit`'s.
     pub fn cast_many(&self, scene: &Scene, rays: &[Ray], rules: Rules) -> Vec<Option<Hit>> {
-        if rays.len() < 4096 {
-            return rays.par_iter().with_min_len(256).map(|r| self.closest_hit(scene, r, rules)).collect();
-        }
-        let mut order: Vec<(u64, u32)> =
-            rays.par_iter().enumerate().map(|(i, r)| (self.coherence_key(r), i as u32)).collect();
-        order.par_sort_unstable();
-        let sorted: Vec<Option<Hit>> = order
-            .par_iter()
-            .with_min_len(256)
-            .map(|&(_, i)| self.closest_hit(scene, &rays[i as usize], rules))
-            .collect();
+        let order: Vec<(u64, u32)> = if rays.len() < 4096 {
+            (0..rays.len() as u32).map(|i| (0, i)).collect()
+        } else {
+            let mut order: Vec<(u64, u32)> =
+                rays.par_iter().enumerate().map(|(i, r)| (self.coherence_key(r), i as u32)).collect();
+            order.par_sort_unstable();
+            order
+        };
+        let mut sorted = vec![None; rays.len()];
+        sorted.par_chunks_mut(GROUP).zip(order.par_chunks(GROUP)).with_min_len(32).for_each(
+            |(out, group)| {
+                let mut refs = [&rays[0]; GROUP];
+                for (r, &(_, i)) in refs.iter_mut().zip(group) {
+                    *r = &rays[i as usize];
+                }
+                self.closest_group(scene, &refs[..group.len()], rules, None, out);
+            },
+        );
         let mut out = vec![None; rays.len()];
         for (&(_, i), h) in order.iter().zip(sorted) {
             out[i as usize] = h;

@@ -10,7 +10,7 @@ pub mod builtin;
 pub mod bvh;
 mod load;
 pub mod mask;
-mod pages;
+pub mod pages;
 pub mod source;
 pub mod tree;
 mod wide;

@@ -28,3 +28,18 @@ fn advise(ptr: *const u8, bytes: usize) {
 
 #[cfg(not(target_os = "linux"))]
 fn advise(_: *const u8, _: usize) {}
+
+/// Has every large allocation (from 1 MiB) mapped on its own, so that freeing it returns
+/// its memory to the system at once. glibc otherwise raises that limit as large blocks are
+/// freed and serves later ones from per-thread heaps, whose freed tops it keeps: after a
+/// million-triangle build, two rayon workers held 15 MiB each that no one used. Call once,
+/// before the threads start.
+pub fn map_large_allocations() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only changes allocator parameters; it is called before other threads
+    // allocate.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 2 << 20);
+    }
+}

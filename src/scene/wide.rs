@@ -16,8 +16,11 @@
 //! others wait on a stack with their entry distance and are dropped when a hit found since
 //! lies in front of them.
 
+use std::mem::MaybeUninit;
+
 use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::node::Bvh2Node;
 
 /// The most triangles in a leaf.
 pub const LEAF_MAX: usize = 4;
@@ -56,22 +59,18 @@ impl Tree {
         if b.is_empty() {
             return tree;
         }
-        let mut gather = Vec::new();
+        let leaf_max = LEAF_MAX as u32;
+        let count = subtree_counts(b);
+        let opens = |k: u32| !b[k as usize].is_leaf() && count[k as usize] > leaf_max;
+        let mut stack = Vec::new();
         let mut work = vec![(0u32, 0u32)];
         tree.nodes.push(Node::EMPTY);
         while let Some((at, slot)) = work.pop() {
             let mut kids = [0u32; 8];
-            let mut n = if b[at as usize].is_leaf() {
-                kids[0] = at;
-                1
-            } else {
-                let first = b[at as usize].first_index;
-                kids[0] = first;
-                kids[1] = first + 1;
-                2
-            };
+            let mut n = 1;
+            kids[0] = at;
             while n < 8 {
-                let widest = (0..n).filter(|&k| !b[kids[k] as usize].is_leaf()).max_by(|&x, &y| {
+                let widest = (0..n).filter(|&k| opens(kids[k])).max_by(|&x, &y| {
                     let area = |k: usize| b[kids[k] as usize].aabb().half_area();
                     area(x).total_cmp(&area(y)).then(y.cmp(&x))
                 });
@@ -88,19 +87,26 @@ impl Tree {
                     node.lo[axis][lane] = aabb.min[axis];
                     node.hi[axis][lane] = aabb.max[axis];
                 }
-                if let Some(count) = small_subtree(b, kid, &mut gather) {
-                    node.child[lane] = tree.order.len() as u32;
-                    node.count[lane] = count;
-                    for &leaf in &gather {
-                        let l = &b[leaf as usize];
-                        let first = l.first_index as usize;
-                        let prims = &bvh2.primitive_indices[first..first + l.prim_count as usize];
-                        tree.order.extend_from_slice(prims);
-                    }
-                } else {
+                if opens(kid) {
                     node.child[lane] = tree.nodes.len() as u32;
                     tree.nodes.push(Node::EMPTY);
                     work.push((kid, node.child[lane]));
+                    continue;
+                }
+                // A leaf: the primitives of the binary leaves beneath, left to right.
+                node.child[lane] = tree.order.len() as u32;
+                node.count[lane] = count[kid as usize].min(255) as u8;
+                stack.push(kid);
+                while let Some(k) = stack.pop() {
+                    let l = &b[k as usize];
+                    if l.is_leaf() {
+                        let first = l.first_index as usize;
+                        tree.order
+                            .extend_from_slice(&bvh2.primitive_indices[first..first + l.prim_count as usize]);
+                    } else {
+                        stack.push(l.first_index + 1);
+                        stack.push(l.first_index);
+                    }
                 }
             }
             tree.nodes[slot as usize] = node;
@@ -109,41 +115,23 @@ impl Tree {
     }
 }
 
-/// When the subtree at `at` holds at most [`LEAF_MAX`] primitives (or is one binary leaf,
-/// whatever it holds, up to 255), its primitive count, with its binary leaves in `leaves`
-/// (left to right). Looks at no more than a few nodes.
-fn small_subtree(b: &[obvhs::bvh2::node::Bvh2Node], at: u32, leaves: &mut Vec<u32>) -> Option<u8> {
-    leaves.clear();
-    let node = &b[at as usize];
-    if node.is_leaf() {
-        leaves.push(at);
-        return u8::try_from(node.prim_count).ok();
-    }
-    let mut total = 0usize;
-    let mut stack = [0u32; 2 * LEAF_MAX + 2];
-    let mut top = 1;
-    stack[0] = at;
-    while top > 0 {
-        top -= 1;
-        let n = &b[stack[top] as usize];
+/// The number of primitives beneath every binary node.
+fn subtree_counts(b: &[Bvh2Node]) -> Vec<u32> {
+    let mut count = vec![0u32; b.len()];
+    // Post-order with an explicit stack: a node is summed once both children are.
+    let mut stack = vec![(0u32, false)];
+    while let Some((at, summed)) = stack.pop() {
+        let n = &b[at as usize];
+        let first = n.first_index as usize;
         if n.is_leaf() {
-            total += n.prim_count as usize;
-            if total > LEAF_MAX {
-                return None;
-            }
-            leaves.push(stack[top]);
+            count[at as usize] = n.prim_count;
+        } else if summed {
+            count[at as usize] = count[first] + count[first + 1];
         } else {
-            // Every inner node has two children and every leaf at least one primitive, so a
-            // subtree of at most LEAF_MAX primitives never needs more than this stack.
-            if top + 2 > stack.len() {
-                return None;
-            }
-            stack[top] = n.first_index + 1;
-            stack[top + 1] = n.first_index;
-            top += 2;
+            stack.extend([(at, true), (n.first_index, false), (n.first_index + 1, false)]);
         }
     }
-    Some(total as u8)
+    count
 }
 
 /// Whether this CPU takes the AVX2 node test.
@@ -191,22 +179,22 @@ struct Entry {
 }
 
 /// The walk's stack: a fixed array for every ordinary tree, spilling to the heap for a
-/// degenerate deep one.
+/// degenerate deep one. The array is left uninitialised (a walk is set up per ray).
 struct Stack {
-    inline: [Entry; 128],
+    inline: [MaybeUninit<Entry>; 96],
     len: usize,
     spill: Vec<Entry>,
 }
 
 impl Stack {
     fn new() -> Stack {
-        Stack { inline: [Entry { t: 0.0, child: 0, count: 0 }; 128], len: 0, spill: Vec::new() }
+        Stack { inline: [MaybeUninit::uninit(); 96], len: 0, spill: Vec::new() }
     }
 
     #[inline(always)]
     fn push(&mut self, e: Entry) {
         if self.len < self.inline.len() {
-            self.inline[self.len] = e;
+            self.inline[self.len].write(e);
             self.len += 1;
         } else {
             self.spill.push(e);
@@ -222,7 +210,8 @@ impl Stack {
             return None;
         }
         self.len -= 1;
-        Some(self.inline[self.len])
+        // SAFETY: entries below `len` were written by `push`.
+        Some(unsafe { self.inline[self.len].assume_init() })
     }
 }
 
@@ -232,87 +221,132 @@ struct Octant {
     near_hi: [bool; 3],
 }
 
-/// The closest-hit walk. `leaf(ray, slot)` tests the primitive in `slot` and returns the
-/// new far limit (a hit's parameter, perhaps with a margin), or ∞; the smallest so far
-/// bounds the rest of the walk. `prefetch(first, last)` is told the slots of each leaf the
-/// walk will visit, ahead of time. With `avx2` (which the caller has checked with
-/// [`available`]) nodes are tested eight lanes at a time. Returns the slot whose test set
-/// the final far limit, and that limit.
+/// One ray's closest-hit walk, which [`run`] advances a step at a time: front to back, the
+/// nearest entered child next and the others on the stack with their entry distance.
+pub struct Walk {
+    ray: WalkRay,
+    octant: Octant,
+    next: Option<Entry>,
+    stack: Stack,
+    best: Option<(usize, f32)>,
+}
+
+impl Walk {
+    pub fn new(ray: WalkRay) -> Walk {
+        let octant = Octant { near_hi: [ray.inv.x < 0.0, ray.inv.y < 0.0, ray.inv.z < 0.0] };
+        let next = Some(Entry { t: ray.tmin, child: 0, count: 0 });
+        Walk { ray, octant, next, stack: Stack::new(), best: None }
+    }
+
+    /// The slot whose leaf test set the final far limit, and that limit, once the walk is
+    /// over.
+    pub fn result(&self) -> Option<(usize, f32)> {
+        self.best
+    }
+
+    /// One node test or one leaf (skipping what a hit found since has culled). `false` when
+    /// the walk is over.
+    #[inline(always)]
+    fn step<T, F, P>(&mut self, nodes: &[Node], test: &T, prefetch: &P, leaf: &mut F) -> bool
+    where
+        T: Fn(&Node, &WalkRay, Octant) -> (u32, [f32; 8]),
+        F: FnMut(&WalkRay, usize) -> f32,
+        P: Fn(usize, usize),
+    {
+        loop {
+            let Some(e) = self.next.take().or_else(|| self.stack.pop()) else { return false };
+            if e.t > self.ray.tmax {
+                continue;
+            }
+            if e.count > 0 {
+                for slot in e.child as usize..(e.child + e.count) as usize {
+                    let t = leaf(&self.ray, slot);
+                    if t < self.ray.tmax {
+                        self.ray.tmax = t;
+                        self.best = Some((slot, t));
+                    }
+                }
+                return true;
+            }
+            let node = &nodes[e.child as usize];
+            let (mut mask, t) = test(node, &self.ray, self.octant);
+            // The entered children, nearest first (insertion sort: there are at most eight),
+            // each requested from memory now: it is visited a step (of each walk) later.
+            let mut hits = [Entry { t: 0.0, child: 0, count: 0 }; 8];
+            let mut n = 0;
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let h = Entry { t: t[lane], child: node.child[lane], count: node.count[lane] as u32 };
+                if h.count == 0 {
+                    prefetch_bytes(nodes.as_ptr().wrapping_add(h.child as usize), 1);
+                } else {
+                    prefetch(h.child as usize, (h.child + h.count - 1) as usize);
+                }
+                let mut k = n;
+                while k > 0 && hits[k - 1].t > h.t {
+                    hits[k] = hits[k - 1];
+                    k -= 1;
+                }
+                hits[k] = h;
+                n += 1;
+            }
+            if n > 0 {
+                for h in hits[1..n].iter().rev() {
+                    self.stack.push(*h);
+                }
+                self.next = Some(hits[0]);
+            }
+            return true;
+        }
+    }
+}
+
+/// Runs `walks` (at most 64) to their ends, a step of each in turn, so that each walk's next node (and
+/// leaf) arrives from memory while the others work. `leaf(k, ray, slot)` tests the
+/// primitive in `slot` for walk `k` and returns the new far limit (a hit's parameter,
+/// perhaps with a margin), or ∞; the smallest so far bounds the rest of that walk.
+/// `prefetch(first, last)` is told the slots of each leaf a walk will visit, ahead of time.
+/// With `avx2` (which the caller has checked with [`available`]) nodes are tested eight
+/// lanes at a time.
 #[inline(always)]
-pub fn closest<F, P>(nodes: &[Node], ray: WalkRay, avx2: bool, prefetch: P, leaf: F) -> Option<(usize, f32)>
+pub fn run<F, P>(nodes: &[Node], walks: &mut [Walk], avx2: bool, prefetch: P, leaf: F)
 where
-    F: FnMut(&WalkRay, usize) -> f32,
+    F: FnMut(usize, &WalkRay, usize) -> f32,
     P: Fn(usize, usize),
 {
     #[cfg(target_arch = "x86_64")]
     if avx2 {
         // SAFETY: `avx2` is only set where `available()` found AVX2.
-        return unsafe { x86::closest(nodes, ray, prefetch, leaf) };
+        return unsafe { x86::run(nodes, walks, prefetch, leaf) };
     }
     let _ = avx2;
-    walk(nodes, ray, test_portable, prefetch, leaf)
+    run_with(nodes, walks, test_portable, prefetch, leaf)
 }
 
 #[inline(always)]
-fn walk<T, F, P>(nodes: &[Node], ray: WalkRay, test: T, prefetch: P, mut leaf: F) -> Option<(usize, f32)>
+fn run_with<T, F, P>(nodes: &[Node], walks: &mut [Walk], test: T, prefetch: P, mut leaf: F)
 where
     T: Fn(&Node, &WalkRay, Octant) -> (u32, [f32; 8]),
-    F: FnMut(&WalkRay, usize) -> f32,
+    F: FnMut(usize, &WalkRay, usize) -> f32,
     P: Fn(usize, usize),
 {
     if nodes.is_empty() {
-        return None;
+        return;
     }
-    let mut r = ray;
-    let octant = Octant { near_hi: [r.inv.x < 0.0, r.inv.y < 0.0, r.inv.z < 0.0] };
-    let mut best = None;
-    let mut stack = Stack::new();
-    let mut next = Some(Entry { t: r.tmin, child: 0, count: 0 });
-    while let Some(e) = next.take().or_else(|| stack.pop()) {
-        if e.t > r.tmax {
-            continue;
-        }
-        if e.count > 0 {
-            for slot in e.child as usize..(e.child + e.count) as usize {
-                let t = leaf(&r, slot);
-                if t < r.tmax {
-                    r.tmax = t;
-                    best = Some((slot, t));
-                }
+    assert!(walks.len() <= 64, "at most 64 walks run together");
+    // A bit per walk still going.
+    let mut live = if walks.len() == 64 { u64::MAX } else { (1u64 << walks.len()) - 1 };
+    while live != 0 {
+        let mut todo = live;
+        while todo != 0 {
+            let k = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            if !walks[k].step(nodes, &test, &prefetch, &mut |r: &WalkRay, slot| leaf(k, r, slot)) {
+                live &= !(1 << k);
             }
-            continue;
         }
-        let node = &nodes[e.child as usize];
-        let (mut mask, t) = test(node, &r, octant);
-        // The entered children, nearest first (insertion sort: there are at most eight).
-        let mut hits = [Entry { t: 0.0, child: 0, count: 0 }; 8];
-        let mut n = 0;
-        while mask != 0 {
-            let lane = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            let h = Entry { t: t[lane], child: node.child[lane], count: node.count[lane] as u32 };
-            if h.count == 0 {
-                prefetch_bytes(nodes.as_ptr().wrapping_add(h.child as usize), 1);
-            } else {
-                prefetch(h.child as usize, (h.child + h.count - 1) as usize);
-            }
-            let mut k = n;
-            while k > 0 && hits[k - 1].t > h.t {
-                hits[k] = hits[k - 1];
-                k -= 1;
-            }
-            hits[k] = h;
-            n += 1;
-        }
-        if n == 0 {
-            continue;
-        }
-        for h in hits[1..n].iter().rev() {
-            stack.push(*h);
-        }
-        next = Some(hits[0]);
     }
-    best
 }
 
 /// The eight children's slab test, one lane at a time (the reference for the AVX2 test).
@@ -364,15 +398,15 @@ pub fn prefetch_bytes<T>(at: *const T, count: usize) {
 mod x86 {
     use std::arch::x86_64::*;
 
-    use super::{Node, Octant, WalkRay};
+    use super::{Node, Octant, Walk, WalkRay};
 
     #[target_feature(enable = "avx2")]
-    pub(super) fn closest<F, P>(nodes: &[Node], ray: WalkRay, prefetch: P, leaf: F) -> Option<(usize, f32)>
+    pub(super) fn run<F, P>(nodes: &[Node], walks: &mut [Walk], prefetch: P, leaf: F)
     where
-        F: FnMut(&WalkRay, usize) -> f32,
+        F: FnMut(usize, &WalkRay, usize) -> f32,
         P: Fn(usize, usize),
     {
-        super::walk(nodes, ray, |n, r, o| test8(n, r, o), prefetch, leaf)
+        super::run_with(nodes, walks, |n, r, o| test8(n, r, o), prefetch, leaf)
     }
 
     /// [`super::test_portable`], eight lanes at once: the same subtractions, products,

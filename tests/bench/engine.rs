@@ -128,8 +128,8 @@ fn cast_100k_incoherent(bencher: divan::Bencher) {
     bencher.bench_local(|| b.cast_many(s, &rs, Rules::default()).iter().flatten().count());
 }
 
-/// One core, 100k incoherent rays one after another: obvhs' four-wide node test (`false`)
-/// against the eight-wide AVX2 one (`true`; the same as `false` on a CPU without AVX2).
+/// One core, 100k incoherent rays one after another: the portable node test (`false`)
+/// against the AVX2 one (`true`; the same as `false` on a CPU without AVX2).
 #[divan::bench(sample_count = 5, args = [false, true])]
 fn cast_100k_one_core_wide(bencher: divan::Bencher, wide: bool) {
     let s = &ico().0;
@@ -201,4 +201,13 @@ fn camera_move_200x60(bencher: divan::Bencher) {
         update(&mut app, Action::Orbit(if k % 2 == 0 { 5.0 } else { -5.0 }, 0.0));
         term.draw(|f| trisect::ui::draw(f, &app)).expect("draw");
     });
+}
+
+/// One core, the viewport's f32-only first hit (no f64 verification) for the same 100k rays
+/// one after another: what the closest hit's exact verdicts cost on top of the walk.
+#[divan::bench(sample_count = 5)]
+fn display_hit_100k_one_core(bencher: divan::Bencher) {
+    let (_, b) = ico();
+    let rs = rays(100_000);
+    bencher.bench_local(|| rs.iter().filter(|r| b.first_hit_f32(r.origin, r.dir).is_some()).count());
 }
