@@ -353,6 +353,7 @@ impl Bvh {
             &mut walks,
             self.wide,
             |a, b| self.prefetch(a, b),
+            |k, _, slot| self.keep(scene, &passes[k].filter, slot),
             |k, _, slot| {
                 let pass = &passes[k];
                 self.leaf_hit(scene, rays[pass.query], pass, slot, rules, hidden, &mut bests[pass.query])
@@ -363,8 +364,23 @@ impl Bvh {
         }
     }
 
-    /// A closest-hit walk's leaf test: offers the triangle in `slot` to `best` when its f64
-    /// system says hit (and it is not hidden), and returns the walk's new far limit, or ∞.
+    /// A closest-hit walk's first look at the triangle in `slot`: whether it survives the
+    /// conservative filter. If it does, its f64 vertices are requested for the verdict that
+    /// [`Bvh::leaf_hit`] gives it a step later.
+    #[inline(always)]
+    fn keep(&self, scene: &Scene, filter: &Filter, slot: usize) -> bool {
+        if !filter.may_hit(&self.tris[slot]) {
+            return false;
+        }
+        for v in self.meta[slot].v {
+            wide::prefetch_bytes(scene.vertices.as_ptr().wrapping_add(v as usize), 1);
+        }
+        true
+    }
+
+    /// A closest-hit walk's test of a triangle [`Bvh::keep`] kept: offers it to `best` when
+    /// its f64 system says hit (and it is not hidden), and returns the walk's new far limit,
+    /// or ∞.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn leaf_hit(
@@ -377,7 +393,7 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
         best: &mut Best,
     ) -> f32 {
-        let Some((id, v)) = self.candidate(scene, ray, &pass.filter, slot, hidden) else {
+        let Some((id, v)) = self.verdict_at(scene, ray, slot, hidden) else {
             return f32::INFINITY;
         };
         if !v.inside {
@@ -429,6 +445,7 @@ impl Bvh {
             &mut walks,
             self.wide,
             |a, b| self.prefetch(a, b),
+            |_, _, _| true,
             |_, r, slot| {
                 if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
                     return f32::INFINITY;
@@ -469,6 +486,7 @@ impl Bvh {
                 &mut walks,
                 self.wide,
                 |a, b| self.prefetch(a, b),
+                |_, _, _| true,
                 |_, _, slot| {
                     if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
                         && v.inside
@@ -538,6 +556,18 @@ impl Bvh {
         if !filter.may_hit(&self.tris[slot]) {
             return None;
         }
+        self.verdict_at(scene, ray, slot, hidden)
+    }
+
+    /// The f64 verdict of the triangle in `slot` (`None` when hidden or singular).
+    #[inline(always)]
+    fn verdict_at(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        slot: usize,
+        hidden: Option<&TriangleMask>,
+    ) -> Option<(usize, system::Verdict)> {
         let m = self.meta[slot];
         let id = m.id as usize;
         if hidden.is_some_and(|h| h.contains(id)) {

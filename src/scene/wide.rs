@@ -229,13 +229,16 @@ pub struct Walk {
     next: Option<Entry>,
     stack: Stack,
     best: Option<(usize, f32)>,
+    /// Slots of the last leaf that passed `keep`, to be `hit`-tested on the next step.
+    pending: [u32; LEAF_MAX],
+    n_pending: usize,
 }
 
 impl Walk {
     pub fn new(ray: WalkRay) -> Walk {
         let octant = Octant { near_hi: [ray.inv.x < 0.0, ray.inv.y < 0.0, ray.inv.z < 0.0] };
         let next = Some(Entry { t: ray.tmin, child: 0, count: 0 });
-        Walk { ray, octant, next, stack: Stack::new(), best: None }
+        Walk { ray, octant, next, stack: Stack::new(), best: None, pending: [0; LEAF_MAX], n_pending: 0 }
     }
 
     /// The slot whose leaf test set the final far limit, and that limit, once the walk is
@@ -244,15 +247,33 @@ impl Walk {
         self.best
     }
 
-    /// One node test or one leaf (skipping what a hit found since has culled). `false` when
-    /// the walk is over.
     #[inline(always)]
-    fn step<T, F, P>(&mut self, nodes: &[Node], test: &T, prefetch: &P, leaf: &mut F) -> bool
+    fn offer(&mut self, slot: usize, t: f32) {
+        if t < self.ray.tmax {
+            self.ray.tmax = t;
+            self.best = Some((slot, t));
+        }
+    }
+
+    /// One step: the tests of the primitives kept by the last step, or one node test, or
+    /// one leaf's `keep` (skipping what a hit found since has culled). `false` when the walk
+    /// is over.
+    #[inline(always)]
+    fn step<T, K, H, P>(&mut self, nodes: &[Node], test: &T, prefetch: &P, keep: &K, hit: &mut H) -> bool
     where
         T: Fn(&Node, &WalkRay, Octant) -> (u32, [f32; 8]),
-        F: FnMut(&WalkRay, usize) -> f32,
+        K: Fn(&WalkRay, usize) -> bool,
+        H: FnMut(&WalkRay, usize) -> f32,
         P: Fn(usize, usize),
     {
+        if self.n_pending > 0 {
+            for i in 0..std::mem::take(&mut self.n_pending) {
+                let slot = self.pending[i] as usize;
+                let t = hit(&self.ray, slot);
+                self.offer(slot, t);
+            }
+            return true;
+        }
         loop {
             let Some(e) = self.next.take().or_else(|| self.stack.pop()) else { return false };
             if e.t > self.ray.tmax {
@@ -260,10 +281,16 @@ impl Walk {
             }
             if e.count > 0 {
                 for slot in e.child as usize..(e.child + e.count) as usize {
-                    let t = leaf(&self.ray, slot);
-                    if t < self.ray.tmax {
-                        self.ray.tmax = t;
-                        self.best = Some((slot, t));
+                    if !keep(&self.ray, slot) {
+                        continue;
+                    }
+                    if self.n_pending < LEAF_MAX {
+                        self.pending[self.n_pending] = slot as u32;
+                        self.n_pending += 1;
+                    } else {
+                        // A binary leaf larger than LEAF_MAX (not one PLOC makes): no room to wait.
+                        let t = hit(&self.ray, slot);
+                        self.offer(slot, t);
                     }
                 }
                 return true;
@@ -302,33 +329,37 @@ impl Walk {
     }
 }
 
-/// Runs `walks` (at most 64) to their ends, a step of each in turn, so that each walk's next node (and
-/// leaf) arrives from memory while the others work. `leaf(k, ray, slot)` tests the
-/// primitive in `slot` for walk `k` and returns the new far limit (a hit's parameter,
-/// perhaps with a margin), or ∞; the smallest so far bounds the rest of that walk.
-/// `prefetch(first, last)` is told the slots of each leaf a walk will visit, ahead of time.
+/// Runs `walks` (at most 64) to their ends, a step of each in turn, so that each walk's next
+/// node (and leaf) arrives from memory while the others work. A leaf's primitives are
+/// looked at in two steps: `keep(k, ray, slot)`, a cheap test for walk `k` that rules a
+/// primitive out (and requests what the full test will read), then a step later
+/// `hit(k, ray, slot)`, which returns the new far limit (a hit's parameter, perhaps with a
+/// margin), or ∞; the smallest so far bounds the rest of that walk. `prefetch(first, last)`
+/// is told the slots of each leaf a walk will visit, ahead of time.
 /// With `avx2` (which the caller has checked with [`available`]) nodes are tested eight
 /// lanes at a time.
 #[inline(always)]
-pub fn run<F, P>(nodes: &[Node], walks: &mut [Walk], avx2: bool, prefetch: P, leaf: F)
+pub fn run<K, H, P>(nodes: &[Node], walks: &mut [Walk], avx2: bool, prefetch: P, keep: K, hit: H)
 where
-    F: FnMut(usize, &WalkRay, usize) -> f32,
+    K: Fn(usize, &WalkRay, usize) -> bool,
+    H: FnMut(usize, &WalkRay, usize) -> f32,
     P: Fn(usize, usize),
 {
     #[cfg(target_arch = "x86_64")]
     if avx2 {
         // SAFETY: `avx2` is only set where `available()` found AVX2.
-        return unsafe { x86::run(nodes, walks, prefetch, leaf) };
+        return unsafe { x86::run(nodes, walks, prefetch, keep, hit) };
     }
     let _ = avx2;
-    run_with(nodes, walks, test_portable, prefetch, leaf)
+    run_with(nodes, walks, test_portable, prefetch, keep, hit)
 }
 
 #[inline(always)]
-fn run_with<T, F, P>(nodes: &[Node], walks: &mut [Walk], test: T, prefetch: P, mut leaf: F)
+fn run_with<T, K, H, P>(nodes: &[Node], walks: &mut [Walk], test: T, prefetch: P, keep: K, mut hit: H)
 where
     T: Fn(&Node, &WalkRay, Octant) -> (u32, [f32; 8]),
-    F: FnMut(usize, &WalkRay, usize) -> f32,
+    K: Fn(usize, &WalkRay, usize) -> bool,
+    H: FnMut(usize, &WalkRay, usize) -> f32,
     P: Fn(usize, usize),
 {
     if nodes.is_empty() {
@@ -342,7 +373,8 @@ where
         while todo != 0 {
             let k = todo.trailing_zeros() as usize;
             todo &= todo - 1;
-            if !walks[k].step(nodes, &test, &prefetch, &mut |r: &WalkRay, slot| leaf(k, r, slot)) {
+            let keep = |r: &WalkRay, slot| keep(k, r, slot);
+            if !walks[k].step(nodes, &test, &prefetch, &keep, &mut |r: &WalkRay, slot| hit(k, r, slot)) {
                 live &= !(1 << k);
             }
         }
@@ -401,12 +433,13 @@ mod x86 {
     use super::{Node, Octant, Walk, WalkRay};
 
     #[target_feature(enable = "avx2")]
-    pub(super) fn run<F, P>(nodes: &[Node], walks: &mut [Walk], prefetch: P, leaf: F)
+    pub(super) fn run<K, H, P>(nodes: &[Node], walks: &mut [Walk], prefetch: P, keep: K, hit: H)
     where
-        F: FnMut(usize, &WalkRay, usize) -> f32,
+        K: Fn(usize, &WalkRay, usize) -> bool,
+        H: FnMut(usize, &WalkRay, usize) -> f32,
         P: Fn(usize, usize),
     {
-        super::run_with(nodes, walks, |n, r, o| test8(n, r, o), prefetch, leaf)
+        super::run_with(nodes, walks, |n, r, o| test8(n, r, o), prefetch, keep, hit)
     }
 
     /// [`super::test_portable`], eight lanes at once: the same subtractions, products,
