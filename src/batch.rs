@@ -250,24 +250,27 @@ pub fn write_results(
             if format == BatchFormat::Csv {
                 writeln!(out, "ray,hit,triangle,t,beta,gamma,px,py,pz").map_err(io)?;
             }
-            // Format in parallel chunks, write in order.
-            let chunks: Vec<String> = hits
-                .par_chunks(8192)
-                .zip(rays.par_chunks(8192))
-                .enumerate()
-                .map(|(c, (hs, rs))| {
-                    let mut s = String::with_capacity(hs.len() * 96);
-                    for (k, (h, r)) in hs.iter().zip(rs).enumerate() {
-                        match format {
-                            BatchFormat::Csv => csv_line(&mut s, c * 8192 + k, h, r),
-                            _ => json_line(&mut s, h, r),
+            // Format in parallel chunks, a batch of them at a time (so the text in memory stays
+            // bounded and its buffers are reused), and write them in order.
+            const CHUNK: usize = 8192;
+            const BATCH: usize = 16 * CHUNK;
+            let mut bufs: Vec<String> = Vec::new();
+            for (b, (hs, rs)) in hits.chunks(BATCH).zip(rays.chunks(BATCH)).enumerate() {
+                bufs.resize_with(hs.len().div_ceil(CHUNK), String::new);
+                bufs.par_iter_mut().zip(hs.par_chunks(CHUNK).zip(rs.par_chunks(CHUNK))).enumerate().for_each(
+                    |(c, (s, (hs, rs)))| {
+                        s.clear();
+                        for (k, (h, r)) in hs.iter().zip(rs).enumerate() {
+                            match format {
+                                BatchFormat::Csv => csv_line(s, b * BATCH + c * CHUNK + k, h, r),
+                                _ => json_line(s, h, r),
+                            }
                         }
-                    }
-                    s
-                })
-                .collect();
-            for c in chunks {
-                out.write_all(c.as_bytes()).map_err(io)?;
+                    },
+                );
+                for s in &bufs {
+                    out.write_all(s.as_bytes()).map_err(io)?;
+                }
             }
         }
     }
