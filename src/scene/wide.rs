@@ -21,6 +21,7 @@ use std::mem::MaybeUninit;
 use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::node::Bvh2Node;
+use rayon::prelude::*;
 
 /// The most triangles in a leaf.
 pub const LEAF_MAX: usize = 4;
@@ -59,59 +60,128 @@ impl Tree {
         if b.is_empty() {
             return tree;
         }
-        let leaf_max = LEAF_MAX as u32;
         let count = subtree_counts(b);
-        let opens = |k: u32| !b[k as usize].is_leaf() && count[k as usize] > leaf_max;
-        let mut stack = Vec::new();
-        let mut work = vec![(0u32, 0u32)];
+        let c = Collapse { b, count: &count, prims: &bvh2.primitive_indices };
+        // The top of the tree in this thread, largest subtree first, until there are enough
+        // subtrees to keep every core busy; then those subtrees in parallel, each appended
+        // in turn with its indices moved.
         tree.nodes.push(Node::EMPTY);
-        while let Some((at, slot)) = work.pop() {
-            let mut kids = [0u32; 8];
-            let mut n = 1;
-            kids[0] = at;
-            while n < 8 {
-                let widest = (0..n).filter(|&k| opens(kids[k])).max_by(|&x, &y| {
-                    let area = |k: usize| b[kids[k] as usize].aabb().half_area();
-                    area(x).total_cmp(&area(y)).then(y.cmp(&x))
-                });
-                let Some(k) = widest else { break };
-                let first = b[kids[k] as usize].first_index;
-                kids[k] = first;
-                kids[n] = first + 1;
-                n += 1;
+        let mut frontier = vec![(0u32, 0u32)];
+        while frontier.len() < 64 {
+            let Some(k) =
+                (0..frontier.len()).max_by_key(|&k| (count[frontier[k].0 as usize], usize::MAX - k))
+            else {
+                break;
+            };
+            if count[frontier[k].0 as usize] < 8192 {
+                break;
             }
-            let mut node = Node::EMPTY;
-            for (lane, &kid) in kids[..n].iter().enumerate() {
-                let aabb = b[kid as usize].aabb();
-                for axis in 0..3 {
-                    node.lo[axis][lane] = aabb.min[axis];
-                    node.hi[axis][lane] = aabb.max[axis];
+            let (at, slot) = frontier.remove(k);
+            c.emit(at, slot, &mut tree, &mut |kid, slot| frontier.push((kid, slot)));
+        }
+        let subtrees: Vec<Tree> = frontier
+            .par_iter()
+            .map(|&(at, _)| {
+                let mut sub = Tree::default();
+                sub.nodes.push(Node::EMPTY);
+                let mut work = vec![(at, 0u32)];
+                while let Some((at, slot)) = work.pop() {
+                    c.emit(at, slot, &mut sub, &mut |kid, slot| work.push((kid, slot)));
                 }
-                if opens(kid) {
-                    node.child[lane] = tree.nodes.len() as u32;
-                    tree.nodes.push(Node::EMPTY);
-                    work.push((kid, node.child[lane]));
-                    continue;
-                }
-                // A leaf: the primitives of the binary leaves beneath, left to right.
-                node.child[lane] = tree.order.len() as u32;
-                node.count[lane] = count[kid as usize].min(255) as u8;
-                stack.push(kid);
-                while let Some(k) = stack.pop() {
-                    let l = &b[k as usize];
-                    if l.is_leaf() {
-                        let first = l.first_index as usize;
-                        tree.order
-                            .extend_from_slice(&bvh2.primitive_indices[first..first + l.prim_count as usize]);
+                sub
+            })
+            .collect();
+        for (&(_, root), sub) in frontier.iter().zip(subtrees) {
+            // The subtree's node 0 takes the place kept for it; its others follow the tree.
+            let base = tree.nodes.len() as u32 - 1;
+            let slots = tree.order.len() as u32;
+            let moved = |mut n: Node| {
+                for lane in 0..8 {
+                    if n.lo[0][lane] > n.hi[0][lane] {
+                        continue;
+                    }
+                    if n.count[lane] > 0 {
+                        n.child[lane] += slots;
                     } else {
-                        stack.push(l.first_index + 1);
-                        stack.push(l.first_index);
+                        n.child[lane] += base;
                     }
                 }
-            }
-            tree.nodes[slot as usize] = node;
+                n
+            };
+            tree.nodes[root as usize] = moved(sub.nodes[0]);
+            tree.nodes.extend(sub.nodes[1..].iter().map(|&n| moved(n)));
+            tree.order.extend_from_slice(&sub.order);
         }
         tree
+    }
+}
+
+/// What the collapse reads: the binary nodes, their subtree sizes and the primitive list.
+struct Collapse<'a> {
+    b: &'a [Bvh2Node],
+    count: &'a [u32],
+    prims: &'a [u32],
+}
+
+impl Collapse<'_> {
+    /// Whether a binary node becomes an eight-wide node (rather than a leaf).
+    fn opens(&self, k: u32) -> bool {
+        !self.b[k as usize].is_leaf() && self.count[k as usize] > LEAF_MAX as u32
+    }
+
+    /// Fills `tree.nodes[slot]` from the binary node `at`: its children, the widest opened
+    /// until there are eight; leaves get their primitives' slots, and every child that opens
+    /// gets a node kept for it and is handed to `later` with that node's index.
+    fn emit(&self, at: u32, slot: u32, tree: &mut Tree, later: &mut impl FnMut(u32, u32)) {
+        let b = self.b;
+        // (binary node, its half area, whether it opens)
+        let kid = |k: u32| (k, b[k as usize].aabb().half_area(), self.opens(k));
+        let mut kids = [(0u32, 0f32, false); 8];
+        let mut n = 1;
+        kids[0] = kid(at);
+        while n < 8 {
+            let widest = (0..n)
+                .filter(|&k| kids[k].2)
+                .max_by(|&x, &y| kids[x].1.total_cmp(&kids[y].1).then(y.cmp(&x)));
+            let Some(k) = widest else { break };
+            let first = b[kids[k].0 as usize].first_index;
+            kids[k] = kid(first);
+            kids[n] = kid(first + 1);
+            n += 1;
+        }
+        let mut node = Node::EMPTY;
+        for (lane, &(k, _, opens)) in kids[..n].iter().enumerate() {
+            let aabb = b[k as usize].aabb();
+            for axis in 0..3 {
+                node.lo[axis][lane] = aabb.min[axis];
+                node.hi[axis][lane] = aabb.max[axis];
+            }
+            if opens {
+                node.child[lane] = tree.nodes.len() as u32;
+                tree.nodes.push(Node::EMPTY);
+                later(k, node.child[lane]);
+                continue;
+            }
+            // A leaf: the primitives of the binary leaves beneath, left to right.
+            node.child[lane] = tree.order.len() as u32;
+            node.count[lane] = self.count[k as usize].min(255) as u8;
+            let mut stack = [0u32; 2 * LEAF_MAX];
+            let mut top = 1;
+            stack[0] = k;
+            while top > 0 {
+                top -= 1;
+                let l = &b[stack[top] as usize];
+                if l.is_leaf() {
+                    let first = l.first_index as usize;
+                    tree.order.extend_from_slice(&self.prims[first..first + l.prim_count as usize]);
+                } else {
+                    stack[top] = l.first_index + 1;
+                    stack[top + 1] = l.first_index;
+                    top += 2;
+                }
+            }
+        }
+        tree.nodes[slot as usize] = node;
     }
 }
 
@@ -558,6 +628,49 @@ mod tests {
         assert_eq!(tree.order.len(), boxes.len());
     }
 
+    /// Boxes scattered with `seed` (or `n` copies of about the same box when `same`), and
+    /// obvhs' PLOC tree over them.
+    fn seeded_tree(seed: u64, n: usize, same: bool) -> (Vec<obvhs::aabb::Aabb>, Bvh2) {
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let boxes: Vec<obvhs::aabb::Aabb> = (0..n)
+            .map(|_| {
+                let c = if same { Vec3A::splat(0.25) } else { Vec3A::new(next(), next(), next()) };
+                let h = Vec3A::new(next(), next(), next()).abs() * 0.01 + 1e-4;
+                obvhs::aabb::Aabb::new(c - h, c + h)
+            })
+            .collect();
+        let bvh2 = obvhs::ploc::PlocBuilder::with_capacity(n).build(
+            obvhs::ploc::PlocSearchDistance::Minimum,
+            &boxes,
+            (0..n as u32).collect(),
+            obvhs::ploc::SortPrecision::U64,
+            1,
+        );
+        (boxes, bvh2)
+    }
+
+    /// Large enough that the top of the tree is collapsed first and its subtrees in parallel,
+    /// then joined: the joined tree keeps the same invariants, and is the same tree whatever
+    /// the number of threads.
+    #[test]
+    fn the_collapse_of_a_large_tree_joins_its_subtrees_correctly() {
+        for (seed, same) in [(5, false), (6, true)] {
+            let (boxes, bvh2) = seeded_tree(seed, 60_000, same);
+            let tree = Tree::collapse(&bvh2, Vec::new(), Vec::new());
+            check_tree(&tree, &boxes);
+            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+            let again = one.install(|| Tree::collapse(&bvh2, Vec::new(), Vec::new()));
+            assert_eq!(tree.order, again.order);
+            assert_eq!(format!("{:?}", tree.nodes), format!("{:?}", again.nodes));
+        }
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
         /// Seeded boxes — scattered, or many of them identical — collapse into a tree that
@@ -569,27 +682,7 @@ mod tests {
             n in 1usize..2500,
             same in proptest::bool::ANY,
         ) {
-            let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-            let mut next = move || {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                (x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-            };
-            let boxes: Vec<obvhs::aabb::Aabb> = (0..n)
-                .map(|_| {
-                    let c = if same { Vec3A::splat(0.25) } else { Vec3A::new(next(), next(), next()) };
-                    let h = Vec3A::new(next(), next(), next()).abs() * 0.01 + 1e-4;
-                    obvhs::aabb::Aabb::new(c - h, c + h)
-                })
-                .collect();
-            let bvh2 = obvhs::ploc::PlocBuilder::with_capacity(n).build(
-                obvhs::ploc::PlocSearchDistance::Minimum,
-                &boxes,
-                (0..n as u32).collect(),
-                obvhs::ploc::SortPrecision::U64,
-                1,
-            );
+            let (boxes, bvh2) = seeded_tree(seed, n, same);
             let tree = Tree::collapse(&bvh2, Vec::new(), Vec::new());
             check_tree(&tree, &boxes);
         }
