@@ -316,7 +316,7 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
     ) -> Option<Hit> {
         let mut out = [None];
-        self.closest_group(scene, &[ray], rules, hidden, &mut out);
+        self.closest_group(scene, std::slice::from_ref(ray), rules, hidden, &mut out);
         out[0]
     }
 
@@ -325,7 +325,7 @@ impl Bvh {
     fn closest_group(
         &self,
         scene: &Scene,
-        rays: &[&Ray],
+        rays: &[Ray],
         rules: Rules,
         hidden: Option<&TriangleMask>,
         out: &mut [Option<Hit>],
@@ -356,7 +356,7 @@ impl Bvh {
             |k, _, slot| self.keep(scene, &passes[k].filter, slot),
             |k, _, slot| {
                 let pass = &passes[k];
-                self.leaf_hit(scene, rays[pass.query], pass, slot, rules, hidden, &mut bests[pass.query])
+                self.leaf_hit(scene, &rays[pass.query], pass, slot, rules, hidden, &mut bests[pass.query])
             },
         );
         for (o, best) in out.iter_mut().zip(&bests) {
@@ -582,26 +582,28 @@ impl Bvh {
     /// thread interleaves (one waits for memory while the others work); each result is the
     /// same as `closest_hit`'s.
     pub fn cast_many(&self, scene: &Scene, rays: &[Ray], rules: Rules) -> Vec<Option<Hit>> {
-        let order: Vec<(u64, u32)> = if rays.len() < 4096 {
-            (0..rays.len() as u32).map(|i| (0, i)).collect()
-        } else {
-            let mut order: Vec<(u64, u32)> =
-                rays.par_iter().enumerate().map(|(i, r)| (self.coherence_key(r), i as u32)).collect();
-            order.par_sort_unstable();
-            order
+        let cast = |rays: &[Ray]| {
+            let mut hits = vec![None; rays.len()];
+            hits.par_chunks_mut(GROUP).zip(rays.par_chunks(GROUP)).with_min_len(32).for_each(
+                |(out, group)| {
+                    self.closest_group(scene, group, rules, None, out);
+                },
+            );
+            hits
         };
-        let mut sorted = vec![None; rays.len()];
-        sorted.par_chunks_mut(GROUP).zip(order.par_chunks(GROUP)).with_min_len(32).for_each(
-            |(out, group)| {
-                let mut refs = [&rays[0]; GROUP];
-                for (r, &(_, i)) in refs.iter_mut().zip(group) {
-                    *r = &rays[i as usize];
-                }
-                self.closest_group(scene, &refs[..group.len()], rules, None, out);
-            },
-        );
+        if rays.len() < 4096 {
+            return cast(rays);
+        }
+        let mut order: Vec<(u64, u32)> =
+            rays.par_iter().enumerate().map(|(i, r)| (self.coherence_key(r), i as u32)).collect();
+        order.par_sort_unstable();
+        // The rays copied in that order (a gather whose reads do not wait on each other), so
+        // that the walks read them from consecutive memory.
+        let sorted: Vec<Ray> = order.par_iter().with_min_len(4096).map(|&(_, i)| rays[i as usize]).collect();
+        let hits = cast(&sorted);
+        drop(sorted);
         let mut out = vec![None; rays.len()];
-        for (&(_, i), h) in order.iter().zip(sorted) {
+        for (&(_, i), h) in order.iter().zip(hits) {
             out[i as usize] = h;
         }
         out
