@@ -60,7 +60,7 @@ impl Tree {
         if b.is_empty() {
             return tree;
         }
-        let count = subtree_counts(b);
+        let count = subtree_counts(b, bvh2.children_are_ordered_after_parents);
         let c = Collapse { b, count: &count, prims: &bvh2.primitive_indices };
         // The top of the tree in this thread, largest subtree first, until there are enough
         // subtrees to keep every core busy; then those subtrees in parallel, each appended
@@ -186,8 +186,17 @@ impl Collapse<'_> {
 }
 
 /// The number of primitives beneath every binary node.
-fn subtree_counts(b: &[Bvh2Node]) -> Vec<u32> {
+fn subtree_counts(b: &[Bvh2Node], children_after_parents: bool) -> Vec<u32> {
     let mut count = vec![0u32; b.len()];
+    if children_after_parents {
+        // One pass from the end: a node's children are already summed.
+        for at in (0..b.len()).rev() {
+            let n = &b[at];
+            let first = n.first_index as usize;
+            count[at] = if n.is_leaf() { n.prim_count } else { count[first] + count[first + 1] };
+        }
+        return count;
+    }
     // Post-order with an explicit stack: a node is summed once both children are.
     let mut stack = vec![(0u32, false)];
     while let Some((at, summed)) = stack.pop() {
@@ -664,6 +673,11 @@ mod tests {
             let (boxes, bvh2) = seeded_tree(seed, 60_000, same);
             let tree = Tree::collapse(&bvh2, Vec::new(), Vec::new());
             check_tree(&tree, &boxes);
+            assert!(
+                bvh2.children_are_ordered_after_parents,
+                "PLOC's layout, which the counts' fast pass uses"
+            );
+            assert_eq!(subtree_counts(&bvh2.nodes, true), subtree_counts(&bvh2.nodes, false));
             let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
             let again = one.install(|| Tree::collapse(&bvh2, Vec::new(), Vec::new()));
             assert_eq!(tree.order, again.order);
