@@ -1,8 +1,9 @@
-//! Writing files safely: every file trisect writes goes to a temporary file in the same
-//! folder and is then renamed into place, so a crash never leaves half a file; an existing
-//! file is replaced only when asked.
+//! Files: reading a large one on every core, and writing safely: every file trisect writes
+//! goes to a temporary file in the same folder and is then renamed into place, so a crash
+//! never leaves half a file; an existing file is replaced only when asked.
 
 use std::io::Write;
+use std::mem::MaybeUninit;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -13,6 +14,44 @@ fn temp_path(target: &Path) -> PathBuf {
     let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     dir.join(format!(".{name}.tmp-{}-{n}", std::process::id()))
+}
+
+/// The whole of the file at `path`, like `std::fs::read`. A large regular file is read in
+/// as many pieces as there are cores, at once: the copy out of the page cache, and the
+/// faulting-in of the buffer's pages, then take a fraction of the time.
+pub fn read_whole(path: &Path) -> std::io::Result<Vec<u8>> {
+    #[cfg(unix)]
+    {
+        use std::io::Read;
+        use std::os::unix::fs::FileExt;
+
+        use rayon::prelude::*;
+        let mut file = std::fs::File::open(path)?;
+        let meta = file.metadata()?;
+        let len = usize::try_from(meta.len()).unwrap_or(usize::MAX);
+        if !meta.is_file() || len < 8 << 20 || len == usize::MAX {
+            let mut bytes = Vec::new();
+            file.read_to_end(&mut bytes)?;
+            return Ok(bytes);
+        }
+        let mut bytes: Vec<u8> = Vec::new();
+        bytes.try_reserve_exact(len).map_err(|e| std::io::Error::new(std::io::ErrorKind::OutOfMemory, e))?;
+        let piece = len.div_ceil(rayon::current_num_threads().clamp(1, 16));
+        // Each core zeroes its piece (faulting its pages in) and reads into it.
+        bytes.spare_capacity_mut()[..len].par_chunks_mut(piece).for_each(|c| c.fill(MaybeUninit::new(0)));
+        // SAFETY: the `len` bytes of spare capacity were all initialised just above.
+        unsafe { bytes.set_len(len) };
+        bytes
+            .par_chunks_mut(piece)
+            .enumerate()
+            .try_for_each(|(k, chunk)| file.read_exact_at(chunk, (k * piece) as u64))?;
+        // Whatever the file gained since its size was taken, as `fs::read` would.
+        std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(len as u64))?;
+        file.read_to_end(&mut bytes)?;
+        Ok(bytes)
+    }
+    #[cfg(not(unix))]
+    std::fs::read(path)
 }
 
 /// Writes `bytes` to `path` atomically. With `overwrite` false an existing file is left alone
@@ -48,6 +87,31 @@ pub fn write_atomic(path: &Path, bytes: &[u8], overwrite: bool) -> std::io::Resu
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Large files (read in pieces on every core) and small ones come back byte for byte,
+    /// sizes that do not divide evenly among the pieces included; a missing file is an error.
+    #[test]
+    fn read_whole_gives_the_bytes_of_the_file() {
+        let dir = std::env::temp_dir().join(format!("trisect-fsx-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        for len in [0usize, 5, (8 << 20) - 1, (9 << 20) + 7] {
+            let bytes: Vec<u8> = (0..len)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    (x >> 24) as u8
+                })
+                .collect();
+            let p = dir.join(format!("f{len}"));
+            std::fs::write(&p, &bytes).unwrap();
+            assert!(read_whole(&p).unwrap() == bytes, "{len} bytes");
+            std::fs::remove_file(&p).unwrap();
+        }
+        assert!(read_whole(&dir.join("missing")).is_err());
+        let _ = std::fs::remove_dir(&dir);
+    }
 
     #[test]
     fn refuses_to_clobber_and_leaves_no_temp_files() {

@@ -555,16 +555,10 @@ pub fn read_vec3(
             let f = |k: usize| f32::from_le_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]]) as f64;
             glam::DVec3::new(f(0), f(4), f(8))
         };
-        let base = out.len();
         if l.count > 1 << 16 {
             use rayon::prelude::*;
-            out.resize(base + l.count, glam::DVec3::ZERO);
-            const CHUNK: usize = 1 << 14;
-            out[base..].par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
-                for (k, v) in chunk.iter_mut().enumerate() {
-                    *v = get(c * CHUNK + k);
-                }
-            });
+            // Written in place by every core (no zero fill first).
+            out.par_extend((0..l.count).into_par_iter().with_min_len(1 << 14).map(get));
         } else {
             out.extend((0..l.count).map(get));
         }
@@ -602,15 +596,29 @@ pub fn read_triangles(
     out.try_reserve(n).map_err(|_| format!("{what}: cannot allocate {n} triangles"))?;
     let start = out.len();
     // One tight loop per index width: read three indices, keep the running maximum.
+    // A large accessor is read by every core, and its maximum taken in a second pass.
     fn fill<const W: usize>(
         bytes: &[u8],
         n: usize,
         out: &mut Vec<[u32; 3]>,
-        read: impl Fn(&[u8]) -> u32,
+        read: impl Fn(&[u8]) -> u32 + Sync,
     ) -> u32 {
+        use rayon::prelude::*;
+        let triangle = |c: &[u8]| [read(&c[..W]), read(&c[W..2 * W]), read(&c[2 * W..])];
+        let bytes = &bytes[..n * 3 * W];
+        if n > 1 << 16 {
+            let start = out.len();
+            out.par_extend(bytes.par_chunks_exact(3 * W).with_min_len(1 << 14).map(triangle));
+            return out[start..]
+                .par_iter()
+                .with_min_len(1 << 14)
+                .map(|t| t[0].max(t[1]).max(t[2]))
+                .max()
+                .unwrap_or(0);
+        }
         let mut max = 0u32;
-        out.extend(bytes[..n * 3 * W].chunks_exact(3 * W).map(|c| {
-            let t = [read(&c[..W]), read(&c[W..2 * W]), read(&c[2 * W..])];
+        out.extend(bytes.chunks_exact(3 * W).map(|c| {
+            let t = triangle(c);
             max = max.max(t[0].max(t[1]).max(t[2]));
             t
         }));

@@ -59,7 +59,7 @@ pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<Scene> {
     if meta.is_dir() {
         return Err(Error::load(&shown, "is a folder, not a .gltf or .glb file"));
     }
-    let bytes = std::fs::read(path).map_err(|e| Error::load(&shown, format!("cannot read: {e}")))?;
+    let bytes = crate::fsx::read_whole(path).map_err(|e| Error::load(&shown, format!("cannot read: {e}")))?;
     let dir = path
         .parent()
         .map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p })
@@ -874,7 +874,13 @@ fn read_world_positions(
         }
     }
     let limit = crate::geom::RAY_LIMIT;
-    if let Some(k) = local.iter().position(|p| !p.is_finite() || p.abs().max_element() > limit) {
+    let bad = |p: &DVec3| !p.is_finite() || p.abs().max_element() > limit;
+    let first_bad = if local.len() > 1 << 16 {
+        local.par_iter().with_min_len(1 << 14).position_first(bad)
+    } else {
+        local.iter().position(bad)
+    };
+    if let Some(k) = first_bad {
         let why = if local[k].is_finite() {
             "lies beyond ±1e100, too far out to solve in f64"
         } else {

@@ -45,11 +45,22 @@ cd "$repo"
 cargo build --release --quiet
 bin=$repo/target/release/trisect
 glb=$peers/data/ico_1m3.glb
+# One core is one core: the rays reader's thread is pinned with the rest.
 for t in 1 "$(nproc)"; do
+  pin=""
+  [ "$t" = 1 ] && pin="taskset -c 0"
   hyperfine --warmup 1 --runs 5 --export-json "$out/trisect.cast.t$t.json" \
-    "$bin cast $glb --rays $peers/$rays --threads $t --format jsonl > /dev/null" >/dev/null
-  "$bin" cast "$glb" --rays "$peers/$rays" --threads "$t" --format summary > "$out/trisect.summary.t$t.txt" 2>/dev/null
+    "$pin $bin cast $glb --rays $peers/$rays --threads $t --format jsonl > /dev/null" >/dev/null
+  $pin "$bin" cast "$glb" --rays "$peers/$rays" --threads "$t" --format summary > "$out/trisect.summary.t$t.txt" 2>/dev/null
 done
+# Loading alone (no rays file parsed beside it), as the numpy reader is timed: five runs
+# with a thousand rays, the median load_ms.
+head -n 1000 "$peers/$rays" > "$out/rays.1k"
+for i in 1 2 3 4 5; do
+  "$bin" cast "$glb" --rays "$out/rays.1k" --format summary 2>/dev/null | awk '/^load_ms/ {print $2}'
+done | sort -n | sed -n 3p > "$out/trisect.load_ms.txt"
+# And loading as the peer's reader is timed: repeated in one warm process (divan's median).
+cargo bench --quiet --bench engine -- load_glb > "$out/divan-load.txt" 2>/dev/null
 /usr/bin/time -v "$bin" cast "$glb" --rays "$peers/$rays" --format summary 2> "$out/trisect.time-v.txt" >/dev/null
 hyperfine -N --warmup 1 --runs 10 --export-json "$out/read-bytes.json" "cat $glb" >/dev/null
 
@@ -72,14 +83,25 @@ e_build = mt["build"]["embreex"]["median_s"] * 1e3
 e2e = lambda r: r["load"]["numpy"]["median_s"] + r["build"]["embreex"]["median_s"] + r["rays"]["embreex"]["incoherent"]["median_s"]
 print(f"| what (1,310,720 triangles, 1M incoherent rays) | trisect | peer | ratio |")
 print("|---|---:|---:|---:|")
-print(f"| load .glb → world triangles (ms) | {b['load_ms']:.0f} | numpy reader {e_load:.0f} | {e_load / b['load_ms']:.1f}× faster |")
+load = float(open(f"{d}/trisect.load_ms.txt").read())
+def divan_ms(name):
+    for line in open(f"{d}/divan-load.txt"):
+        cols = [c.strip() for c in line.split("│")]
+        head = cols[0].replace("├─", "").replace("╰─", "").split()
+        if head and head[0] == name:
+            value, unit = cols[2].split()
+            return float(value) * {"ns": 1e-6, "µs": 1e-3, "ms": 1.0, "s": 1e3}[unit]
+    raise SystemExit(f"no {name} in divan's output")
+warm = divan_ms("load_glb")
+print(f"| load .glb → world triangles, repeated in one process as the peer is timed (ms, divan median) | {warm:.0f} | numpy reader {e_load:.0f} (median of 3 in one process) | {e_load / warm:.1f}× faster |")
+print(f"| load .glb → world triangles, a fresh process each time (ms, median of 5) | {load:.0f} | | {e_load / load:.1f}× faster |")
 rb = json.load(open(f"{d}/read-bytes.json"))["results"][0]["median"] * 1e3
-print(f"| reading the file's bytes once, page cache (ms) | {rb:.1f} | | load is {b['load_ms'] / rb:.0f}× a read |")
+print(f"| reading the file's bytes once, page cache (ms) | {rb:.1f} | | load is {load / rb:.0f}× a read |")
 print(f"| BVH build, all cores (ms) | {b['build_ms']:.0f} | embreex {e_build:.0f} (setup + commit) | {e_build / b['build_ms']:.2f} |")
 print(f"| closest hit, one core (Mrays/s) | {1e3 / a['cast_ms']:.2f} | embreex {e_st:.2f} | {1e3 / a['cast_ms'] / e_st:.2f} |")
 print(f"| closest hit, {n} cores (Mrays/s) | {1e3 / b['cast_ms']:.2f} | embreex {e_mt:.2f} | {1e3 / b['cast_ms'] / e_mt:.2f} |")
 print(f"| end to end, {n} cores (s): trisect reads rays text + writes JSONL | {wall(n):.2f} | embreex load+build+cast {e2e(mt):.2f} | {e2e(mt) / wall(n):.2f} |")
-print(f"| end to end, one core (s) | {wall(1):.2f} | embreex {e2e(st):.2f} | {e2e(st) / wall(1):.2f} |")
+print(f"| end to end, one core (s, taskset -c 0) | {wall(1):.2f} | embreex {e2e(st):.2f} | {e2e(st) / wall(1):.2f} |")
 t2e = lambda r: r["load"]["trimesh"]["median_s"] + r["build"]["trimesh_embree"]["median_s"] + r["rays"]["trimesh_embree"]["incoherent"]["median_s"]
 t_mt = mt["rays"]["trimesh_embree"]["incoherent"]["rays_per_s"] / 1e6
 print(f"| closest hit, {n} cores, vs Embree through trimesh (Mrays/s) | {1e3 / b['cast_ms']:.2f} | trimesh {t_mt:.2f} | {1e3 / b['cast_ms'] / t_mt:.2f} |")
