@@ -94,6 +94,7 @@ where
     B::Error: std::error::Error + Send + Sync + 'static,
 {
     let err = io::Error::other;
+    app.defer_opening = true;
     terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
     app.dirty = false;
     while let Some(first) = events.next(app.animating)? {
@@ -106,6 +107,11 @@ where
                 on_dump(terminal, app);
             } else {
                 apply(terminal, app, ev).map_err(err)?;
+                if app.opening.is_some() {
+                    // A scene switch: its "opening…" line is drawn before the load blocks.
+                    terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
+                    app.open_pending();
+                }
             }
             if app.quit {
                 return Ok(());

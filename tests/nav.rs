@@ -648,3 +648,36 @@ fn a_hidden_focus_triangle_is_not_a_hit() {
     assert!(!app.focus_hidden() && app.is_hit());
     assert_eq!(trisect::headless::state_json(&app)["hit"].as_bool(), Some(true));
 }
+
+/// Under the loop a scene switch first draws "opening scene n of m…" (the load then blocks
+/// with that line on screen), and only then loads; a script's next frame shows the new scene
+/// exactly as a switch inside `update` does.
+#[test]
+fn a_scene_switch_shows_that_it_is_opening_before_it_loads() {
+    let Some(mut app) = corpus(SCENES, (100, 30)) else { return };
+    app.defer_opening = true;
+    run(&mut app, "scene 0");
+    assert_eq!(app.opening, Some(0));
+    assert_eq!(app.scene.document.scene, Some(1), "not loaded yet");
+    assert!(message(&app).contains("opening scene 0 of 2"), "{}", message(&app));
+    let mut terminal = Terminal::new(TestBackend::new(100, 30)).unwrap();
+    terminal.draw(|f| trisect::ui::draw(f, &app)).unwrap();
+    let screen = trisect::headless::buffer_text(terminal.backend().buffer());
+    assert!(screen.contains("opening scene 0 of 2"), "{screen}");
+    app.open_pending();
+    assert_eq!((app.opening, app.scene.document.scene, app.scene.len()), (None, Some(0), 1));
+    assert!(message(&app).starts_with("scene 0"), "{}", message(&app));
+
+    // Through the loop, as a script runs it: the dump after the command shows scene 0.
+    let Some(path) = samples_dir().map(|d| d.join(SCENES)) else { return };
+    let script = trisect::headless::ScriptRun {
+        scene: path.display().to_string(),
+        items: trisect::input::parse_script(":scene 0<enter><dump>").unwrap(),
+        size: (100, 30),
+        format: trisect::headless::ScriptFormat::Json,
+        color: ColorMode::TrueColor,
+    };
+    let out = trisect::headless::run(&script, &LoadOptions::default()).unwrap();
+    let state: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(state["scene"]["triangles"], 1, "{out}");
+}

@@ -160,6 +160,11 @@ pub struct App {
     pub quit: bool,
     /// Something changed since the last draw.
     pub dirty: bool,
+    /// Scene switches wait in `opening` for the loop to draw the "opening…" line first
+    /// (set by the loop; without it a switch loads at once, inside `update`).
+    pub defer_opening: bool,
+    /// A scene of the file waiting to be opened by [`App::open_pending`].
+    pub opening: Option<usize>,
 }
 
 /// Options for a new viewer.
@@ -174,6 +179,14 @@ pub struct AppOptions {
 }
 
 impl App {
+    /// Opens the scene a switch left waiting (see `defer_opening`), if any.
+    pub fn open_pending(&mut self) {
+        if let Some(n) = self.opening.take() {
+            nav::open_scene(self, n);
+            self.dirty = true;
+        }
+    }
+
     /// A viewer on `scene`; `assignment` selects the assignment's camera, ray, grid and
     /// animation (SPEC §4), otherwise everything is framed on the scene.
     pub fn new(scene: Scene, bvh: Bvh, assignment: bool, opts: AppOptions) -> App {
@@ -222,6 +235,8 @@ impl App {
             cells: CellGrid { cols: 0, rows: 0, cells: Vec::new() },
             quit: false,
             dirty: true,
+            defer_opening: false,
+            opening: None,
         };
         if app.scene.len() == 1 {
             app.focus = Some(0);

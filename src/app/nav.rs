@@ -442,7 +442,8 @@ pub(super) fn focus_in_mesh(app: &mut App, step: i64) {
 }
 
 /// Reloads the file showing scene `n`, with a new BVH; the viewer starts over on it (focus,
-/// hidden nodes and panel selection reset, the view framed), keeping display settings.
+/// hidden nodes and panel selection reset, the view framed), keeping display settings. Under
+/// the loop (`defer_opening`) the load waits for the loop to draw "opening scene n…" first.
 pub(super) fn switch_scene(app: &mut App, n: usize) {
     let count = app.scene.document.scenes.len();
     if n >= count {
@@ -450,6 +451,17 @@ pub(super) fn switch_scene(app: &mut App, n: usize) {
         error(app, &format!(":scene {n}: the file has {have}"));
         return;
     }
+    if app.defer_opening {
+        app.opening = Some(n);
+        info(app, &format!("opening scene {n} of {count}…"));
+        return;
+    }
+    open_scene(app, n);
+}
+
+/// Loads scene `n` of the file (checked to exist) with a new BVH and puts it in place.
+pub(super) fn open_scene(app: &mut App, n: usize) {
+    let count = app.scene.document.scenes.len();
     let opts = LoadOptions { scene: Some(n), ..app.load_options };
     match scene::load(&app.scene.name, &opts) {
         Ok(s) => {
