@@ -130,7 +130,7 @@ pub struct Bvh {
 pub enum BuildQuality {
     /// PLOC with the minimal search, no reinsertion (the default: on the 1.3M-triangle
     /// icosphere, once collapsed to eight-wide nodes, it casts as fast as the others within
-    /// the noise and builds 15 % faster than the next).
+    /// the noise and builds about a quarter faster than the next).
     #[default]
     Fastest,
     /// Minimal search, a little reinsertion.
@@ -243,8 +243,8 @@ impl Bvh {
             ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
             drop(aabbs);
             let n = bvh2.primitive_indices.len();
-            // At most one node per two binary nodes' worth of primitives (each has at least two
-            // children); far fewer in practice.
+            // Room for a node per four triangles, more than a collapsed tree usually needs
+            // (one per nine on the icosphere); the vector grows if a tree needs more.
             wide::Tree::collapse(&bvh2, pages::huge_vec(n / 4 + 1), Vec::with_capacity(n))
         };
         let core = start.elapsed();
@@ -279,6 +279,21 @@ impl Bvh {
     /// same hits; the choice exists for benchmarks and the test that checks it.
     pub fn set_wide(&mut self, on: bool) {
         self.wide = on && wide::available();
+    }
+
+    /// One ray's walk with every leaf primitive passed to `hit` (which returns the new far
+    /// limit, or ∞): the slot and limit of the closest, if any.
+    fn walk_one(&self, ob: WalkRay, mut hit: impl FnMut(&WalkRay, usize) -> f32) -> Option<(usize, f32)> {
+        let mut walks = [wide::Walk::new(ob)];
+        wide::run(
+            &self.nodes,
+            &mut walks,
+            self.wide,
+            |a, b| self.prefetch(a, b),
+            |_, _, _| true,
+            |_, r, slot| hit(r, slot),
+        );
+        walks[0].result()
     }
 
     /// Requests the f32 triangles and metadata of slots `first..=last` (a hint).
@@ -439,21 +454,13 @@ impl Bvh {
         // `tmin` keeps the surfaces behind the true origin out (the traversal starts a little
         // before it).
         let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
-        let mut walks = [wide::Walk::new(ob)];
-        wide::run(
-            &self.nodes,
-            &mut walks,
-            self.wide,
-            |a, b| self.prefetch(a, b),
-            |_, _, _| true,
-            |_, r, slot| {
-                if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
-                    return f32::INFINITY;
-                }
-                intersect_f32(&self.tris[slot], r)
-            },
-        );
-        walks[0].result().map(|(slot, t)| {
+        let found = self.walk_one(ob, |r, slot| {
+            if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
+                return f32::INFINITY;
+            }
+            intersect_f32(&self.tris[slot], r)
+        });
+        found.map(|(slot, t)| {
             let id = self.meta[slot].id as usize;
             (id, (t0 + t as f64) * self.frame.scale / len)
         })
@@ -480,24 +487,16 @@ impl Bvh {
         let mut visit = |along: DVec3| {
             let Some(TraversalRay { ob, .. }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
             let filter = Filter::new(&ob);
-            let mut walks = [wide::Walk::new(ob)];
-            wide::run(
-                &self.nodes,
-                &mut walks,
-                self.wide,
-                |a, b| self.prefetch(a, b),
-                |_, _, _| true,
-                |_, _, slot| {
-                    if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
-                        && v.inside
-                        && (rules.assignment || v.t_holds)
-                    {
-                        let x = v.x;
-                        out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
-                    }
-                    f32::INFINITY
-                },
-            );
+            self.walk_one(ob, |_, slot| {
+                if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
+                    && v.inside
+                    && (rules.assignment || v.t_holds)
+                {
+                    let x = v.x;
+                    out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
+                }
+                f32::INFINITY
+            });
         };
         visit(ray.dir);
         if rules.assignment {

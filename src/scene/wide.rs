@@ -14,7 +14,9 @@
 //!
 //! The walk is front to back: the children a node test enters are visited nearest first, the
 //! others wait on a stack with their entry distance and are dropped when a hit found since
-//! lies in front of them.
+//! lies in front of them. Several walks run interleaved on one thread ([`run`]), a step of
+//! each in turn, so that what a walk will read next arrives from memory while the others
+//! work; a leaf's triangles take two steps (a cheap filter, then the full test).
 
 use std::mem::MaybeUninit;
 
@@ -52,8 +54,9 @@ pub struct Tree {
 }
 
 impl Tree {
-    /// Collapses `bvh2` (built over `primitive count` primitives, nodes in obvhs' layout:
-    /// the root at 0, an inner node's children at `first_index` and `first_index + 1`).
+    /// Collapses `bvh2` (nodes in obvhs' layout: the root at 0, an inner node's children at
+    /// `first_index` and `first_index + 1`) into `nodes_out` and `order_out` (empty vectors,
+    /// given so the caller chooses their memory).
     pub fn collapse(bvh2: &Bvh2, nodes_out: Vec<Node>, order_out: Vec<u32>) -> Tree {
         let mut tree = Tree { nodes: nodes_out, order: order_out };
         let b = &bvh2.nodes;
