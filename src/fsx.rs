@@ -94,16 +94,9 @@ mod tests {
     fn read_whole_gives_the_bytes_of_the_file() {
         let dir = std::env::temp_dir().join(format!("trisect-fsx-read-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut rng = crate::generate::SplitMix64::new(7);
         for len in [0usize, 5, (8 << 20) - 1, (9 << 20) + 7] {
-            let bytes: Vec<u8> = (0..len)
-                .map(|_| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    (x >> 24) as u8
-                })
-                .collect();
+            let bytes: Vec<u8> = (0..len).map(|_| rng.next_u64() as u8).collect();
             let p = dir.join(format!("f{len}"));
             std::fs::write(&p, &bytes).unwrap();
             assert!(read_whole(&p).unwrap() == bytes, "{len} bytes");

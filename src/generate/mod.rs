@@ -12,6 +12,11 @@
 
 mod encode;
 mod shapes;
+
+/// The generators' random numbers, for the seeded tests elsewhere in the crate.
+#[cfg(test)]
+pub(crate) use shapes::SplitMix64;
+
 #[cfg(test)]
 mod tests;
 

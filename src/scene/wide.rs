@@ -643,13 +643,8 @@ mod tests {
     /// Boxes scattered with `seed` (or `n` copies of about the same box when `same`), and
     /// obvhs' PLOC tree over them.
     fn seeded_tree(seed: u64, n: usize, same: bool) -> (Vec<obvhs::aabb::Aabb>, Bvh2) {
-        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        let mut rng = crate::generate::SplitMix64::new(seed);
+        let mut next = move || rng.range(-1.0, 1.0) as f32;
         let boxes: Vec<obvhs::aabb::Aabb> = (0..n)
             .map(|_| {
                 let c = if same { Vec3A::splat(0.25) } else { Vec3A::new(next(), next(), next()) };
