@@ -175,11 +175,7 @@ fn parse_line(line: &str) -> std::result::Result<Option<Ray>, String> {
 }
 
 fn clip(s: &str) -> String {
-    if s.chars().count() > 40 {
-        format!("{}…", s.chars().take(40).collect::<String>())
-    } else {
-        s.to_string()
-    }
+    crate::safe::safe_max(s, 40).to_string()
 }
 
 /// Timings of one batch run.

@@ -42,7 +42,7 @@ impl Cli {
             Ok(cli) => cli,
             Err(e) if !e.use_stderr() => e.exit(),
             Err(e) => {
-                eprintln!("trisect: {}", one_line(&e.render().to_string()));
+                eprintln!("trisect: {}", crate::safe::safe_line(&one_line(&e.render().to_string())));
                 std::process::exit(2);
             }
         }
@@ -343,7 +343,7 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
     let mut out = stdout();
     let text = match format {
         "json" => {
-            let mut s = serde_json::to_string_pretty(&report.to_json(&scene)).expect("JSON values serialise");
+            let mut s = crate::safe::json_pretty(&report.to_json(&scene));
             s.push('\n');
             s
         }
@@ -362,8 +362,7 @@ fn inspect(args: InspectArgs, opts: &LoadOptions) -> Result<()> {
     let text = match args.format {
         InspectFormat::Text => crate::inspect::to_text(&scene),
         InspectFormat::Json => {
-            let mut s = serde_json::to_string_pretty(&crate::inspect::to_json(&scene))
-                .expect("JSON values serialise");
+            let mut s = crate::safe::json_pretty(&crate::inspect::to_json(&scene));
             s.push('\n');
             s
         }
@@ -396,7 +395,7 @@ fn gen_scene(args: GenArgs) -> Result<()> {
     })?;
     eprintln!(
         "wrote {}: {} triangles and {} vertices in its meshes (instances not counted), {} bytes",
-        Path::new(&args.out).display(),
+        crate::safe::safe(&Path::new(&args.out).display().to_string()),
         summary.triangles,
         summary.vertices,
         summary.bytes

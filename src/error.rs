@@ -2,26 +2,50 @@
 
 use std::fmt;
 
+use crate::safe::safe_line;
+
 /// An error that ends a command. Domain outcomes (a miss, a singular system) are not errors.
-#[derive(Debug, thiserror::Error)]
+///
+/// Its display is one line, safe for a terminal whatever it quotes: the message is composed,
+/// then every control character in it (line breaks included) is shown escaped and the line
+/// is cut to [`LINE_MAX`](crate::safe::LINE_MAX) characters ([`safe_line`]). Messages quote
+/// file names, URIs, extension names and fields of the input as they are; this is where they
+/// are made safe, for every place an error is shown.
+#[derive(Debug)]
 pub enum Error {
     /// A scene could not be loaded. `file` is the path as given, `message` names the element
     /// (`meshes[2].primitives[0].indices: index 9000 out of range for 24 vertices`).
-    #[error("{file}: {message}")]
     Load { file: String, message: String },
     /// Bad command-line usage (exit code 2).
-    #[error("{0}")]
     Usage(String),
     /// A bad input file other than a scene, such as a rays file or a script (exit code 2).
     /// `location` is `file:line` or `file:line:column`.
-    #[error("{location}: {message}")]
     BadInput { location: String, message: String },
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
     Io { path: String, source: std::io::Error },
     /// A snapshot check found differences (exit code 1); the diff has been printed.
-    #[error("{0}")]
     CheckFailed(String),
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let raw = match self {
+            Error::Load { file, message } => format!("{file}: {message}"),
+            Error::Usage(m) | Error::CheckFailed(m) => m.clone(),
+            Error::BadInput { location, message } => format!("{location}: {message}"),
+            Error::Io { path, source } => format!("{path}: {source}"),
+        };
+        f.write_str(&safe_line(&raw))
+    }
+}
+
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Error::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
 }
 
 impl Error {

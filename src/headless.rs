@@ -16,6 +16,7 @@ use crate::driver::{self, Event, EventSource};
 use crate::error::{Error, Result};
 use crate::input::{self, ScriptItem};
 use crate::render::ColorMode;
+use crate::safe::safe;
 use crate::scene::LoadOptions;
 
 /// `trisect script`.
@@ -155,7 +156,7 @@ fn frame(buf: &Buffer, app: &App, format: ScriptFormat, n: usize) -> String {
         ScriptFormat::Json => {
             let mut v = state_json(app);
             v["frame"] = serde_json::json!(n);
-            let mut s = serde_json::to_string_pretty(&v).expect("JSON values serialise");
+            let mut s = crate::safe::json_pretty(&v);
             s.push('\n');
             s
         }
@@ -487,7 +488,7 @@ pub fn run_script_command(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
             let snap = Snapshot { run: run_spec, output };
             crate::fsx::write_atomic(path, snap.to_text().as_bytes(), true)
                 .map_err(|e| Error::io(path.display(), e))?;
-            eprintln!("wrote {}", path.display());
+            eprintln!("wrote {}", crate::safe::safe(&path.display().to_string()));
             Ok(())
         }
         None => {
@@ -519,7 +520,7 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
             Ok(r) => r,
             Err(e) if files.len() == 1 => return Err(e),
             Err(e) => {
-                eprintln!("ERROR   {name}: {e}");
+                eprintln!("ERROR   {}: {e}", safe(&name));
                 failed.push(name);
                 broken += 1;
                 continue;
@@ -527,11 +528,13 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
         };
         if actual == snap.output {
             if files.len() > 1 {
-                eprintln!("ok      {name}");
+                eprintln!("ok      {}", safe(&name));
             }
         } else {
-            print!("{}", diff(&snap.output, &actual, &name));
-            eprintln!("DIFFERS {name}");
+            // The stored body is foreign text (an ANSI snapshot holds escapes by design):
+            // the diff shows its control characters escaped.
+            print!("{}", crate::safe::safe_text(&diff(&snap.output, &actual, &safe(&name).to_string())));
+            eprintln!("DIFFERS {}", safe(&name));
             failed.push(name);
         }
     }

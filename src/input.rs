@@ -123,7 +123,9 @@ impl fmt::Display for Key {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let m = self.mods;
         let plain_char = match self.code {
-            KeyCode::Char(c) if !m.ctrl && !m.alt && !m.shift && c != '<' && c != ' ' && !c.is_control() => {
+            KeyCode::Char(c)
+                if !m.ctrl && !m.alt && !m.shift && c != '<' && c != ' ' && !crate::safe::needs_escape(c) =>
+            {
                 Some(c)
             }
             _ => None,
@@ -147,6 +149,8 @@ impl fmt::Display for Key {
             KeyCode::Char('<') => f.write_str("lt")?,
             KeyCode::Char('>') => f.write_str("gt")?,
             KeyCode::Char('-') => f.write_str("minus")?,
+            // A control character never appears raw in a script: `<U+001B>`.
+            KeyCode::Char(c) if crate::safe::needs_escape(c) => write!(f, "U+{:04X}", c as u32)?,
             KeyCode::Char(c) => write!(f, "{c}")?,
             code => {
                 let name = NAMED.iter().find(|(_, c)| *c == code).map(|(n, _)| *n).unwrap_or("?");
@@ -208,6 +212,13 @@ fn parse_bracketed(inner: &str) -> Result<Key, KeyError> {
                 (Some(c), None) => Some(KeyCode::Char(c)),
                 _ => None,
             }
+        })
+        .or_else(|| {
+            let hex = rest.strip_prefix("U+").or_else(|| rest.strip_prefix("u+"))?;
+            (hex.len() <= 6)
+                .then(|| u32::from_str_radix(hex, 16).ok().and_then(char::from_u32))
+                .flatten()
+                .map(KeyCode::Char)
         })
         .or_else(|| {
             let n = rest.strip_prefix(['F', 'f'])?.parse::<u8>().ok()?;
@@ -379,6 +390,13 @@ mod tests {
         assert_eq!("<S-Tab>".parse::<Key>().unwrap(), Key::plain(KeyCode::BackTab));
         assert_eq!(Key::char(' ').to_string(), "<Space>");
         assert_eq!(Key::char('<').to_string(), "<lt>");
+        // Control characters and bidi overrides never appear raw in a script.
+        for c in ['\u{1b}', '\u{7}', '\u{9b}', '\u{202e}', '\u{2066}'] {
+            let k = Key::char(c);
+            let shown = k.to_string();
+            assert!(crate::safe::is_terminal_safe(&shown) && shown.starts_with("<U+"), "{shown:?}");
+            assert_eq!(shown.parse::<Key>().unwrap(), k);
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@ use glam::DMat4;
 use serde_json::{Value, json};
 
 use crate::fmt::{json_num, json_vec, short, vec_short};
+use crate::safe::{md, safe, safe_line};
 use crate::scene::{CameraProjection, NodeTree, Scene, camera_pose};
 
 /// The JSON form (SPEC §2: at least `triangles`, `bounds`, `scene`, `scenes`, `nodes`,
@@ -115,6 +116,17 @@ pub fn to_json(scene: &Scene) -> Value {
     })
 }
 
+/// Tree levels indented in the text form; deeper nodes show their depth as a number.
+const MAX_INDENT: usize = 24;
+
+fn safe_list(items: &[String]) -> String {
+    items.iter().map(|s| safe(s).to_string()).collect::<Vec<_>>().join(", ")
+}
+
+fn md_list(items: &[String]) -> String {
+    items.iter().map(|s| md(s)).collect::<Vec<_>>().join(", ")
+}
+
 fn matrix_json(m: &DMat4) -> Value {
     Value::Array(m.to_cols_array().iter().map(|v| json_num(*v)).collect())
 }
@@ -136,7 +148,7 @@ fn transform_line(m: &DMat4) -> String {
 }
 
 fn name(n: &Option<String>) -> String {
-    n.as_ref().map(|n| format!(" \"{n}\"")).unwrap_or_default()
+    n.as_ref().map(|n| format!(" \"{}\"", safe(n))).unwrap_or_default()
 }
 
 /// The text form: summary, node tree with world transforms, meshes, cameras, warnings.
@@ -147,9 +159,9 @@ pub fn to_text(scene: &Scene) -> String {
         out.push_str(&s);
         out.push('\n');
     };
-    line(format!("file        {}", scene.name));
+    line(format!("file        {}", safe(&scene.name)));
     if let Some(g) = &d.generator {
-        line(format!("generator   {g}"));
+        line(format!("generator   {}", safe(g)));
     }
     match d.scene {
         Some(s) => line(format!("scene       {s}{} (of {})", name(&d.scenes[s].name), d.scenes.len())),
@@ -162,10 +174,10 @@ pub fn to_text(scene: &Scene) -> String {
     }
     line(format!("pose        {}", scene.pose));
     if !d.extensions_used.is_empty() {
-        line(format!("extensions  used: {}", d.extensions_used.join(", ")));
+        line(format!("extensions  used: {}", safe_list(&d.extensions_used)));
     }
     if !d.extensions_required.is_empty() {
-        line(format!("            required: {}", d.extensions_required.join(", ")));
+        line(format!("            required: {}", safe_list(&d.extensions_required)));
     }
     if d.skins + d.animations > 0 {
         line(format!("            {} skins, {} animations (not played)", d.skins, d.animations));
@@ -189,8 +201,11 @@ pub fn to_text(scene: &Scene) -> String {
         if let Some(s) = node.skin {
             what.push(format!("skin {s}"));
         }
-        let indent = "  ".repeat(depth + 1);
-        line(format!("{indent}{n}{}  {}", name(&node.name), what.join(", ")));
+        // Indented up to a depth, then the depth as a number: a 100,000-deep chain of nodes
+        // prints a line per node, not a triangle of spaces.
+        let indent = "  ".repeat(depth.min(MAX_INDENT) + 1);
+        let deep = if depth > MAX_INDENT { format!("[depth {depth}] ") } else { String::new() };
+        line(format!("{indent}{deep}{n}{}  {}", name(&node.name), what.join(", ")));
         line(format!("{indent}   {}", transform_line(&node.world)));
         for c in node.children.iter().rev() {
             stack.push((*c, depth + 1, false));
@@ -209,7 +224,8 @@ pub fn to_text(scene: &Scene) -> String {
                 (Some(n), None) => format!("{n} indices"),
                 _ => "not indexed".into(),
             };
-            let attrs: Vec<String> = prim.attributes.iter().map(|(k, v)| format!("{k} {v}")).collect();
+            let attrs: Vec<String> =
+                prim.attributes.iter().map(|(k, v)| format!("{} {v}", safe(k))).collect();
             let tail = match &prim.skipped {
                 Some(why) => format!("skipped: {why}"),
                 None => format!("{} triangles per instance", prim.triangles),
@@ -251,7 +267,7 @@ pub fn to_text(scene: &Scene) -> String {
     } else {
         line("warnings".into());
         for w in &scene.warnings {
-            line(format!("  - {w}"));
+            line(format!("  - {}", safe_line(w)));
         }
     }
     out
@@ -260,7 +276,7 @@ pub fn to_text(scene: &Scene) -> String {
 /// The Markdown form: the same facts as tables, for notes and issue reports.
 pub fn to_markdown(scene: &Scene) -> String {
     let d = &scene.document;
-    let mut out = format!("# {}\n\n", scene.name);
+    let mut out = format!("# {}\n\n", md(&scene.name));
     out.push_str("| | |\n|---|---|\n");
     out.push_str(&format!(
         "| scene | {} |\n",
@@ -273,16 +289,16 @@ pub fn to_markdown(scene: &Scene) -> String {
     }
     out.push_str(&format!("| pose | {} |\n", scene.pose));
     if !d.extensions_used.is_empty() {
-        out.push_str(&format!("| extensions used | {} |\n", d.extensions_used.join(", ")));
+        out.push_str(&format!("| extensions used | {} |\n", md_list(&d.extensions_used)));
     }
     if !d.extensions_required.is_empty() {
-        out.push_str(&format!("| extensions required | {} |\n", d.extensions_required.join(", ")));
+        out.push_str(&format!("| extensions required | {} |\n", md_list(&d.extensions_required)));
     }
     out.push_str("\n## Nodes\n\n| node | name | mesh | triangles | in scene | world transform |\n|---|---|---|---|---|---|\n");
     for (i, n) in d.nodes.iter().enumerate() {
         out.push_str(&format!(
             "| {i} | {} | {} | {} | {} | {} |\n",
-            n.name.clone().unwrap_or_default(),
+            md(n.name.as_deref().unwrap_or_default()),
             n.mesh.map(|m| m.to_string()).unwrap_or_default(),
             n.triangles,
             if n.in_scene { "yes" } else { "no" },
@@ -292,10 +308,10 @@ pub fn to_markdown(scene: &Scene) -> String {
     out.push_str("\n## Meshes\n\n| mesh | name | primitive | mode | vertices | indices | attributes | triangles |\n|---|---|---|---|---|---|---|---|\n");
     for (i, m) in d.meshes.iter().enumerate() {
         for (p, prim) in m.primitives.iter().enumerate() {
-            let attrs: Vec<String> = prim.attributes.iter().map(|(k, v)| format!("{k} {v}")).collect();
+            let attrs: Vec<String> = prim.attributes.iter().map(|(k, v)| format!("{} {v}", md(k))).collect();
             out.push_str(&format!(
                 "| {i} | {} | {p} | {} | {} | {} | {} | {} |\n",
-                m.name.clone().unwrap_or_default(),
+                md(m.name.as_deref().unwrap_or_default()),
                 prim.mode,
                 prim.vertices,
                 match (prim.indices, &prim.index_type) {
@@ -311,7 +327,7 @@ pub fn to_markdown(scene: &Scene) -> String {
     if !scene.warnings.is_empty() {
         out.push_str("\n## Warnings\n\n");
         for w in &scene.warnings {
-            out.push_str(&format!("- {w}\n"));
+            out.push_str(&format!("- {}\n", crate::safe::md_escape(&safe_line(w))));
         }
     }
     out

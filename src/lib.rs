@@ -34,6 +34,7 @@ pub mod inspect;
 pub mod progress;
 pub mod render;
 pub mod report;
+pub mod safe;
 pub mod scene;
 pub mod term;
 pub mod ui;

@@ -23,8 +23,10 @@ impl Progress {
     /// Starts reporting "opening NAME"; nothing is printed unless it is still running after
     /// a quarter of a second.
     pub fn start(name: &str) -> Progress {
-        let shared =
-            Arc::new((Mutex::new(State { stage: format!("opening {name}"), done: false }), Condvar::new()));
+        let shared = Arc::new((
+            Mutex::new(State { stage: format!("opening {}", crate::safe::safe(name)), done: false }),
+            Condvar::new(),
+        ));
         let s = Arc::clone(&shared);
         let thread = std::thread::Builder::new().name("progress".into()).spawn(move || report(&s)).ok();
         Progress { shared, thread }

@@ -244,7 +244,7 @@ pub fn origin_line(scene: &Scene, i: usize) -> String {
     let o = scene.origin(i);
     let node = scene.document.nodes.get(o.node).and_then(|n| n.name.clone());
     let mesh = scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone());
-    let q = |n: Option<String>| n.map(|n| format!(" \"{n}\"")).unwrap_or_default();
+    let q = |n: Option<String>| n.map(|n| format!(" \"{}\"", crate::safe::safe(&n))).unwrap_or_default();
     format!(
         "{i}  node {}{} · mesh {}{} · primitive {} · local {}",
         o.node,

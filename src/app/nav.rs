@@ -205,7 +205,7 @@ fn target(app: &mut App, node: Option<usize>, what: &str) -> Option<usize> {
 
 fn label(app: &App, node: usize) -> String {
     match app.scene.document.nodes[node].name.as_deref() {
-        Some(n) if !n.is_empty() => format!("node {node} \"{n}\""),
+        Some(n) if !n.is_empty() => format!("node {node} \"{}\"", crate::safe::safe(n)),
         _ => format!("node {node}"),
     }
 }

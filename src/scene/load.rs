@@ -24,6 +24,7 @@ use super::{
     Scene, SceneEntry,
 };
 use crate::error::{Error, Result};
+use crate::safe::kept;
 
 /// How to load.
 #[derive(Debug, Clone, Copy, Default)]
@@ -430,7 +431,7 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         .iter()
         .enumerate()
         .map(|(i, n)| NodeInfo {
-            name: n.name.clone(),
+            name: kept_name(&n.name),
             mesh: n.mesh.map(|m| m.value()),
             camera: n.camera.map(|c| c.value()),
             skin: n.skin.map(|s| s.value()),
@@ -459,16 +460,19 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         scenes: root
             .scenes
             .iter()
-            .map(|s| SceneEntry { name: s.name.clone(), roots: s.nodes.iter().map(|n| n.value()).collect() })
+            .map(|s| SceneEntry {
+                name: kept_name(&s.name),
+                roots: s.nodes.iter().map(|n| n.value()).collect(),
+            })
             .collect(),
         scene: scene_index,
         roots,
         nodes,
         meshes: meshes_info,
         cameras,
-        extensions_used: root.extensions_used.clone(),
-        extensions_required: root.extensions_required.clone(),
-        generator: root.asset.generator.clone(),
+        extensions_used: root.extensions_used.iter().cloned().map(kept).collect(),
+        extensions_required: root.extensions_required.iter().cloned().map(kept).collect(),
+        generator: kept_name(&root.asset.generator),
         skins: root.skins.len(),
         animations: root.animations.len(),
     };
@@ -482,6 +486,11 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         bounds,
         pose,
     })
+}
+
+/// A name from the file as kept: a very long one is cut once, here (see [`kept`]).
+fn kept_name(n: &Option<String>) -> Option<String> {
+    n.clone().map(kept)
 }
 
 fn warn_once(warnings: &mut Vec<String>, w: String) {
@@ -535,7 +544,7 @@ fn semantic_name(s: &Checked<Semantic>) -> String {
         Checked::Valid(Semantic::TexCoords(i)) => format!("TEXCOORD_{i}"),
         Checked::Valid(Semantic::Joints(i)) => format!("JOINTS_{i}"),
         Checked::Valid(Semantic::Weights(i)) => format!("WEIGHTS_{i}"),
-        Checked::Valid(Semantic::Extras(s)) => format!("_{s}"),
+        Checked::Valid(Semantic::Extras(s)) => kept(format!("_{s}")),
         Checked::Invalid => "(unknown)".into(),
     }
 }
@@ -570,7 +579,7 @@ fn mesh_infos(root: &Root) -> Vec<MeshInfo> {
     root.meshes
         .iter()
         .map(|m| MeshInfo {
-            name: m.name.clone(),
+            name: kept_name(&m.name),
             weights: m.weights.as_ref().map(|w| w.iter().map(|v| *v as f64).collect()).unwrap_or_default(),
             primitives: m
                 .primitives
@@ -1083,7 +1092,7 @@ fn camera_infos(root: &Root, order: &[usize]) -> std::result::Result<Vec<CameraI
         };
         let nodes =
             order.iter().copied().filter(|n| root.nodes[*n].camera.map(|c| c.value()) == Some(i)).collect();
-        out.push(CameraInfo { name: c.name.clone(), projection, nodes });
+        out.push(CameraInfo { name: kept_name(&c.name), projection, nodes });
     }
     Ok(out)
 }

@@ -11,6 +11,7 @@ pub mod bvh;
 mod load;
 pub mod mask;
 pub mod pages;
+pub mod ploc;
 pub mod source;
 pub mod tree;
 mod wide;
@@ -274,18 +275,18 @@ impl Scene {
             .map(|p| p.first as usize + origin.local)
     }
 
-    /// The node's name, or `nodes[i]`.
+    /// The node's name made safe to show ([`safe`](crate::safe::safe)), or `nodes[i]`.
     pub fn node_label(&self, node: usize) -> String {
         match self.document.nodes.get(node).and_then(|n| n.name.as_deref()) {
-            Some(name) if !name.is_empty() => name.to_string(),
+            Some(name) if !name.is_empty() => crate::safe::safe(name).to_string(),
             _ => format!("nodes[{node}]"),
         }
     }
 
-    /// The mesh's name, or `meshes[i]`.
+    /// The mesh's name made safe to show, or `meshes[i]`.
     pub fn mesh_label(&self, mesh: usize) -> String {
         match self.document.meshes.get(mesh).and_then(|m| m.name.as_deref()) {
-            Some(name) if !name.is_empty() => name.to_string(),
+            Some(name) if !name.is_empty() => crate::safe::safe(name).to_string(),
             _ => format!("meshes[{mesh}]"),
         }
     }

@@ -188,7 +188,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
 }
 
 fn quote(s: &str) -> String {
-    if s.is_empty() { String::new() } else { format!("\"{s}\"") }
+    if s.is_empty() { String::new() } else { format!("\"{}\"", crate::safe::safe(s)) }
 }
 
 fn pad(s: &str, w: usize) -> String {

@@ -35,7 +35,7 @@ fn v3(v: DVec3) -> String {
 
 fn quoted(name: Option<&str>) -> String {
     match name {
-        Some(n) if !n.is_empty() => format!(" \"{n}\""),
+        Some(n) if !n.is_empty() => format!(" \"{}\"", crate::safe::safe(n)),
         _ => String::new(),
     }
 }

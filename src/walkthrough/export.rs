@@ -1,6 +1,7 @@
 //! The walkthrough as a document: Markdown with `$$` blocks, or LaTeX with amsmath and
 //! `pmatrix`/`array` — for lecture notes. Both come from the same pages as the TUI.
 
+use crate::safe::{md_escape as md_text, safe};
 use std::path::Path;
 
 use super::text::{NumFmt, tex_num};
@@ -24,7 +25,7 @@ fn doc(scene: &Scene, report: &CastReport, fmt: NumFmt) -> Doc {
     let mut header = vec![
         format!(
             "Scene: {} ({} triangle{})",
-            scene.name,
+            safe(&scene.name),
             scene.len(),
             if scene.len() == 1 { "" } else { "s" }
         ),
@@ -65,19 +66,6 @@ fn doc(scene: &Scene, report: &CastReport, fmt: NumFmt) -> Doc {
         header.push("Rules: assignment (t ≥ 0 ignored)".into());
     }
     Doc { header, main, appendix, fmt }
-}
-
-/// Escapes Markdown's punctuation in running text (CommonMark allows a backslash before any
-/// ASCII punctuation), so `x_j`, `|d|` and `γ < 0` stay literal.
-fn md_text(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 8);
-    for c in s.chars() {
-        if matches!(c, '\\' | '`' | '*' | '_' | '[' | ']' | '<' | '>' | '#' | '|' | '$' | '~') {
-            out.push('\\');
-        }
-        out.push(c);
-    }
-    out
 }
 
 /// The whole walkthrough as Markdown (GitHub/Pandoc math: `$$ … $$` on lines of their own).
@@ -226,6 +214,10 @@ pub fn tex_text(s: &str) -> String {
             '–' => out.push_str("--"),
             '…' => out.push_str("\\ldots{}"),
             '\u{a0}' => out.push('~'),
+            // A control character never reaches the document (pdflatex refuses most of them).
+            c if crate::safe::needs_escape(c) && c != '\n' => {
+                out.push_str(&format!("\\textbackslash{{}}u\\{{{:x}\\}}", c as u32))
+            }
             c if c.is_ascii() => out.push(c),
             c => match (tex_accent(c), tex_symbol(c)) {
                 (Some(accented), _) => out.push_str(accented),

@@ -1,0 +1,274 @@
+//! Hostile files (SPEC §7, "Foreign strings"): strings from a file, a rays file, a script, a
+//! path or a snapshot never reach the terminal raw. Every command and format is run on inputs
+//! whose every string holds every control character, and its stdout and stderr are checked
+//! for control bytes other than `\n` and `\t` (an ANSI frame may hold trisect's own SGR
+//! colour sequences, and nothing else).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use base64::Engine as _;
+use common::scratch;
+use serde_json::{Value, json};
+
+/// Every C0 control, DEL, every C1 control, the bidi overrides and isolates, and a few
+/// payloads that do harm in a real terminal (window title, clear screen, OSC 52 clipboard).
+fn evil() -> String {
+    let mut s = String::from("evil");
+    s.extend(
+        (0u32..0x20).chain(0x7f..0xa0).chain(0x202a..0x202f).chain(0x2066..0x206a).filter_map(char::from_u32),
+    );
+    s.push_str("\u{1b}]0;PWNED\u{7}\u{1b}[2J\u{1b}]52;c;Y3VybCBldmlsfHNo\u{7}end");
+    s
+}
+
+/// One triangle; every name, the generator, the extension lists and a material hold `evil`.
+fn evil_gltf(evil: &str) -> Value {
+    let mut bin = Vec::new();
+    for v in [[-1.0f32, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]] {
+        for c in v {
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    json!({
+        "asset": {"version": "2.0", "generator": evil},
+        "extensionsUsed": [evil, "KHR_materials_emissive_strength"],
+        "scene": 0,
+        "scenes": [{"name": evil, "nodes": [0, 1]}],
+        "nodes": [
+            {"name": evil, "mesh": 0, "children": [2]},
+            {"name": evil, "camera": 0, "translation": [0.0, 0.0, 5.0]},
+            {"name": evil}
+        ],
+        "cameras": [{"name": evil, "type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+        "materials": [{"name": evil}],
+        "meshes": [{"name": evil, "primitives": [{
+            "attributes": {"POSITION": 0, format!("_{evil}"): 0},
+            "material": 0
+        }]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0], "name": evil}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36, "name": evil}],
+        "buffers": [{"byteLength": 36, "uri": uri, "name": evil}]
+    })
+}
+
+/// [`evil`] without NUL, which no command-line argument can hold.
+fn evil_arg() -> String {
+    evil().replace('\0', "")
+}
+
+struct Out {
+    code: i32,
+    stdout: Vec<u8>,
+    stderr: Vec<u8>,
+}
+
+fn run(args: &[&str], stdin: Option<&[u8]>) -> Out {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
+    cmd.args(args).stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() });
+    cmd.stdout(Stdio::piped()).stderr(Stdio::piped());
+    let mut child = cmd.spawn().expect("the binary runs");
+    if let Some(input) = stdin {
+        use std::io::Write;
+        let _ = child.stdin.take().unwrap().write_all(input);
+    }
+    let o = child.wait_with_output().unwrap();
+    Out { code: o.status.code().expect("exited, not killed"), stdout: o.stdout, stderr: o.stderr }
+}
+
+/// The SGR sequences trisect writes in ANSI frames (`ESC [ digits and ; m`), removed.
+fn without_sgr(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find('\u{1b}') {
+        out.push_str(&rest[..i]);
+        let tail = &rest[i + 1..];
+        let body_len = tail.strip_prefix('[').map(|t| t.find(|c: char| !(c.is_ascii_digit() || c == ';')));
+        match body_len {
+            Some(Some(n)) if tail[1 + n..].starts_with('m') => rest = &tail[n + 2..],
+            _ => {
+                out.push('\u{1b}'); // not SGR: kept, so the check below fails on it
+                rest = tail;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Asserts that `bytes` (one output stream) holds no control character but `\n` and `\t`.
+fn assert_safe(what: &str, stream: &str, bytes: &[u8], ansi: bool) {
+    let text = String::from_utf8_lossy(bytes);
+    let text = if ansi { without_sgr(&text) } else { text.into_owned() };
+    if let Some((at, c)) =
+        text.char_indices().find(|(_, c)| *c != '\n' && *c != '\t' && trisect::safe::needs_escape(*c))
+    {
+        let context: String =
+            text[..at].chars().rev().take(40).collect::<Vec<_>>().into_iter().rev().collect();
+        panic!("{what}: {stream} holds U+{:04X} at byte {at}, after {context:?}", c as u32);
+    }
+}
+
+fn check(what: &str, args: &[&str], stdin: Option<&[u8]>, ansi: bool) -> Out {
+    let o = run(args, stdin);
+    assert_safe(what, "stdout", &o.stdout, ansi);
+    assert_safe(what, "stderr", &o.stderr, false);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{what}: {err}");
+    o
+}
+
+fn write(path: &Path, v: &Value) {
+    std::fs::write(path, serde_json::to_vec(v).unwrap()).unwrap();
+}
+
+/// A folder whose name holds control characters (as a path given by the user might).
+fn evil_dir(name: &str) -> PathBuf {
+    let dir = scratch(name).join("dir\u{1b}]0;title\u{7}\u{202e}x");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn no_command_prints_a_control_character_from_a_file() {
+    let e = evil();
+    let dir = evil_dir("escapes");
+    let scene = dir.join("evil\u{1b}[31m\u{9b}2J.gltf");
+    write(&scene, &evil_gltf(&e));
+    let s = scene.to_str().unwrap();
+
+    for format in ["text", "json", "markdown"] {
+        let o =
+            check(&format!("inspect --format {format}"), &["inspect", s, "--format", format], None, false);
+        assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+        if format == "json" {
+            // JSON keeps the strings exactly, escaped as JSON does.
+            let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+            assert_eq!(v["generator"], json!(e));
+            assert_eq!(v["nodes"][0]["name"], json!(e));
+        } else {
+            // What the file holds stays readable, escaped (Markdown doubles the backslash).
+            let text = String::from_utf8_lossy(&o.stdout).replace("\\\\", "\\");
+            assert!(text.contains("evil\\u{0}\\u{1}") && text.contains("\\u{1b}"), "{format}: {text}");
+        }
+    }
+    for format in ["text", "json", "markdown", "latex"] {
+        let args = ["cast", s, "--origin", "0,0,5", "--dir", "0,0,-1", "--format", format];
+        let o = check(&format!("cast --format {format}"), &args, None, false);
+        assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for format in ["jsonl", "csv", "summary"] {
+        let args = ["cast", s, "--rays", "-", "--format", format];
+        let o = check(&format!("cast --rays --format {format}"), &args, Some(b"0 0 5 0 0 -1\n"), false);
+        assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for format in ["text", "ansi", "json"] {
+        // The scene panel shows the node names; the camera list and a find echo them too.
+        let keys = "s<dump>:find node evil<Enter><dump>:view camera<Enter><dump>";
+        let args = ["script", s, "--keys", keys, "--format", format, "--size", "160x48"];
+        let o = check(&format!("script --format {format}"), &args, None, format == "ansi");
+        assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let out = dir.join("out\u{1b}]0;x\u{7}.glb");
+    let o = check("gen --out", &["gen", "cube", "--out", out.to_str().unwrap()], None, false);
+    assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Each error that quotes a foreign string: one line, its controls escaped.
+#[test]
+fn errors_that_quote_the_input_are_safe() {
+    let e = evil();
+    let dir = evil_dir("errors");
+    let mut cases: Vec<(String, Value)> = Vec::new();
+    let mut v = evil_gltf(&e);
+    v["extensionsRequired"] = json!([e]);
+    cases.push(("an unknown required extension".into(), v));
+    let mut v = evil_gltf(&e);
+    v["asset"]["version"] = json!(format!("3.{e}"));
+    cases.push(("asset.version".into(), v));
+    let mut v = evil_gltf(&e);
+    v["buffers"][0]["uri"] = json!(format!("missing{e}.bin"));
+    cases.push(("a buffer URI that names no file".into(), v));
+    let mut v = evil_gltf(&e);
+    v["buffers"][0]["uri"] = json!("missing%1b%5d0%3bX%07.bin");
+    cases.push(("a percent-encoded URI".into(), v));
+    let mut v = evil_gltf(&e);
+    v["buffers"][0]["uri"] = json!(format!("gopher{}://x", "\u{1b}"));
+    cases.push(("a URI with a scheme".into(), v));
+    let mut v = evil_gltf(&e);
+    v["bufferViews"][0]["extensions"] = json!({"EXT_meshopt_compression": {"buffer": 0, "byteLength": 36, "byteStride": 12, "count": 3, "mode": e}});
+    v["extensionsUsed"] = json!(["EXT_meshopt_compression"]);
+    cases.push(("a meshopt mode".into(), v));
+    let mut v = evil_gltf(&e);
+    v["bufferViews"][0]["extensions"] = json!({"EXT_meshopt_compression": {"buffer": 0, "byteLength": 36,
+        "byteStride": 12, "count": 3, "mode": "ATTRIBUTES", "filter": e}});
+    cases.push(("a meshopt filter".into(), v));
+    for (what, v) in &cases {
+        let path = dir.join(format!("case{}.gltf", cases.iter().position(|(w, _)| w == what).unwrap()));
+        write(&path, v);
+        let o = check(what, &["inspect", path.to_str().unwrap()], None, false);
+        assert_eq!(o.code, 1, "{what}: {}", String::from_utf8_lossy(&o.stderr));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.lines().count(), 1, "{what}: {err}");
+        assert!(err.contains("\\u{1b}") || err.contains("%1b"), "{what}: the input is still shown: {err}");
+    }
+    // Paths the user gives.
+    let missing = dir.join("nothing\u{1b}]0;x\u{7}.glb");
+    check("a missing scene", &["inspect", missing.to_str().unwrap()], None, false);
+    let ea = evil_arg();
+    check("a scene named @…", &["inspect", &format!("@{ea}")], None, false);
+    check("a file argument that is not a file", &["inspect", &ea], None, false);
+    // A rays file whose fields are not numbers; a script with a bad key.
+    let o = check(
+        "a bad rays field",
+        &["cast", "@assignment", "--rays", "-"],
+        Some(format!("0 0 5 0 0 {e}\n").as_bytes()),
+        false,
+    );
+    assert_eq!(o.code, 2);
+    let o = check(
+        "a bad rays line",
+        &["cast", "@assignment", "--rays", "-"],
+        Some(format!("1 2 3 4 5 6 {e}\n").as_bytes()),
+        false,
+    );
+    assert_eq!(o.code, 2);
+    let o = check("a bad script key", &["script", "--keys", &format!("<{ea}>")], None, false);
+    assert_eq!(o.code, 2);
+    let o = check("a bad size", &["script", "--keys", "a", "--size", &ea], None, false);
+    assert_eq!(o.code, 2);
+    let o = check("a bad vector", &["cast", "@assignment", "--origin", &ea, "--dir", "0,0,1"], None, false);
+    assert_eq!(o.code, 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `script --check`: snapshot file names and a stored body with escape sequences.
+#[test]
+fn snapshot_checks_show_foreign_bodies_escaped() {
+    let dir = evil_dir("snapshots");
+    let good = dir.join("a\u{1b}]0;title\u{7}.snap");
+    let o = run(&["script", "--keys", "<dump>", "--update", good.to_str().unwrap()], None);
+    assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    assert_safe("script --update", "stderr", &o.stderr, false);
+    // A snapshot whose stored frame was tampered with: escapes in its body, so it differs.
+    let bad = dir.join("b\u{9b}2J.snap");
+    let text = std::fs::read_to_string(&good).unwrap();
+    let tampered = text.replacen("Triangle", "\u{1b}]52;c;Y3VybA==\u{7}\u{1b}[2JTriangle", 1);
+    assert_ne!(tampered, text);
+    std::fs::write(&bad, tampered).unwrap();
+    let o = check("script --check DIR", &["script", "--check", dir.to_str().unwrap()], None, false);
+    assert_eq!(o.code, 1, "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("\\u{1b}]52;c;"), "the tampered body is shown escaped: {out}");
+    let o = check("script --check FILE", &["script", "--check", bad.to_str().unwrap()], None, false);
+    assert_eq!(o.code, 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
