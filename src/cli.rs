@@ -28,6 +28,10 @@ pub struct Cli {
     /// Show this scene of the file instead of its default.
     #[arg(long = "scene", value_name = "N", global = true)]
     pub scene_index: Option<usize>,
+    /// The most world triangles a scene may expand to (default 20,000,000). Given at all,
+    /// it also lifts the bound a file's size sets on what it may expand to (instancing).
+    #[arg(long, value_name = "N", global = true)]
+    pub max_triangles: Option<u64>,
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -233,13 +237,18 @@ pub fn open_with_progress(name: &str, opts: &LoadOptions) -> Result<(Scene, Bvh)
     Ok((scene, bvh))
 }
 
-fn load_opts(cli_allow: bool, scene: Option<usize>) -> LoadOptions {
-    LoadOptions { allow_outside_uris: cli_allow, scene, describe: false }
+fn load_opts(cli: &Cli) -> LoadOptions {
+    LoadOptions {
+        allow_outside_uris: cli.allow_outside_uris,
+        scene: cli.scene_index,
+        describe: false,
+        max_triangles: cli.max_triangles,
+    }
 }
 
 /// Runs the command line; returns the process exit code.
 pub fn run(cli: Cli) -> Result<()> {
-    let opts = load_opts(cli.allow_outside_uris, cli.scene_index);
+    let opts = load_opts(&cli);
     match cli.command {
         None => crate::term::run_interactive(cli.scene.as_deref().unwrap_or("@assignment"), &opts),
         Some(Command::Cast(args)) => cast(args, &opts),

@@ -1,6 +1,7 @@
 //! No allocation driven by a number in the file (SPEC §7): every invalid sample, every
-//! fixture and every corpus model loads (or fails) with a peak heap use below
-//! 64 × its data + 16 MiB, measured by a counting global allocator. A file declaring a
+//! fixture, every hostile file of #19 and every corpus model loads (or fails) with a peak
+//! heap use below 64 × its data + 2 KiB per object of its JSON + 16 MiB, measured by a
+//! counting global allocator, in a process whose address space is capped. A file declaring a
 //! byteLength of 1e15 over 44 bytes must not even ask for that much.
 //!
 //! This binary has a single test so that nothing else allocates while it measures.
@@ -85,6 +86,9 @@ static GLOBAL: Counting = Counting;
 
 const SLACK: usize = 16 << 20;
 
+/// What one object of the JSON (a node, an accessor, a primitive, …) may cost.
+const OBJECT: usize = 2 << 10;
+
 fn model_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
     entries.sort();
@@ -110,6 +114,31 @@ fn data_size(path: &Path) -> usize {
     n
 }
 
+/// The objects in the file's JSON arrays (nodes, accessors, materials, …, and the primitives
+/// of meshes): each may cost its parsed form and trisect's record of it, about a kilobyte,
+/// however few bytes it takes in the file (`{}` is a valid node).
+fn json_objects(path: &Path) -> usize {
+    let bytes = std::fs::read(path).unwrap();
+    let json: &[u8] = if bytes.starts_with(b"glTF") && bytes.len() >= 20 {
+        let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        bytes.get(20..20 + len).unwrap_or(&[])
+    } else {
+        &bytes
+    };
+    let Ok(v) = serde_json::from_slice::<serde_json::Value>(json) else { return 0 };
+    let Some(top) = v.as_object() else { return 0 };
+    let mut n = 0;
+    for (key, value) in top {
+        if let Some(items) = value.as_array() {
+            n += items.len();
+            if key == "meshes" {
+                n += items.iter().filter_map(|m| m["primitives"].as_array()).map(Vec::len).sum::<usize>();
+            }
+        }
+    }
+    n
+}
+
 /// Loads on a thread; a load that has not finished after 5 s ends the process (its thread
 /// would go on allocating and spoil every later measurement).
 fn load_or_exit(path: &Path) -> trisect::Result<trisect::scene::Scene> {
@@ -130,10 +159,36 @@ fn load_or_exit(path: &Path) -> trisect::Result<trisect::scene::Scene> {
     }
 }
 
+/// Caps this process's address space, so that an allocation the budget should have refused
+/// fails here (as a null from the allocator, an abort of this test) instead of taking the
+/// machine's memory.
+fn limit_address_space() {
+    #[cfg(target_os = "linux")]
+    {
+        let cap: libc::rlim_t = 16 << 30;
+        let lim = libc::rlimit { rlim_cur: cap, rlim_max: cap };
+        // SAFETY: setrlimit reads the struct; lowering a soft limit is always allowed.
+        unsafe { libc::setrlimit(libc::RLIMIT_AS, &lim) };
+    }
+}
+
 #[test]
 fn loads_allocate_in_proportion_to_the_data() {
+    limit_address_space();
     let mut files = Vec::new();
     model_files(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/invalid"), &mut files);
+    // The hostile files of #19, written for this run.
+    let hostile = common::scratch("alloc-hostile");
+    for h in common::hostile::files() {
+        let p = hostile.join(h.name);
+        std::fs::write(&p, &h.bytes).unwrap();
+        files.push(p);
+    }
+    for depth in [20_000, 100_000] {
+        let p = hostile.join(format!("chain{depth}.gltf"));
+        std::fs::write(&p, common::hostile::deep_chain(depth)).unwrap();
+        files.push(p);
+    }
     let fixtures = files.len();
     if let Some(dir) = common::samples_dir() {
         model_files(&dir, &mut files);
@@ -144,7 +199,7 @@ fn loads_allocate_in_proportion_to_the_data() {
     let mut failures = Vec::new();
     let mut report = Vec::new();
     for f in &files {
-        let bound = 64 * data_size(f) + SLACK;
+        let bound = 64 * data_size(f) + OBJECT * json_objects(f) + SLACK;
         let base = LIVE.load(Ordering::Relaxed);
         PEAK.store(base, Ordering::Relaxed);
         LARGEST.store(0, Ordering::Relaxed);
@@ -155,9 +210,10 @@ fn loads_allocate_in_proportion_to_the_data() {
         report.push((peak, f.display().to_string()));
         if peak > bound || largest > bound {
             failures.push(format!(
-                "{}: peak {peak} bytes, largest request {largest} bytes; bound {bound} (64 × {} + 16 MiB)",
+                "{}: peak {peak} bytes, largest request {largest} bytes; bound {bound} (64 × {} + 2 KiB × {} objects + 16 MiB)",
                 f.display(),
-                data_size(f)
+                data_size(f),
+                json_objects(f)
             ));
         }
     }
@@ -168,4 +224,5 @@ fn loads_allocate_in_proportion_to_the_data() {
     for (peak, f) in report.iter().rev().take(5) {
         eprintln!("{:>10} bytes peak  {f}", peak);
     }
+    let _ = std::fs::remove_dir_all(&hostile);
 }

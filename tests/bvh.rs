@@ -397,3 +397,152 @@ fn batches_of_interleaved_walks_equal_brute_force() {
         }
     }
 }
+
+/// A scene made directly: `tris` as vertex triples, one primitive instance per `per` triangles
+/// (so that masks can hide some of them), nodes numbered by instance.
+fn direct_scene(name: &str, vertices: Vec<DVec3>, tris: Vec<[u32; 3]>, per: usize) -> Scene {
+    use trisect::scene::{Bounds, PrimitiveInstance};
+    let mut bounds: Option<Bounds> = None;
+    for t in &tris {
+        for &v in t {
+            let p = vertices[v as usize];
+            bounds = Some(bounds.map_or(Bounds::point(p), |b| b.union(&Bounds::point(p))));
+        }
+    }
+    let primitives = (0..tris.len().div_ceil(per))
+        .map(|k| PrimitiveInstance {
+            node: k as u32,
+            mesh: 0,
+            primitive: 0,
+            first: (k * per) as u32,
+            count: per.min(tris.len() - k * per) as u32,
+            mirrored: false,
+        })
+        .collect();
+    Scene {
+        name: name.into(),
+        vertices,
+        triangles: tris,
+        primitives,
+        document: Default::default(),
+        warnings: Vec::new(),
+        bounds,
+        pose: "static".into(),
+    }
+}
+
+/// Degenerate triangles (two equal vertices: no ray can hit them) are left out of the BVH,
+/// and exact duplicates are held once and found through the lowest: closest hits, hits
+/// behind hidden nodes and every hit along the ray stay exactly the brute force's (#19).
+#[test]
+fn duplicates_and_degenerate_triangles_keep_every_answer() {
+    use trisect::scene::TriangleMask;
+    use trisect::scene::bvh::brute_force_masked;
+    let mut rng = Rng::new(1919);
+    let mut vertices = Vec::new();
+    let mut tris = Vec::new();
+    let mut originals = Vec::new();
+    for _ in 0..400 {
+        let c = rng.vec_signed() * 2.0;
+        let base = vertices.len() as u32;
+        for _ in 0..3 {
+            vertices.push(c + rng.vec_signed() * 0.4);
+        }
+        originals.push([base, base + 1, base + 2]);
+    }
+    tris.extend_from_slice(&originals);
+    for k in 0..2000 {
+        let t = originals[(rng.u64() % originals.len() as u64) as usize];
+        match k % 5 {
+            // The same indices, or the same positions under other indices: duplicates.
+            0 => tris.push(t),
+            1 => {
+                let base = vertices.len() as u32;
+                vertices.extend(t.map(|v| vertices[v as usize]));
+                tris.push([base, base + 1, base + 2]);
+            }
+            // Two equal vertices (by index or by position): degenerate.
+            2 => tris.push([t[0], t[0], t[1]]),
+            3 => {
+                vertices.push(vertices[t[2] as usize]);
+                tris.push([t[0], t[2], vertices.len() as u32 - 1]);
+            }
+            // The same vertices in another order: a different triangle (other β, γ).
+            _ => tris.push([t[1], t[2], t[0]]),
+        }
+    }
+    let scene = direct_scene("duplicates", vertices, tris, 7);
+    let bvh = Bvh::build(&scene);
+    let stats = bvh.stats();
+    assert_eq!(stats.degenerate, 800, "{stats:?}");
+    assert!(stats.duplicates >= 800, "{stats:?}");
+    let mut rng = Rng::new(7);
+    let mut hits_on_duplicates = 0;
+    for round in 0..4 {
+        let hidden: Vec<u32> =
+            (0..scene.primitives.len() as u32).filter(|_| round > 0 && rng.f64() < 0.5).collect();
+        let mask = TriangleMask::of_instances(&scene, |p| hidden.contains(&p.node));
+        for ray in seeded_rays(&scene, 70 + round, 400) {
+            for rules in [Rules::default(), Rules { assignment: true }] {
+                let fast = bvh.closest_hit_masked(&scene, &ray, rules, Some(&mask));
+                let slow = brute_force_masked(&scene, &ray, rules, Some(&mask));
+                assert_eq!(
+                    fast.map(|h| (h.triangle, h.t)),
+                    slow.map(|h| (h.triangle, h.t)),
+                    "{ray:?} {rules:?}"
+                );
+                hits_on_duplicates += fast.is_some_and(|h| h.triangle >= 400) as usize;
+                // Every hit along the line: each triangle's own system, in order of t.
+                let all: Vec<usize> = bvh
+                    .all_hits_masked(&scene, &ray, rules, Some(&mask))
+                    .iter()
+                    .map(|h| h.triangle)
+                    .collect();
+                let mut expected: Vec<(f64, usize)> = (0..scene.len())
+                    .filter(|&i| !mask.contains(i))
+                    .filter_map(|i| {
+                        let s = trisect::geom::system::solve_quiet(&scene.triangle(i), &ray);
+                        let (x, c) = (s.x?, s.conditions?);
+                        c.hit(rules.assignment).then_some((x[2], i))
+                    })
+                    .collect();
+                expected.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                assert_eq!(all, expected.iter().map(|e| e.1).collect::<Vec<_>>(), "{ray:?} {rules:?}");
+            }
+            if let Some((id, _)) = bvh.first_hit_f32_masked(ray.origin, ray.dir, Some(&mask)) {
+                assert!(!mask.contains(id));
+            }
+        }
+    }
+    assert!(hits_on_duplicates > 20, "hidden originals must expose their duplicates: {hits_on_duplicates}");
+}
+
+/// A million identical triangles (a tiny file can say so) are held once: the build does
+/// linear work and a ray meets one leaf, not a million (#19). Concentric ones, which no
+/// deduplication removes, still build in linear work thanks to the clustering's guard.
+#[test]
+fn identical_and_nested_triangles_build_in_linear_work() {
+    let n = 1 << 20;
+    let vertices = vec![DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, -1.0, 0.0), DVec3::new(0.0, 1.0, 0.0)];
+    let scene = direct_scene("identical", vertices, vec![[0, 1, 2]; n], 1 << 16);
+    let bvh = Bvh::build(&scene);
+    assert_eq!(bvh.stats().duplicates, n - 1);
+    let ray = Ray::new(DVec3::new(0.1, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();
+    assert_eq!(bvh.closest_hit(&scene, &ray, Rules::default()).map(|h| h.triangle), Some(0));
+    assert_eq!(bvh.all_hits(&scene, &ray, Rules::default()).len(), n);
+
+    let n = 200_000;
+    let mut vertices = Vec::with_capacity(3 * n);
+    for i in 0..n {
+        let s = 1.0 + i as f64 * 1e-3;
+        vertices.extend([DVec3::new(-s, -s, 0.0), DVec3::new(s, -s, 0.0), DVec3::new(0.0, s, 0.0)]);
+    }
+    let tris = (0..n as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+    let scene = direct_scene("concentric", vertices, tris, 1 << 16);
+    let bvh = Bvh::build(&scene);
+    let stats = bvh.stats().ploc;
+    assert!(stats.work <= 16 * n + 64, "{stats:?}");
+    // All overlap at this point; the lowest index wins the tie at t = 5.
+    let ray = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();
+    assert_eq!(bvh.closest_hit(&scene, &ray, Rules::default()).map(|h| h.triangle), Some(0));
+}

@@ -272,3 +272,72 @@ fn snapshot_checks_show_foreign_bodies_escaped() {
     assert_eq!(o.code, 1);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Tiny files that once ran for hours or asked for gigabytes: each loads (its BVH built in
+/// linear work) or is refused by the work budget with a message naming the numbers.
+#[test]
+fn tiny_files_that_would_run_for_hours_or_eat_memory_are_bounded() {
+    use trisect::scene::{self, Bvh, LoadOptions};
+    let dir = scratch("hostile-files");
+    for h in common::hostile::files() {
+        let path = dir.join(h.name);
+        std::fs::write(&path, &h.bytes).unwrap();
+        let t0 = std::time::Instant::now();
+        let loaded = scene::load_path(&path, &LoadOptions::default());
+        eprintln!("{}: loaded in {:?}", h.name, t0.elapsed());
+        match (&h.expect, loaded) {
+            (Ok(n), Ok(s)) => {
+                assert_eq!(s.len(), *n, "{}", h.name);
+                assert!(s.warnings.len() <= 201, "{}: {} warnings", h.name, s.warnings.len());
+                let bvh = Bvh::build(&s);
+                let st = bvh.stats();
+                // What the BVH holds after the degenerate and duplicate triangles are out.
+                let held = s.len() - st.degenerate - st.duplicates;
+                assert!(st.ploc.work <= 16 * held + 64, "{}: {st:?}", h.name);
+                if h.name.starts_with("same_indices") || h.name.starts_with("instanced") {
+                    assert_eq!(held, 1, "{}: identical triangles are held once: {st:?}", h.name);
+                }
+                if h.name.starts_with("zeros") {
+                    assert_eq!(st.degenerate, s.len(), "{}", h.name);
+                }
+            }
+            (Err(part), Err(e)) => {
+                let e = e.to_string();
+                assert!(e.contains(part), "{}: expected …{part}…, got {e}", h.name);
+                assert!(!e.contains('\n'));
+            }
+            (want, got) => panic!("{}: expected {want:?}, got {:?}", h.name, got.map(|s| s.len())),
+        }
+    }
+    // --max-triangles lifts the bound the file's size sets, not the memory the machine has.
+    let plans = common::hostile::files().into_iter().find(|h| h.name == "plans_100m.gltf").unwrap();
+    let path = dir.join(plans.name);
+    let opts = LoadOptions { max_triangles: Some(50_000_000), ..Default::default() };
+    let e = scene::load_path(&path, &opts).err().unwrap().to_string();
+    assert!(e.contains("more than --max-triangles of 50,000,000"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `inspect` of a 20,000- or 100,000-deep chain of nodes prints a line or two per node,
+/// indented only so deep (once 800 MB, then an abort allocating 7 GB).
+#[test]
+fn inspect_of_a_deep_chain_stays_near_the_size_of_the_file() {
+    let dir = scratch("deep-chain");
+    for depth in [20_000, 100_000] {
+        let path = dir.join(format!("chain{depth}.gltf"));
+        let bytes = common::hostile::deep_chain(depth);
+        std::fs::write(&path, &bytes).unwrap();
+        for format in ["text", "json", "markdown"] {
+            let o = run(&["inspect", path.to_str().unwrap(), "--format", format], None);
+            assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+            let ratio = o.stdout.len() as f64 / bytes.len() as f64;
+            assert!(
+                ratio < 60.0,
+                "depth {depth}, {format}: {} bytes out of {} ({ratio:.1}×)",
+                o.stdout.len(),
+                bytes.len()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -23,7 +23,7 @@ use obvhs::ploc::PlocBuilder;
 use rayon::prelude::*;
 
 use super::wide::{self, WalkRay};
-use super::{Bounds, Scene, TriangleMask, pages};
+use super::{Bounds, Scene, TriangleMask, pages, ploc};
 use crate::geom::{Ray, system};
 
 /// A closest hit.
@@ -123,6 +123,9 @@ pub struct Bvh {
     hi: DVec3,
     /// Node tests take eight lanes of AVX2 (found at run time) rather than a portable loop.
     wide: bool,
+    /// Triangles found through an identical lower-numbered one.
+    dups: Duplicates,
+    stats: BuildStats,
 }
 
 /// obvhs build presets, fastest build first (slower traversal) to best traversal.
@@ -152,11 +155,18 @@ impl BuildQuality {
     }
 }
 
-/// Build timings, for benchmarks and the progress line.
+/// Build timings and work, for benchmarks, tests of the bound and the progress line.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BuildStats {
-    /// Time of the tree itself (obvhs' PLOC and reinsertion, our collapse to eight-wide).
+    /// Time of the tree itself (the triangles it holds found, the binary tree, our collapse to
+    /// eight-wide).
     pub core: Duration,
+    /// The binary tree's work ([`ploc`]; zero for obvhs' presets).
+    pub ploc: ploc::PlocStats,
+    /// Degenerate triangles (two equal vertices) left out: no ray can hit them.
+    pub degenerate: usize,
+    /// Triangles left out as exact duplicates of a lower-numbered one, found through it.
+    pub duplicates: usize,
 }
 
 fn to_f32(p: DVec3) -> [f32; 3] {
@@ -218,36 +228,48 @@ impl Bvh {
         let frame = Frame::of(scene.bounds);
         let pack = |t: &[u32; 3]| Packed { v: t.map(|v| to_f32(frame.point(scene.vertices[v as usize]))) };
         let pad = Vec3A::splat(PAD);
-        let aabbs: Vec<Aabb> = scene
-            .triangles
-            .par_iter()
-            .with_min_len(4096)
-            .map(|t| {
-                let p = pack(t);
-                let [a, b, c] = p.v.map(Vec3A::from_array);
-                Aabb::new(a.min(b).min(c) - pad, a.max(b).max(c) + pad)
-            })
-            .collect();
+        let aabb_of = |t: &[u32; 3]| {
+            let p = pack(t);
+            let [a, b, c] = p.v.map(Vec3A::from_array);
+            Aabb::new(a.min(b).min(c) - pad, a.max(b).max(c) + pad)
+        };
         let start = std::time::Instant::now();
-        let tree = if aabbs.is_empty() {
+        let (entries, dups, degenerate) = entries(scene, &frame, &aabb_of);
+        let leaves: Vec<Aabb> =
+            entries.par_iter().with_min_len(4096).map(|&id| aabb_of(&scene.triangles[id as usize])).collect();
+        let mut stats = BuildStats { degenerate, duplicates: dups.members.len(), ..Default::default() };
+        let tree = if leaves.is_empty() {
             wide::Tree::default()
         } else {
-            let params = quality.params();
-            let mut bvh2 = PlocBuilder::with_capacity(aabbs.len()).build(
-                params.ploc_search_distance,
-                &aabbs,
-                (0..aabbs.len() as u32).collect(),
-                params.sort_precision,
-                params.search_depth_threshold,
-            );
-            ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-            drop(aabbs);
+            let slots = (0..leaves.len() as u32).collect();
+            let bvh2 = match quality {
+                BuildQuality::Fastest => {
+                    let (bvh2, ploc) = ploc::build(&leaves, slots);
+                    stats.ploc = ploc;
+                    bvh2
+                }
+                other => {
+                    let params = other.params();
+                    let mut bvh2 = PlocBuilder::with_capacity(leaves.len()).build(
+                        params.ploc_search_distance,
+                        &leaves,
+                        slots,
+                        params.sort_precision,
+                        params.search_depth_threshold,
+                    );
+                    ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+                    bvh2
+                }
+            };
+            drop(leaves);
             let n = bvh2.primitive_indices.len();
             // Room for a node per four triangles, more than a collapsed tree usually needs
             // (one per nine on the icosphere); the vector grows if a tree needs more.
-            wide::Tree::collapse(&bvh2, pages::huge_vec(n / 4 + 1), Vec::with_capacity(n))
+            let mut tree = wide::Tree::collapse(&bvh2, pages::huge_vec(n / 4 + 1), Vec::with_capacity(n));
+            tree.order.par_iter_mut().with_min_len(4096).for_each(|slot| *slot = entries[*slot as usize]);
+            tree
         };
-        let core = start.elapsed();
+        stats.core = start.elapsed();
         // Traversal hands us slots; everything a candidate needs is stored by slot, so a leaf's
         // triangles are read from consecutive memory.
         let order = tree.order;
@@ -271,7 +293,12 @@ impl Bvh {
             }
             None => (DVec3::ONE, -DVec3::ONE),
         };
-        (Bvh { nodes, tris, meta, frame, lo, hi, wide: wide::available() }, BuildStats { core })
+        (Bvh { nodes, tris, meta, frame, lo, hi, wide: wide::available(), dups, stats }, stats)
+    }
+
+    /// What the last build did: its work, and the triangles it left out.
+    pub fn stats(&self) -> BuildStats {
+        self.stats
     }
 
     /// Chooses the portable node test (`false`) or the AVX2 one (`true`, the default where
@@ -455,13 +482,13 @@ impl Bvh {
         // before it).
         let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
         let found = self.walk_one(ob, |r, slot| {
-            if hidden.is_some_and(|h| h.contains(self.meta[slot].id as usize)) {
+            if self.visible(slot, hidden).is_none() {
                 return f32::INFINITY;
             }
             intersect_f32(&self.tris[slot], r)
         });
         found.map(|(slot, t)| {
-            let id = self.meta[slot].id as usize;
+            let id = self.visible(slot, hidden).expect("only visible triangles are offered");
             (id, (t0 + t as f64) * self.frame.scale / len)
         })
     }
@@ -488,12 +515,18 @@ impl Bvh {
             let Some(TraversalRay { ob, .. }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
             let filter = Filter::new(&ob);
             self.walk_one(ob, |_, slot| {
-                if let Some((id, v)) = self.candidate(scene, ray, &filter, slot, hidden)
+                if let Some((_, v)) = self.candidate(scene, ray, &filter, slot, hidden)
                     && v.inside
                     && (rules.assignment || v.t_holds)
                 {
                     let x = v.x;
-                    out.push(Hit { triangle: id, t: x[2], beta: x[0], gamma: x[1] });
+                    let rep = self.meta[slot].id;
+                    // The triangle and its duplicates: the same system, the same hit.
+                    for id in std::iter::once(rep).chain(self.dups.of(rep).iter().copied()) {
+                        if !hidden.is_some_and(|h| h.contains(id as usize)) {
+                            out.push(Hit { triangle: id as usize, t: x[2], beta: x[0], gamma: x[1] });
+                        }
+                    }
                 }
                 f32::INFINITY
             });
@@ -567,12 +600,21 @@ impl Bvh {
         slot: usize,
         hidden: Option<&TriangleMask>,
     ) -> Option<(usize, system::Verdict)> {
-        let m = self.meta[slot];
-        let id = m.id as usize;
-        if hidden.is_some_and(|h| h.contains(id)) {
-            return None;
+        let id = self.visible(slot, hidden)?;
+        system::verdict(&triangle_at(scene, self.meta[slot].v), ray).map(|v| (id, v))
+    }
+
+    /// The triangle the ray meets in `slot` among those not hidden: the slot's own, or, when
+    /// that one is hidden, its lowest visible duplicate (the same system, so the same hit).
+    #[inline(always)]
+    fn visible(&self, slot: usize, hidden: Option<&TriangleMask>) -> Option<usize> {
+        let id = self.meta[slot].id;
+        match hidden {
+            Some(h) if h.contains(id as usize) => {
+                self.dups.of(id).iter().copied().find(|&m| !h.contains(m as usize)).map(|m| m as usize)
+            }
+            _ => Some(id as usize),
         }
-        system::verdict(&triangle_at(scene, m.v), ray).map(|v| (id, v))
     }
 
     /// Casts many rays in parallel; results in input order. The rays are cast sorted by a
@@ -631,6 +673,116 @@ impl Bvh {
         }
         key
     }
+}
+
+/// Triangles that share their three vertices (exactly, in order) with a lower-numbered one:
+/// they have the same system for every ray, so the BVH holds only the lowest of each group
+/// (its representative) and the others are found through it.
+#[derive(Debug, Default)]
+pub struct Duplicates {
+    /// Representatives with at least one duplicate, ascending.
+    reps: Vec<u32>,
+    /// `members[start[k]..start[k + 1]]` are the duplicates of `reps[k]`, ascending.
+    start: Vec<u32>,
+    members: Vec<u32>,
+}
+
+impl Duplicates {
+    fn from_pairs(mut pairs: Vec<(u32, u32)>) -> Duplicates {
+        pairs.par_sort_unstable();
+        let mut d = Duplicates::default();
+        for (rep, member) in pairs {
+            if d.reps.last() != Some(&rep) {
+                d.reps.push(rep);
+                d.start.push(d.members.len() as u32);
+            }
+            d.members.push(member);
+        }
+        d.start.push(d.members.len() as u32);
+        d
+    }
+
+    /// The duplicates of representative `rep` (empty for most triangles).
+    pub fn of(&self, rep: u32) -> &[u32] {
+        match self.reps.binary_search(&rep) {
+            Ok(k) => &self.members[self.start[k] as usize..self.start[k + 1] as usize],
+            Err(_) => &[],
+        }
+    }
+}
+
+/// The triangles the BVH holds, in Morton order of their boxes: all but the degenerate ones
+/// (two vertices exactly equal, so a column of A is zero or two are equal: the f64 system is
+/// singular for every ray, and the triangle can never be hit) and but the duplicates of
+/// another. Also the duplicates and the number of degenerate triangles left out.
+///
+/// Sorting by (Morton code, a hash of the f64 vertices, index) puts identical triangles next
+/// to each other with the lowest index first, so one pass finds them.
+fn entries(
+    scene: &Scene,
+    frame: &Frame,
+    aabb_of: &(impl Fn(&[u32; 3]) -> Aabb + Sync),
+) -> (Vec<u32>, Duplicates, usize) {
+    let total = match scene.bounds {
+        Some(b) => {
+            let pad = Vec3A::splat(PAD);
+            let lo = Vec3A::from_array(to_f32(frame.point(b.min))) - pad;
+            let hi = Vec3A::from_array(to_f32(frame.point(b.max))) + pad;
+            Aabb::new(lo, hi)
+        }
+        None => return (Vec::new(), Duplicates::default(), 0),
+    };
+    let morton = ploc::MortonFrame::new(&total);
+    // (Morton code, 32 bits of the vertex hash, index) packed into one integer, so that the
+    // sort compares one number.
+    let mut keys: Vec<u128> = scene
+        .triangles
+        .par_iter()
+        .enumerate()
+        .with_min_len(4096)
+        .filter_map(|(i, t)| {
+            let [a, b, c] = t.map(|v| scene.vertices[v as usize]);
+            if a == b || b == c || a == c {
+                return None;
+            }
+            let code = morton.code(&aabb_of(t)) as u128;
+            Some(code << 64 | (vertex_hash([a, b, c]) as u128 & 0xFFFF_FFFF) << 32 | i as u128)
+        })
+        .collect();
+    let degenerate = scene.len() - keys.len();
+    keys.par_sort_unstable();
+    let same = |i: u32, j: u32| {
+        let (s, t) = (scene.triangles[i as usize], scene.triangles[j as usize]);
+        (0..3).all(|k| {
+            let bits = |v: u32| scene.vertices[v as usize].to_array().map(f64::to_bits);
+            bits(s[k]) == bits(t[k])
+        })
+    };
+    let mut kept = Vec::with_capacity(keys.len());
+    let mut pairs = Vec::new();
+    let mut rep = u32::MAX;
+    for (k, &key) in keys.iter().enumerate() {
+        let id = key as u32;
+        if k > 0 && keys[k - 1] >> 32 == key >> 32 && same(rep, id) {
+            pairs.push((rep, id));
+            continue;
+        }
+        rep = id;
+        kept.push(id);
+    }
+    (kept, Duplicates::from_pairs(pairs), degenerate)
+}
+
+/// A hash of a triangle's f64 vertex bits (only ever compared with `==` before the vertices
+/// themselves are).
+fn vertex_hash(v: [DVec3; 3]) -> u64 {
+    let mut h = 0x243F_6A88_85A3_08D3u64;
+    for p in v {
+        for x in p.to_array() {
+            h = (h.rotate_left(23) ^ x.to_bits()).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    h ^ (h >> 29)
 }
 
 fn triangle_at(scene: &Scene, v: [u32; 3]) -> crate::geom::Triangle {

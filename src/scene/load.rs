@@ -18,6 +18,7 @@ use gltf::json::{self, Root};
 use rayon::prelude::*;
 
 use super::accessor::{self, Views};
+use super::budget::{self, Work};
 use super::source::{self, Asset, BufferData, Origin, UriPolicy};
 use super::{
     Bounds, CameraInfo, CameraProjection, Document, MeshInfo, NodeInfo, PrimitiveInfo, PrimitiveInstance,
@@ -36,6 +37,9 @@ pub struct LoadOptions {
     /// Describe rather than cast (`inspect`): a primitive trisect cannot decode (Draco with
     /// no fallback) is skipped with a warning instead of refusing the file.
     pub describe: bool,
+    /// `--max-triangles`: the most world triangles, and (given at all) the bounds derived
+    /// from the file's size lifted ([`budget`]).
+    pub max_triangles: Option<u64>,
 }
 
 /// Loads a scene by name: a built-in (`@assignment`) or a path.
@@ -111,25 +115,101 @@ fn parse_root(asset: &Asset) -> std::result::Result<Root, String> {
     Root::from_slice(text).map_err(|e| format!("invalid glTF JSON: {e}"))
 }
 
-struct Plan {
+/// How one primitive of a mesh is read: the same for every node that instantiates the mesh.
+#[derive(Debug, Clone, Copy)]
+struct PrimPlan {
+    primitive: usize,
+    mode: Mode,
+    /// The POSITION accessor.
+    pos: usize,
+    /// It has JOINTS_0 (skinned when its node has a skin).
+    joints: bool,
+    /// Morph targets.
+    targets: usize,
+}
+
+/// One node's use of a mesh.
+struct Instance {
+    node: usize,
+    mesh: usize,
+    skin: Option<usize>,
+    /// The node's (else the mesh's) morph weights.
+    weights: Option<Vec<f64>>,
+}
+
+/// One primitive of one instance, as the readers take it.
+struct Plan<'a> {
     node: usize,
     mesh: usize,
     primitive: usize,
     world: DMat4,
     mode: Mode,
-    /// World-space skinning matrices per joint, when skinned.
+    /// The skin, when the node has one and the primitive has joints.
     skin: Option<usize>,
-    /// Morph weights, when any is non-zero.
-    weights: Option<Vec<f64>>,
+    /// Morph weights, when any of the primitive's targets has a non-zero one.
+    weights: Option<&'a [f64]>,
+}
+
+impl Instance {
+    fn plan<'a>(&'a self, p: &PrimPlan, nodes: &[NodeInfo]) -> Plan<'a> {
+        Plan {
+            node: self.node,
+            mesh: self.mesh,
+            primitive: p.primitive,
+            world: nodes[self.node].world,
+            mode: p.mode,
+            skin: self.skin.filter(|_| p.joints),
+            weights: self.active_weights(p).map(|_| self.weights.as_deref().unwrap_or_default()),
+        }
+    }
+
+    /// How many of `p`'s targets have a non-zero weight here (`None` when none).
+    fn active_weights(&self, p: &PrimPlan) -> Option<usize> {
+        let w = self.weights.as_deref()?;
+        let active = w.iter().take(p.targets).filter(|v| **v != 0.0).count();
+        (active > 0).then_some(active)
+    }
+}
+
+/// Warnings, each said once, and at most [`WARNINGS_MAX`] of them (then how many more).
+#[derive(Default)]
+struct Warnings {
+    list: Vec<String>,
+    seen: std::collections::HashSet<String>,
+    more: usize,
+}
+
+/// The most distinct warnings kept; the rest are counted.
+const WARNINGS_MAX: usize = 200;
+
+impl Warnings {
+    fn once(&mut self, w: String) {
+        if self.seen.contains(&w) {
+            return;
+        }
+        if self.list.len() >= WARNINGS_MAX {
+            self.more += 1;
+            return;
+        }
+        self.seen.insert(w.clone());
+        self.list.push(w);
+    }
+
+    fn into_list(mut self) -> Vec<String> {
+        if self.more > 0 {
+            self.list.push(format!("… and {} more warnings", self.more));
+        }
+        self.list
+    }
 }
 
 fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String> {
-    let root = parse_root(asset)?;
+    let mut root = parse_root(asset)?;
     let version = root.asset.version.trim();
     if !version.starts_with("2.") && version != "2" {
         return Err(format!("asset.version is '{version}': trisect reads glTF 2.0 files"));
     }
-    let mut warnings = Vec::new();
+    let mut warnings = Warnings::default();
 
     for ext in &root.extensions_required {
         if ext == DRACO {
@@ -187,7 +267,7 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
     while let Some(n) = stack.pop() {
         if in_scene[n] {
             warnings
-                .push(format!("nodes[{n}] is reached twice from the scene's roots; the second is ignored"));
+                .once(format!("nodes[{n}] is reached twice from the scene's roots; the second is ignored"));
             continue;
         }
         in_scene[n] = true;
@@ -196,9 +276,9 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
     }
 
     let mut meshes_info = mesh_infos(&root);
-    let mut plans = Vec::new();
-    let mut uses_skin = false;
-    let mut uses_morph = false;
+    // The instances: one per node of the walk that has a mesh.
+    let mut instances = Vec::new();
+    let mut instanced = vec![0u64; root.meshes.len()];
     let mut ignores_instancing = false;
     for &n in &order {
         let node = &root.nodes[n];
@@ -216,7 +296,34 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
             }
             other => other,
         };
-        let weights = morph_weights(node, mesh);
+        instanced[mesh_index] += 1;
+        instances.push(Instance { node: n, mesh: mesh_index, skin, weights: morph_weights(node, mesh) });
+    }
+    // The nodes as the scene keeps them, their matrices moved in (not copied), and the
+    // file's own node records freed: a file of a million small nodes holds each once.
+    let mut nodes: Vec<NodeInfo> = std::mem::take(&mut root.nodes)
+        .into_iter()
+        .zip(locals.into_iter().zip(worlds))
+        .zip(children)
+        .enumerate()
+        .map(|(i, ((n, (local, world)), children))| NodeInfo {
+            name: n.name.map(kept),
+            mesh: n.mesh.map(|m| m.value()),
+            camera: n.camera.map(|c| c.value()),
+            skin: n.skin.map(|s| s.value()),
+            children,
+            local,
+            world,
+            in_scene: in_scene[i],
+            triangles: 0,
+        })
+        .collect();
+    // How each instanced mesh's primitives are read: decided once per mesh.
+    let mut prim_plans: Vec<Vec<PrimPlan>> = vec![Vec::new(); root.meshes.len()];
+    for (mesh_index, mesh) in root.meshes.iter().enumerate() {
+        if instanced[mesh_index] == 0 {
+            continue;
+        }
         for (p, prim) in mesh.primitives.iter().enumerate() {
             let here = format!("meshes[{mesh_index}].primitives[{p}]");
             let info = &mut meshes_info[mesh_index].primitives[p];
@@ -226,13 +333,13 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
             };
             if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
                 let why = format!("mode {} skipped (trisect casts against triangles only)", info.mode);
-                warn_once(&mut warnings, format!("{here}: {why}"));
+                warnings.once(format!("{here}: {why}"));
                 info.skipped = Some(why);
                 continue;
             }
             let Some(pos) = position_accessor(prim) else {
                 let why = "no POSITION attribute: skipped".to_string();
-                warn_once(&mut warnings, format!("{here}: {why}"));
+                warnings.once(format!("{here}: {why}"));
                 info.skipped = Some(why);
                 continue;
             };
@@ -245,39 +352,55 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
                     if !opts.describe {
                         return Err(format!("{here}: {why}"));
                     }
-                    warn_once(&mut warnings, format!("{here}: {why}: skipped"));
+                    warnings.once(format!("{here}: {why}: skipped"));
                     info.skipped = Some(format!("{DRACO}: not decoded"));
                     continue;
                 }
-                warn_once(
-                    &mut warnings,
-                    format!("{here}: {DRACO} ignored; reading the uncompressed fallback"),
-                );
+                warnings.once(format!("{here}: {DRACO} ignored; reading the uncompressed fallback"));
             }
             if let Some(w) = position_type_warning(&root, pos) {
-                warn_once(&mut warnings, format!("{here}.attributes.POSITION: {w}"));
+                warnings.once(format!("{here}.attributes.POSITION: {w}"));
             }
-            let targets = prim.targets.as_ref().map(|t| t.len()).unwrap_or(0);
-            let w = weights.clone().filter(|w| targets > 0 && w.iter().take(targets).any(|v| *v != 0.0));
-            uses_morph |= w.is_some();
-            uses_skin |= skin.is_some() && has_attribute(prim, |s| matches!(s, Semantic::Joints(0)));
-            plans.push(Plan {
-                node: n,
-                mesh: mesh_index,
+            prim_plans[mesh_index].push(PrimPlan {
                 primitive: p,
-                world: worlds[n],
                 mode,
-                skin: skin.filter(|_| has_attribute(prim, |s| matches!(s, Semantic::Joints(0)))),
-                weights: w,
+                pos,
+                joints: has_attribute(prim, |s| matches!(s, Semantic::Joints(0))),
+                targets: prim.targets.as_ref().map(|t| t.len()).unwrap_or(0),
             });
         }
     }
     if ignores_instancing {
-        warnings.push(format!("{INSTANCING} is not expanded: each instanced mesh appears once, at its node"));
+        warnings.once(format!("{INSTANCING} is not expanded: each instanced mesh appears once, at its node"));
     }
 
+    // Count before allocating: what the plans imply, from the JSON alone.
+    let (work, biggest) = estimate_work(&root, &instances, &prim_plans, &instanced);
+    if work.triangles > MAX_TRIANGLES {
+        return Err(format!(
+            "the scene expands to {} world triangles, more than trisect can index ({MAX_TRIANGLES})",
+            work.triangles
+        ));
+    }
+    if work.vertices > u32::MAX as u64 {
+        return Err(format!(
+            "the scene expands to {} world vertices, more than trisect can index ({})",
+            work.vertices,
+            u32::MAX
+        ));
+    }
+    let limits = budget::Limits::new(opts.max_triangles);
+    // The ceiling needs no data: checked before any buffer is read, and before anything
+    // loops over primitive instances (which it bounds).
+    budget::check_ceiling(&work, limits, &biggest)?;
+    check_dataless(&root, &instances, &prim_plans)?;
+    let work = Work { morph: morph_work(&root, &instances, &prim_plans), ..work };
+    let uses_skin = instances.iter().any(|i| i.skin.is_some() && prim_plans[i.mesh].iter().any(|p| p.joints));
+    let uses_morph =
+        instances.iter().any(|i| prim_plans[i.mesh].iter().any(|p| i.active_weights(p).is_some()));
+
     // Load what the plans need, and only that.
-    let needed_accessors = needed_accessors(&root, &plans);
+    let needed_accessors = needed_accessors(&root, &instances, &prim_plans);
     let (needed_views, needed_buffers) = needed_views_and_buffers(&root, &needed_accessors)?;
     let policy = UriPolicy { allow_outside: opts.allow_outside_uris };
     let mut buffers: Vec<Option<BufferData>> = Vec::with_capacity(root.buffers.len());
@@ -288,161 +411,145 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
             buffers.push(None);
         }
     }
+    // The file's data: the file and the buffers it reads (a GLB's BIN chunk is in the file).
+    let data = asset.bytes.len() as u64
+        + buffers
+            .iter()
+            .flatten()
+            .map(|b| match b {
+                BufferData::Owned(v) => v.len() as u64,
+                _ => 0,
+            })
+            .sum::<u64>();
+    let work = Work { decoded: decoded_views(&root, &needed_views), ..work };
+    budget::check(&work, data, limits, &biggest, budget::available_memory())?;
     let views = Views::resolve(&root, &buffers, &needed_views)?;
 
-    // Count before allocating: every count used here has been checked against its data.
-    // Every instance gets its own world vertices, so they are counted per instance too.
-    let mut counts = HashMap::new();
-    let mut planned: u64 = 0;
-    let mut planned_vertices: u64 = 0;
-    // Accessors without a bufferView are zeros backed by no bytes: the allowance they get
-    // (`checked_count`) is for the scene, and instancing must not multiply it.
-    let (mut dataless, mut dataless_distinct) = (0u64, HashMap::new());
-    for plan in &plans {
-        let key = (plan.mesh, plan.primitive);
-        let (v, n) = match counts.get(&key) {
-            Some(vn) => *vn,
-            None => {
-                let vn = triangle_count(&root, &views, plan)?;
-                counts.insert(key, vn);
-                vn
-            }
-        };
-        planned += n as u64;
-        planned_vertices += v as u64;
-        let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
-        for a in position_accessor(prim).into_iter().chain(prim.indices.map(|i| i.value())) {
-            if root.accessors[a].buffer_view.is_none() {
-                let count = root.accessors[a].count.0;
-                dataless += count;
-                dataless_distinct.insert(a, count);
-            }
+    // The exact counts: every count used here has been checked against its data. Every
+    // instance gets its own world vertices, so they are counted per instance too.
+    let mut counts: HashMap<(usize, usize), (usize, usize)> = HashMap::new();
+    for (mesh, plans) in prim_plans.iter().enumerate() {
+        if instanced[mesh] == 0 {
+            continue;
+        }
+        for p in plans {
+            counts.insert((mesh, p.primitive), triangle_count(&root, &views, mesh, p)?);
         }
     }
-    if planned > MAX_TRIANGLES {
-        return Err(format!(
-            "the scene expands to {planned} world triangles, more than trisect can index ({MAX_TRIANGLES})"
-        ));
+    let (mut planned, mut planned_vertices, mut planned_instances) = (0u64, 0u64, 0usize);
+    for inst in &instances {
+        for p in &prim_plans[inst.mesh] {
+            let (v, n) = counts[&(inst.mesh, p.primitive)];
+            planned += n as u64;
+            planned_vertices += v as u64;
+            planned_instances += 1;
+        }
     }
-    if planned_vertices > u32::MAX as u64 {
-        return Err(format!(
-            "the scene expands to {planned_vertices} world vertices, more than trisect can index ({})",
-            u32::MAX
-        ));
-    }
-    let dataless_cap = dataless_distinct.values().sum::<u64>().max(DATALESS_SCENE_MAX);
-    if dataless > dataless_cap {
-        return Err(format!(
-            "accessors without a bufferView expand to {dataless} world elements across instances, more than {dataless_cap}: refused"
-        ));
-    }
-    check_memory(planned, planned_vertices)?;
+    debug_assert!(
+        planned <= work.triangles && planned_vertices <= work.vertices,
+        "the estimate bounds the load"
+    );
 
     let mut vertices: Vec<DVec3> = Vec::new();
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(planned as usize);
-    let mut primitives = Vec::with_capacity(plans.len());
-    let mut node_tris = vec![0usize; root.nodes.len()];
+    vertices
+        .try_reserve_exact(planned_vertices as usize)
+        .map_err(|_| format!("cannot allocate {planned_vertices} world vertices"))?;
+    let mut triangles: Vec<[u32; 3]> = Vec::new();
+    triangles
+        .try_reserve_exact(planned as usize)
+        .map_err(|_| format!("cannot allocate {planned} world triangles"))?;
+    let mut primitives = Vec::with_capacity(planned_instances);
+    let mut node_tris = vec![0usize; nodes.len()];
     let mut scratch = Vec::new();
-    for plan in &plans {
-        let here = format!("meshes[{}].primitives[{}]", plan.mesh, plan.primitive);
-        let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
-        let pos = position_accessor(prim).expect("planned primitives have POSITION");
-        let base = vertices.len();
-        let vcount = read_world_positions(&root, &views, plan, pos, &worlds, &mut vertices)
-            .map_err(|e| format!("{here}: {e}"))?;
-        if base + vcount > u32::MAX as usize {
-            return Err("the scene has more than 4 billion world vertices".into());
-        }
-        let first = triangles.len();
-        scratch.clear();
-        let mut direct = None;
-        let index_type = match prim.indices.map(|i| i.value()) {
-            Some(ix) if plan.mode == Mode::Triangles => {
-                let (l, leftover) = accessor::read_triangles(
-                    &root,
-                    &views,
-                    ix,
-                    &format!("{here}.indices"),
+    let mut warned_leftover = std::collections::HashSet::new();
+    for inst in &instances {
+        for pp in &prim_plans[inst.mesh] {
+            let plan = inst.plan(pp, &nodes);
+            let here = format!("meshes[{}].primitives[{}]", plan.mesh, plan.primitive);
+            let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
+            let base = vertices.len();
+            let vcount = read_world_positions(&root, &views, &plan, pp.pos, &nodes, &mut vertices)
+                .map_err(|e| format!("{here}: {e}"))?;
+            if base + vcount > u32::MAX as usize {
+                return Err("the scene has more than 4 billion world vertices".into());
+            }
+            let first = triangles.len();
+            scratch.clear();
+            let mut direct = None;
+            let index_type = match prim.indices.map(|i| i.value()) {
+                Some(ix) if plan.mode == Mode::Triangles => {
+                    let (l, leftover) = accessor::read_triangles(
+                        &root,
+                        &views,
+                        ix,
+                        &format!("{here}.indices"),
+                        vcount,
+                        base as u32,
+                        &mut triangles,
+                    )?;
+                    direct = Some(leftover);
+                    Some(l.type_name())
+                }
+                Some(ix) => {
+                    let l = accessor::read_indices(
+                        &root,
+                        &views,
+                        ix,
+                        &format!("{here}.indices"),
+                        vcount,
+                        &mut scratch,
+                    )?;
+                    Some(l.type_name())
+                }
+                None => None,
+            };
+            let leftover = match direct {
+                Some(leftover) => leftover,
+                None => expand(
+                    plan.mode,
+                    if index_type.is_some() { Some(&scratch) } else { None },
                     vcount,
                     base as u32,
                     &mut triangles,
-                )?;
-                direct = Some(leftover);
-                Some(l.type_name())
+                ),
+            };
+            if leftover > 0 && warned_leftover.insert((plan.mesh, plan.primitive)) {
+                warnings.once(format!(
+                    "{here}: the last {leftover} indices do not form a triangle and are ignored"
+                ));
             }
-            Some(ix) => {
-                let l = accessor::read_indices(
-                    &root,
-                    &views,
-                    ix,
-                    &format!("{here}.indices"),
-                    vcount,
-                    &mut scratch,
-                )?;
-                Some(l.type_name())
+            let count = triangles.len() - first;
+            node_tris[plan.node] += count;
+            if count > 0 {
+                let det = plan.world.determinant();
+                primitives.push(PrimitiveInstance {
+                    node: plan.node as u32,
+                    mesh: plan.mesh as u32,
+                    primitive: plan.primitive as u32,
+                    first: first as u32,
+                    count: count as u32,
+                    mirrored: det < 0.0 && plan.skin.is_none(),
+                });
             }
-            None => None,
-        };
-        let leftover = match direct {
-            Some(leftover) => leftover,
-            None => expand(
-                plan.mode,
-                if index_type.is_some() { Some(&scratch) } else { None },
-                vcount,
-                base as u32,
-                &mut triangles,
-            ),
-        };
-        if leftover > 0 {
-            warn_once(
-                &mut warnings,
-                format!("{here}: the last {leftover} indices do not form a triangle and are ignored"),
-            );
+            let info = &mut meshes_info[plan.mesh].primitives[plan.primitive];
+            info.triangles = count;
+            info.index_type = index_type;
         }
-        let count = triangles.len() - first;
-        node_tris[plan.node] += count;
-        if count > 0 {
-            let det = plan.world.determinant();
-            primitives.push(PrimitiveInstance {
-                node: plan.node as u32,
-                mesh: plan.mesh as u32,
-                primitive: plan.primitive as u32,
-                first: first as u32,
-                count: count as u32,
-                mirrored: det < 0.0 && plan.skin.is_none(),
-            });
-        }
-        let info = &mut meshes_info[plan.mesh].primitives[plan.primitive];
-        info.triangles = count;
-        info.index_type = index_type;
     }
 
     let bounds = bounds_of(&vertices, &triangles);
     if triangles.is_empty() {
-        warnings.push(if order.is_empty() {
+        warnings.once(if order.is_empty() {
             "the scene is empty: it has no nodes".to_string()
         } else {
             "the scene has no triangles".to_string()
         });
     }
 
-    let nodes = root
-        .nodes
-        .iter()
-        .enumerate()
-        .map(|(i, n)| NodeInfo {
-            name: kept_name(&n.name),
-            mesh: n.mesh.map(|m| m.value()),
-            camera: n.camera.map(|c| c.value()),
-            skin: n.skin.map(|s| s.value()),
-            children: children[i].clone(),
-            local: locals[i],
-            world: worlds[i],
-            in_scene: in_scene[i],
-            triangles: node_tris[i],
-        })
-        .collect();
-    let cameras = camera_infos(&root, &order)?;
+    for (n, t) in nodes.iter_mut().zip(&node_tris) {
+        n.triangles = *t;
+    }
+    let cameras = camera_infos(&root, &nodes, &order)?;
     let pose = match (uses_skin, uses_morph, root.animations.is_empty()) {
         (false, false, true) => "static".to_string(),
         (skin, morph, _) => {
@@ -482,7 +589,7 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         triangles,
         primitives,
         document,
-        warnings,
+        warnings: warnings.into_list(),
         bounds,
         pose,
     })
@@ -491,12 +598,6 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
 /// A name from the file as kept: a very long one is cut once, here (see [`kept`]).
 fn kept_name(n: &Option<String>) -> Option<String> {
     n.clone().map(kept)
-}
-
-fn warn_once(warnings: &mut Vec<String>, w: String) {
-    if !warnings.contains(&w) {
-        warnings.push(w);
-    }
 }
 
 /// A POSITION accessor of a type glTF does not allow: integers without KHR_mesh_quantization
@@ -669,7 +770,7 @@ fn local_matrices(root: &Root) -> std::result::Result<Vec<DMat4>, String> {
 #[allow(clippy::type_complexity)]
 fn hierarchy(
     root: &Root,
-    warnings: &mut Vec<String>,
+    warnings: &mut Warnings,
 ) -> std::result::Result<(Vec<Vec<usize>>, Vec<Option<usize>>), String> {
     let n = root.nodes.len();
     let mut parent: Vec<Option<usize>> = vec![None; n];
@@ -684,7 +785,7 @@ fn hierarchy(
                 return Err(format!("nodes[{p}].children[{k}]: node {p} is its own child (a cycle)"));
             }
             match parent[c] {
-                Some(q) => warnings.push(format!(
+                Some(q) => warnings.once(format!(
                     "nodes[{c}] is a child of both nodes[{q}] and nodes[{p}]; the link from nodes[{p}] is ignored"
                 )),
                 None => {
@@ -728,28 +829,171 @@ fn world_matrices(
     Ok(world)
 }
 
-fn needed_accessors(root: &Root, plans: &[Plan]) -> Vec<usize> {
+fn needed_accessors(root: &Root, instances: &[Instance], prim_plans: &[Vec<PrimPlan>]) -> Vec<usize> {
     let mut out = Vec::new();
-    for plan in plans {
-        let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
-        out.extend(position_accessor(prim));
-        out.extend(prim.indices.map(|i| i.value()));
-        if plan.weights.is_some() {
-            for t in prim.targets.iter().flatten() {
-                out.extend(t.positions.map(|p| p.value()));
+    for (mesh, plans) in prim_plans.iter().enumerate() {
+        for p in plans {
+            let prim = &root.meshes[mesh].primitives[p.primitive];
+            out.push(p.pos);
+            out.extend(prim.indices.map(|i| i.value()));
+            if p.joints {
+                for set in 0..4 {
+                    out.extend(attribute(prim, |x| *x == Semantic::Joints(set)));
+                    out.extend(attribute(prim, |x| *x == Semantic::Weights(set)));
+                }
             }
         }
-        if let Some(s) = plan.skin {
-            for set in 0..4 {
-                out.extend(attribute(prim, |x| *x == Semantic::Joints(set)));
-                out.extend(attribute(prim, |x| *x == Semantic::Weights(set)));
+    }
+    // Per instance: morph targets with a weight, and skins' inverse bind matrices.
+    let mut targets_of = vec![false; root.meshes.len()];
+    let mut skins = vec![false; root.skins.len()];
+    for inst in instances {
+        let plans = &prim_plans[inst.mesh];
+        if !targets_of[inst.mesh] && plans.iter().any(|p| inst.active_weights(p).is_some()) {
+            targets_of[inst.mesh] = true;
+            for p in plans {
+                let prim = &root.meshes[inst.mesh].primitives[p.primitive];
+                for t in prim.targets.iter().flatten() {
+                    out.extend(t.positions.map(|p| p.value()));
+                }
             }
+        }
+        if let Some(s) = inst.skin
+            && plans.iter().any(|p| p.joints)
+        {
+            skins[s] = true;
+        }
+    }
+    for (s, used) in skins.iter().enumerate() {
+        if *used {
             out.extend(root.skins[s].inverse_bind_matrices.map(|a| a.value()));
         }
     }
     out.sort_unstable();
     out.dedup();
     out
+}
+
+/// Accessors without a bufferView (zeros, backed by no bytes) used by the scene: each no
+/// larger than [`budget::dataless_cap`], and all of them, over every instance, no more than
+/// they hold once each or [`DATALESS_SCENE_MAX`]: instancing must not multiply them.
+fn check_dataless(
+    root: &Root,
+    instances: &[Instance],
+    prim_plans: &[Vec<PrimPlan>],
+) -> std::result::Result<(), String> {
+    let (mut dataless, mut distinct) = (0u64, HashMap::new());
+    for inst in instances {
+        for p in &prim_plans[inst.mesh] {
+            let prim = &root.meshes[inst.mesh].primitives[p.primitive];
+            let roles = [(Some(p.pos), "attributes.POSITION"), (prim.indices.map(|i| i.value()), "indices")];
+            for (a, role) in roles {
+                let Some(acc) = a.and_then(|a| root.accessors.get(a)) else { continue };
+                if acc.buffer_view.is_some() {
+                    continue;
+                }
+                let a = a.expect("present");
+                if !budget::sparse_consistent(root, acc) {
+                    continue; // its sparse views are too short: the load says so, exactly
+                }
+                if acc.count.0 > budget::dataless_cap(root, acc) {
+                    return Err(format!(
+                        "meshes[{}].primitives[{}].{role}: accessors[{a}]: count {} without a bufferView is implausible: refused",
+                        inst.mesh, p.primitive, acc.count.0
+                    ));
+                }
+                dataless = dataless.saturating_add(acc.count.0);
+                distinct.insert(a, acc.count.0);
+            }
+        }
+    }
+    let cap = distinct.values().sum::<u64>().max(DATALESS_SCENE_MAX);
+    if dataless > cap {
+        return Err(format!(
+            "accessors without a bufferView expand to {dataless} world elements across instances, more than {cap}: refused"
+        ));
+    }
+    Ok(())
+}
+
+/// Morph-target vertex updates over every instance: per instance with weights, its mesh's
+/// primitives that have targets (a loop over primitive instances, which the ceiling bounds).
+fn morph_work(root: &Root, instances: &[Instance], prim_plans: &[Vec<PrimPlan>]) -> u64 {
+    let morphed: Vec<Vec<&PrimPlan>> =
+        prim_plans.iter().map(|plans| plans.iter().filter(|p| p.targets > 0).collect()).collect();
+    let mut work = 0u64;
+    for inst in instances.iter().filter(|i| i.weights.as_ref().is_some_and(|w| !w.is_empty())) {
+        for p in &morphed[inst.mesh] {
+            if let Some(active) = inst.active_weights(p) {
+                work = work.saturating_add(budget::elements(root, p.pos).saturating_mul(active as u64));
+            }
+        }
+    }
+    work
+}
+
+/// The bytes the needed compressed views decode to.
+fn decoded_views(root: &Root, needed_views: &[bool]) -> u64 {
+    root.buffer_views
+        .iter()
+        .zip(needed_views)
+        .filter(|(_, n)| **n)
+        .map(|(v, _)| budget::decoded_bytes(v))
+        .fold(0u64, u64::saturating_add)
+}
+
+/// The work the plans imply, from the JSON ([`budget`]), and what contributes most to it
+/// (named for the message).
+fn estimate_work(
+    root: &Root,
+    instances: &[Instance],
+    prim_plans: &[Vec<PrimPlan>],
+    instanced: &[u64],
+) -> (Work, String) {
+    let mut work = Work::default();
+    // Per mesh: (triangles, vertices, primitives) of one instance.
+    let mut per_mesh = vec![(0u64, 0u64, 0u64); root.meshes.len()];
+    for (mesh, plans) in prim_plans.iter().enumerate() {
+        if instanced[mesh] == 0 {
+            continue;
+        }
+        for p in plans {
+            let prim = &root.meshes[mesh].primitives[p.primitive];
+            let v = budget::elements(root, p.pos);
+            let n = prim.indices.map(|i| budget::elements(root, i.value())).unwrap_or(v);
+            let t = if p.mode == Mode::Triangles { n / 3 } else { n.saturating_sub(2) };
+            let m = &mut per_mesh[mesh];
+            *m = (m.0.saturating_add(t), m.1.saturating_add(v), m.2 + 1);
+            if p.joints {
+                work.skinned_max = work.skinned_max.max(v);
+            }
+            if p.mode != Mode::Triangles && prim.indices.is_some() {
+                work.indices_max = work.indices_max.max(n);
+            }
+        }
+    }
+    for inst in instances {
+        let (t, v, p) = per_mesh[inst.mesh];
+        work.triangles = work.triangles.saturating_add(t);
+        work.vertices = work.vertices.saturating_add(v);
+        work.instances = work.instances.saturating_add(p);
+    }
+    let biggest = (0..root.meshes.len())
+        .filter(|&m| instanced[m] > 0)
+        .max_by_key(|&m| {
+            (per_mesh[m].0.saturating_mul(instanced[m]), per_mesh[m].2.saturating_mul(instanced[m]))
+        })
+        .map(|m| {
+            let (t, _, p) = per_mesh[m];
+            format!(
+                "the most from meshes[{m}]: {} primitives and {} triangles, on {} nodes",
+                budget::group(p),
+                budget::group(t),
+                budget::group(instanced[m])
+            )
+        })
+        .unwrap_or_else(|| "no mesh".into());
+    (work, biggest)
 }
 
 fn needed_views_and_buffers(
@@ -790,11 +1034,16 @@ fn needed_views_and_buffers(
 
 /// (vertices, triangles) of one primitive, from checked counts. POSITION is checked even
 /// when indexed: its count sizes the vertex array.
-fn triangle_count(root: &Root, views: &Views, plan: &Plan) -> std::result::Result<(usize, usize), String> {
-    let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
-    let here = format!("meshes[{}].primitives[{}]", plan.mesh, plan.primitive);
-    let p = position_accessor(prim).expect("planned");
-    let vertices = checked_count(root, views, p).map_err(|e| format!("{here}.attributes.POSITION: {e}"))?;
+fn triangle_count(
+    root: &Root,
+    views: &Views,
+    mesh: usize,
+    plan: &PrimPlan,
+) -> std::result::Result<(usize, usize), String> {
+    let prim = &root.meshes[mesh].primitives[plan.primitive];
+    let here = format!("meshes[{mesh}].primitives[{}]", plan.primitive);
+    let vertices =
+        checked_count(root, views, plan.pos).map_err(|e| format!("{here}.attributes.POSITION: {e}"))?;
     let n = match prim.indices {
         Some(i) => checked_count(root, views, i.value()).map_err(|e| format!("{here}.indices: {e}"))?,
         None => vertices,
@@ -824,30 +1073,6 @@ fn checked_count(root: &Root, views: &Views, index: usize) -> std::result::Resul
     Ok(l.count)
 }
 
-/// Refuse a scene whose arrays would not fit in the memory available.
-fn check_memory(triangles: u64, vertices: u64) -> std::result::Result<(), String> {
-    // Resident cost after opening: per triangle its indices 12 B and the BVH's f32 copy and
-    // nodes ≈ 48 B; per world vertex 24 B.
-    let need = triangles.saturating_mul(60).saturating_add(vertices.saturating_mul(24));
-    if let Some(avail) = available_memory()
-        && need > avail
-    {
-        return Err(format!(
-            "the scene has {triangles} triangles and {vertices} world vertices and needs about {} MiB, more than the {} MiB available",
-            need >> 20,
-            avail >> 20
-        ));
-    }
-    Ok(())
-}
-
-fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
 /// Reads a primitive's positions in world space into `out` (morph targets and skins applied),
 /// returning the vertex count.
 fn read_world_positions(
@@ -855,7 +1080,7 @@ fn read_world_positions(
     views: &Views,
     plan: &Plan,
     pos: usize,
-    worlds: &[DMat4],
+    nodes: &[NodeInfo],
     out: &mut Vec<DVec3>,
 ) -> std::result::Result<usize, String> {
     let l = accessor::layout(root, pos)?;
@@ -866,11 +1091,11 @@ fn read_world_positions(
     out.try_reserve(l.count).map_err(|_| format!("cannot allocate {} vertices", l.count))?;
     accessor::read_vec3(root, views, pos, "POSITION", out)?;
     let local = &mut out[base..];
-    if let Some(w) = &plan.weights {
+    if let Some(w) = plan.weights {
         apply_morph(root, views, plan, w, local)?;
     }
     if let Some(skin) = plan.skin {
-        apply_skin(root, views, plan, skin, worlds, local)?;
+        apply_skin(root, views, plan, skin, nodes, local)?;
     } else {
         let m = plan.world;
         if m != DMat4::IDENTITY {
@@ -933,7 +1158,7 @@ fn apply_skin(
     views: &Views,
     plan: &Plan,
     skin: usize,
-    worlds: &[DMat4],
+    nodes: &[NodeInfo],
     local: &mut [DVec3],
 ) -> std::result::Result<(), String> {
     let s = &root.skins[skin];
@@ -958,7 +1183,7 @@ fn apply_skin(
     }
     for (k, j) in s.joints.iter().enumerate() {
         let j = j.value();
-        let w = worlds.get(j).ok_or_else(|| format!("{path}.joints[{k}]: node {j} does not exist"))?;
+        let w = &nodes.get(j).ok_or_else(|| format!("{path}.joints[{k}]: node {j} does not exist"))?.world;
         joint_mats.push(*w * ibms[k]);
     }
     let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
@@ -1070,7 +1295,20 @@ fn bounds_of(vertices: &[DVec3], triangles: &[[u32; 3]]) -> Option<Bounds> {
     }
 }
 
-fn camera_infos(root: &Root, order: &[usize]) -> std::result::Result<Vec<CameraInfo>, String> {
+fn camera_infos(
+    root: &Root,
+    nodes: &[NodeInfo],
+    order: &[usize],
+) -> std::result::Result<Vec<CameraInfo>, String> {
+    // Which nodes of the walk carry each camera: one pass over the walk.
+    let mut on_nodes = vec![Vec::new(); root.cameras.len()];
+    for &n in order {
+        if let Some(c) = nodes[n].camera
+            && let Some(list) = on_nodes.get_mut(c)
+        {
+            list.push(n);
+        }
+    }
     let mut out = Vec::with_capacity(root.cameras.len());
     for (i, c) in root.cameras.iter().enumerate() {
         let projection = match (&c.perspective, &c.orthographic) {
@@ -1090,8 +1328,7 @@ fn camera_infos(root: &Root, order: &[usize]) -> std::result::Result<Vec<CameraI
                 return Err(format!("cameras[{i}] has neither perspective nor orthographic parameters"));
             }
         };
-        let nodes =
-            order.iter().copied().filter(|n| root.nodes[*n].camera.map(|c| c.value()) == Some(i)).collect();
+        let nodes = std::mem::take(&mut on_nodes[i]);
         out.push(CameraInfo { name: kept_name(&c.name), projection, nodes });
     }
     Ok(out)

@@ -6,6 +6,7 @@
 //! Triangle `i` keeps its origin — node, mesh, primitive and index within the primitive.
 
 pub mod accessor;
+pub mod budget;
 pub mod builtin;
 pub mod bvh;
 mod load;

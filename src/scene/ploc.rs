@@ -17,11 +17,15 @@
 //! `first_index` and `first_index + 1`, children after parents), which the eight-wide
 //! collapse reads.
 
+use std::mem::MaybeUninit;
+
 use glam::DVec3;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::node::Bvh2Node;
 use rayon::prelude::*;
+
+use super::pages;
 
 /// A pass merging fewer than `count / FORCE_BELOW` pairs is replaced by pairing neighbours.
 const FORCE_BELOW: usize = 16;
@@ -71,15 +75,20 @@ pub fn build(leaves: &[Aabb], prims: Vec<u32>) -> (Bvh2, PlocStats) {
         return (bvh, stats);
     }
     let total_nodes = 2 * n - 1;
-    let mut nodes = vec![Bvh2Node::default(); total_nodes];
+    // Every slot is written exactly once below (two per merge, the root last), so the nodes
+    // start uninitialised: no pass of zeros over a hundred megabytes first.
+    let mut nodes: Vec<MaybeUninit<Bvh2Node>> = pages::huge_vec(total_nodes);
+    // SAFETY: MaybeUninit needs no initialisation; the capacity is total_nodes.
+    unsafe { nodes.set_len(total_nodes) };
     let mut insert = total_nodes;
-    let mut current: Vec<Bvh2Node> = leaves
+    let mut current: Vec<Bvh2Node> = pages::huge_vec(n);
+    leaves
         .par_iter()
         .enumerate()
         .with_min_len(4096)
         .map(|(k, b)| Bvh2Node::new(*b, 1, k as u32))
-        .collect();
-    let mut next: Vec<Bvh2Node> = Vec::with_capacity(n);
+        .collect_into_vec(&mut current);
+    let mut next: Vec<Bvh2Node> = pages::huge_vec(n);
     let mut right: Vec<bool> = Vec::with_capacity(n);
     while current.len() > 1 {
         let count = current.len();
@@ -102,7 +111,7 @@ pub fn build(leaves: &[Aabb], prims: Vec<u32>) -> (Bvh2, PlocStats) {
         next.clear();
         let mut i = 0;
         while i < count {
-            let pair = i + 1 < count && if forced { true } else { right[i] && !right[i + 1] };
+            let pair = i + 1 < count && (forced || (right[i] && !right[i + 1]));
             if !pair {
                 next.push(current[i]);
                 i += 1;
@@ -110,16 +119,21 @@ pub fn build(leaves: &[Aabb], prims: Vec<u32>) -> (Bvh2, PlocStats) {
             }
             let (a, b) = (current[i], current[i + 1]);
             insert -= 2;
-            nodes[insert] = a;
-            nodes[insert + 1] = b;
+            nodes[insert].write(a);
+            nodes[insert + 1].write(b);
             next.push(Bvh2Node::new(a.aabb().union(b.aabb()), 0, insert as u32));
             i += 2;
         }
         std::mem::swap(&mut current, &mut next);
     }
-    debug_assert_eq!(insert, 1);
-    nodes[0] = current[0];
-    bvh.nodes = nodes;
+    assert_eq!(insert, 1, "every slot but the root's is written once");
+    nodes[0].write(current[0]);
+    // SAFETY: all total_nodes slots are initialised (checked just above), and
+    // MaybeUninit<T> has T's layout.
+    bvh.nodes = unsafe {
+        let mut nodes = std::mem::ManuallyDrop::new(nodes);
+        Vec::from_raw_parts(nodes.as_mut_ptr().cast::<Bvh2Node>(), nodes.len(), nodes.capacity())
+    };
     bvh.children_are_ordered_after_parents = true;
     bvh.max_depth = bvh.max_depth.max(stats.passes + 1);
     (bvh, stats)
@@ -145,7 +159,7 @@ mod tests {
     use glam::Vec3A;
 
     fn boxes(n: usize, f: impl Fn(usize) -> (Vec3A, Vec3A)) -> Vec<Aabb> {
-        (0..n).map(|i| f(i)).map(|(lo, hi)| Aabb::new(lo, hi)).collect()
+        (0..n).map(f).map(|(lo, hi)| Aabb::new(lo, hi)).collect()
     }
 
     fn sorted(b: &[Aabb]) -> (Vec<Aabb>, Vec<u32>) {

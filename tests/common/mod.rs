@@ -2,6 +2,7 @@
 //! sample corpus in `../shared/gltf-samples`.
 #![allow(dead_code)]
 
+pub mod hostile;
 pub mod oracle;
 
 use std::path::PathBuf;
