@@ -28,6 +28,7 @@ pub enum BatchFormat {
 /// Parses a rays file: one ray per line, six numbers `ox oy oz dx dy dz` separated by spaces
 /// and/or commas; `#` comments and blank lines are skipped. `name` is used in messages.
 pub fn parse_rays(text: &str, name: &str) -> Result<Vec<Ray>> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text); // a UTF-8 byte order mark
     let mut rays = Vec::new();
     parse_into(text, name, 0, &mut rays)?;
     Ok(rays)
@@ -62,6 +63,9 @@ pub fn read_rays(mut input: impl std::io::Read, name: &str) -> Result<Vec<Ray>> 
             }
         }
         buf.truncate(filled);
+        if lines_before == 0 && buf.starts_with(b"\xEF\xBB\xBF") {
+            buf.drain(..3); // a UTF-8 byte order mark (a Windows editor's)
+        }
         // Whole lines only, until the end; a line longer than a block waits for more.
         let cut = if eof {
             buf.len()
@@ -113,7 +117,17 @@ fn parse_into(text: &str, name: &str, lines_before: usize, rays: &mut Vec<Ray>) 
             Ok((rays, lines))
         })
         .collect();
-    rays.reserve(parsed.iter().map(|p| p.as_ref().map_or(0, |(r, _)| r.len())).sum());
+    let more: usize = parsed.iter().map(|p| p.as_ref().map_or(0, |(r, _)| r.len())).sum();
+    let limit = max_rays();
+    if rays.len() + more > limit || rays.try_reserve(more).is_err() {
+        return Err(Error::BadInput {
+            location: format!("{name}:{}", lines_before + 1),
+            message: format!(
+                "more than {limit} rays ({} MiB as rays): more than the memory available allows; cast them in parts",
+                (limit * std::mem::size_of::<Ray>()) >> 20
+            ),
+        });
+    }
     let mut line = lines_before;
     for p in parsed {
         match p {
@@ -127,6 +141,16 @@ fn parse_into(text: &str, name: &str, lines_before: usize, rays: &mut Vec<Ray>) 
         }
     }
     Ok(line - lines_before)
+}
+
+/// The most rays a batch holds: those that half the memory available can keep (at least a
+/// million where the figure is unknown).
+fn max_rays() -> usize {
+    let per = std::mem::size_of::<Ray>() + std::mem::size_of::<Option<Hit>>();
+    match crate::scene::budget::available_memory() {
+        Some(avail) => ((avail / 2) as usize / per).max(1 << 20),
+        None => 1 << 26,
+    }
 }
 
 /// `text` cut into pieces of at least `size` bytes, each but the last ending just after a

@@ -258,6 +258,9 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// The most threads `--threads` takes.
+const MAX_THREADS: usize = 256;
+
 /// Runs `f` in `pool` when there is one, else in rayon's global pool.
 fn within<R: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> R + Send) -> R {
     match pool {
@@ -283,6 +286,9 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
         };
         let pool = match args.threads {
             Some(0) => return Err(Error::Usage("--threads must be at least 1".into())),
+            Some(n) if n > MAX_THREADS => {
+                return Err(Error::Usage(format!("--threads {n} is too large (at most {MAX_THREADS})")));
+            }
             Some(n) => Some(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
@@ -292,6 +298,11 @@ fn cast(args: CastArgs, opts: &LoadOptions) -> Result<()> {
             None => None,
         };
         let pool = pool.as_ref();
+        // A scene that is not there is said before the rays are read (stdin may never end).
+        if !args.scene.starts_with('@') {
+            std::fs::metadata(&args.scene)
+                .map_err(|e| Error::load(&args.scene, format!("cannot open: {e}")))?;
+        }
         let read_rays = || -> Result<(Vec<Ray>, Duration)> {
             let t0 = Instant::now();
             let rays = if rays_file == "-" {

@@ -112,7 +112,15 @@ impl EventSource for ScriptEvents {
 
 /// Runs a script and returns the output text (every dump, or the last frame).
 pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
-    let mut scene = crate::scene::load(&run.scene, opts)?;
+    run_loading(run, opts, &run.scene)
+}
+
+/// [`run`] with the scene loaded from `from` while the frames and the state name it as
+/// `run.scene` (a snapshot's scene path is relative to the snapshot, not to where the check
+/// runs).
+pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
+    let mut scene = crate::scene::load(from, opts)?;
+    scene.name = run.scene.clone();
     let bvh = crate::scene::Bvh::build_localized(&mut scene);
     let assignment = run.scene == "@assignment";
     let app_opts = AppOptions { size: run.size, color: run.color, clock: false };
@@ -281,7 +289,13 @@ fn sgr(out: &mut String, c: Color, fg: bool) {
     out.push_str(&s);
 }
 
-const HEADER: &str = "# trisect snapshot v1";
+/// The first line of a snapshot: v2 names its scene relative to the snapshot's folder.
+const HEADER: &str = "# trisect snapshot v2";
+/// The first line of a snapshot whose scene is named relative to the folder it was made in.
+const HEADER_V1: &str = "# trisect snapshot v1";
+/// What every snapshot's first line starts with (all that is read of a file found in a
+/// folder to tell a snapshot from other files).
+const HEADER_PREFIX: &str = "# trisect snapshot v";
 
 /// A snapshot file: what produced it and what it printed.
 #[derive(Debug, Clone, PartialEq)]
@@ -290,6 +304,9 @@ pub struct Snapshot {
     pub run: ScriptRun,
     /// The output.
     pub output: String,
+    /// Its scene path is relative to the snapshot's folder (v2), not to the folder the
+    /// snapshot was made in (v1).
+    pub scene_beside: bool,
 }
 
 impl Snapshot {
@@ -314,9 +331,13 @@ impl Snapshot {
         }
         let bad = |line: usize, m: &str| bad_at(name, line, m);
         let mut lines = text.split_inclusive('\n');
-        if lines.next().map(str::trim_end) != Some(HEADER) {
-            return Err(bad(1, "not a trisect snapshot (the first line must be '# trisect snapshot v1')"));
-        }
+        let scene_beside = match lines.next().map(str::trim_end) {
+            Some(HEADER) => true,
+            Some(HEADER_V1) => false,
+            _ => {
+                return Err(bad(1, "not a trisect snapshot (the first line must be '# trisect snapshot v2')"));
+            }
+        };
         let mut field = |key: &str, line: usize| -> Result<String> {
             let l = lines.next().ok_or_else(|| bad(line, &format!("missing '# {key}:' line")))?;
             l.trim_end_matches('\n')
@@ -337,7 +358,7 @@ impl Snapshot {
         let items = input::parse_script(&script)
             .map_err(|e| bad(6, &format!("script column {}: {}", e.column, e.message)))?;
         let output: String = lines.collect();
-        Ok(Snapshot { run: ScriptRun { scene, items, size, format, color }, output })
+        Ok(Snapshot { run: ScriptRun { scene, items, size, format, color }, output, scene_beside })
     }
 }
 
@@ -369,9 +390,11 @@ pub fn diff(expected: &str, actual: &str, name: &str) -> String {
         .to_string()
 }
 
-/// The snapshot files named by `--check` arguments: files, folders (every file in them that
-/// starts with the snapshot header, recursively, in name order), or globs (`*` and `?` in
-/// the last component).
+/// The snapshot files named by `--check` arguments: files, folders (every regular file in
+/// them that starts with the snapshot header, recursively, in name order), or globs (`*` and
+/// `?` in the last component). Folder walks do not follow symlinks (a link to `..` would
+/// loop, or count a file many times), skip FIFOs and devices, skip the temporary files of
+/// interrupted writes (`.NAME.tmp-*`) and read only the first bytes of each file.
 pub fn snapshot_files(args: &[String]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for a in args {
@@ -384,10 +407,11 @@ pub fn snapshot_files(args: &[String]) -> Result<Vec<PathBuf>> {
             let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
                 .map_err(|e| Error::io(dir.display(), e))?
                 .filter_map(|e| e.ok())
-                .map(|e| e.path())
-                .filter(|p| {
-                    p.is_file() && p.file_name().is_some_and(|n| glob_match(&pattern, &n.to_string_lossy()))
+                .filter(|e| {
+                    e.file_type().is_ok_and(|t| t.is_file()) && !crate::fsx::is_temp_name(&e.file_name())
                 })
+                .map(|e| e.path())
+                .filter(|p| p.file_name().is_some_and(|n| glob_match(&pattern, &n.to_string_lossy())))
                 .collect();
             found.sort();
             if found.is_empty() {
@@ -402,20 +426,92 @@ pub fn snapshot_files(args: &[String]) -> Result<Vec<PathBuf>> {
 }
 
 fn collect_dir(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| Error::io(dir.display(), e))?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            collect_dir(&p, out)?;
-        } else if std::fs::read(&p).is_ok_and(|b| b.starts_with(HEADER.as_bytes())) {
-            out.push(p);
+    let walk = walkdir::WalkDir::new(dir)
+        .follow_links(false)
+        .sort_by_file_name()
+        .into_iter()
+        .filter_entry(|e| e.depth() == 0 || !crate::fsx::is_temp_name(e.file_name()));
+    for entry in walk {
+        let entry = entry.map_err(|e| {
+            let path = e.path().unwrap_or(dir).display().to_string();
+            Error::io(path, e.into_io_error().unwrap_or_else(|| std::io::Error::other("a folder loop")))
+        })?;
+        if entry.file_type().is_file() && starts_like_a_snapshot(entry.path()) {
+            out.push(entry.into_path());
         }
     }
     Ok(())
+}
+
+/// Whether the file begins with the snapshot header (only its first bytes are read).
+fn starts_like_a_snapshot(path: &Path) -> bool {
+    use std::io::Read as _;
+    let Ok(file) = crate::fsx::open_regular(path) else { return false };
+    let mut head = Vec::with_capacity(HEADER_PREFIX.len());
+    file.take(HEADER_PREFIX.len() as u64).read_to_end(&mut head).is_ok() && head == HEADER_PREFIX.as_bytes()
+}
+
+/// The path a snapshot's scene is loaded from: a built-in as named; a path relative to the
+/// snapshot's folder (v2; v1: to the folder the check runs in), which must stay inside the
+/// folder the check runs in, as buffer URIs stay in their asset's, unless
+/// `--allow-outside-uris` is given (a snapshot from elsewhere cannot have a check read
+/// `/dev/zero` or `~/.ssh`).
+fn snapshot_scene(snap: &Snapshot, file: &Path, allow_outside: bool) -> Result<String> {
+    let scene = &snap.run.scene;
+    if scene.starts_with('@') {
+        return Ok(scene.clone());
+    }
+    let at = |why: String| Error::BadInput { location: format!("{}:2", file.display()), message: why };
+    let given = Path::new(scene);
+    if given.is_absolute() && !allow_outside {
+        return Err(at(format!(
+            "scene '{scene}' is an absolute path: refused (pass --allow-outside-uris to allow it)"
+        )));
+    }
+    let base = if snap.scene_beside {
+        file.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
+    } else {
+        Path::new(".")
+    };
+    let path = base.join(given);
+    if !allow_outside {
+        let real = path.canonicalize().map_err(|e| at(format!("scene '{}': {e}", path.display())))?;
+        let here = std::env::current_dir()
+            .and_then(|d| d.canonicalize())
+            .map_err(|e| Error::io("the current folder", e))?;
+        if !real.starts_with(&here) {
+            return Err(at(format!(
+                "scene '{scene}' resolves to '{}', outside the folder the check runs in: refused (pass --allow-outside-uris to allow it)",
+                real.display()
+            )));
+        }
+    }
+    Ok(path.display().to_string())
+}
+
+/// The scene as a snapshot at `snapshot` names it: a built-in as is, a file by its path
+/// relative to the snapshot's folder (with `/` between components).
+fn scene_beside(scene: &str, snapshot: &Path) -> Result<String> {
+    if scene.starts_with('@') {
+        return Ok(scene.to_string());
+    }
+    let real = |p: &Path| p.canonicalize().map_err(|e| Error::io(p.display(), e));
+    let target = real(Path::new(scene))?;
+    let dir = real(snapshot.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")))?;
+    let (t, d): (Vec<_>, Vec<_>) = (target.components().collect(), dir.components().collect());
+    let common = t.iter().zip(&d).take_while(|(a, b)| a == b).count();
+    let mut parts: Vec<String> = vec!["..".to_string(); d.len() - common];
+    for c in &t[common..] {
+        match c.as_os_str().to_str() {
+            Some(s) => parts.push(s.to_string()),
+            None => return Err(Error::Usage(format!("{scene}: a snapshot's scene path must be UTF-8"))),
+        }
+    }
+    let rel = parts.join("/");
+    if rel.contains(['\n', '\r']) {
+        return Err(Error::Usage(format!("{scene}: a snapshot's scene path cannot hold a line break")));
+    }
+    Ok(rel)
 }
 
 /// `*` matches any run of characters, `?` one character.
@@ -482,10 +578,13 @@ pub fn run_script_command(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
             None => ColorMode::TrueColor,
         },
     };
-    let output = run(&run_spec, opts)?;
     match &args.update {
         Some(path) => {
-            let snap = Snapshot { run: run_spec, output };
+            // The frames name the scene as the snapshot will: relative to its folder.
+            let from = run_spec.scene.clone();
+            let run_spec = ScriptRun { scene: scene_beside(&from, path)?, ..run_spec };
+            let output = run_loading(&run_spec, opts, &from)?;
+            let snap = Snapshot { run: run_spec, output, scene_beside: true };
             crate::fsx::write_atomic(path, snap.to_text().as_bytes(), true)
                 .map_err(|e| Error::io(path.display(), e))?;
             eprintln!("wrote {}", crate::safe::safe(&path.display().to_string()));
@@ -493,6 +592,7 @@ pub fn run_script_command(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
         }
         None => {
             use std::io::Write;
+            let output = run(&run_spec, opts)?;
             let mut out = std::io::stdout().lock();
             out.write_all(output.as_bytes()).map_err(|e| Error::io("stdout", e))?;
             out.flush().map_err(|e| Error::io("stdout", e))
@@ -510,9 +610,18 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
     for f in &files {
         let name = f.display().to_string();
         let result = (|| -> Result<(Snapshot, String)> {
-            let text = std::fs::read_to_string(f).map_err(|e| Error::io(&name, e))?;
+            let mut text = String::new();
+            use std::io::Read as _;
+            crate::fsx::open_regular(f)
+                .and_then(|mut file| file.read_to_string(&mut text))
+                .map_err(|e| Error::io(&name, e))?;
+            // A checkout that turned line ends into CRLF (Windows) holds the same snapshot.
+            if text.contains("\r\n") {
+                text = text.replace("\r\n", "\n");
+            }
             let snap = Snapshot::parse(&text, &name)?;
-            let actual = run(&snap.run, opts)?;
+            let from = snapshot_scene(&snap, f, opts.allow_outside_uris)?;
+            let actual = run_loading(&snap.run, opts, &from)?;
             Ok((snap, actual))
         })();
         // One snapshot that cannot run (its scene moved, say) does not stop the others.
@@ -527,9 +636,7 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
             }
         };
         if actual == snap.output {
-            if files.len() > 1 {
-                eprintln!("ok      {}", safe(&name));
-            }
+            eprintln!("ok      {}", safe(&name));
         } else {
             // The stored body is foreign text (an ANSI snapshot holds escapes by design):
             // the diff shows its control characters escaped.
@@ -577,6 +684,7 @@ mod tests {
                 color: ColorMode::Ansi256,
             },
             output: "line 1\nline 2\n".into(),
+            scene_beside: true,
         };
         assert_eq!(Snapshot::parse(&s.to_text(), "x").unwrap(), s);
         assert!(Snapshot::parse("hello\n", "x").unwrap_err().to_string().contains("not a trisect snapshot"));

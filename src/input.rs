@@ -319,11 +319,14 @@ fn parse_directive(inner: &str) -> Result<ScriptItem, String> {
         _ => {}
     }
     if let Some(n) = inner.strip_prefix("tick:") {
-        let n: u32 = n.trim().parse().map_err(|_| format!("<tick:{n}>: N must be a whole number"))?;
-        if n > MAX_TICKS {
-            return Err(format!("<tick:{n}>: at most {MAX_TICKS} ticks at once"));
+        let digits = n.trim();
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(format!("<tick:{n}>: N must be a whole number"));
         }
-        return Ok(ScriptItem::Tick(n));
+        return match digits.parse::<u64>() {
+            Ok(v) if v <= MAX_TICKS as u64 => Ok(ScriptItem::Tick(v as u32)),
+            _ => Err(format!("<tick:{n}>: N is too large (at most {MAX_TICKS} ticks at once)")),
+        };
     }
     if let Some(size) = inner.strip_prefix("resize:") {
         let (w, h) = parse_size(size).map_err(|e| format!("<resize:{size}>: {e}"))?;
@@ -335,12 +338,18 @@ fn parse_directive(inner: &str) -> Result<ScriptItem, String> {
 /// Parses `COLSxROWS` (e.g. `100x30`), each between 1 and 1000.
 pub fn parse_size(s: &str) -> Result<(u16, u16), String> {
     let (w, h) = s.split_once(['x', 'X']).ok_or("expected COLSxROWS, e.g. 100x30")?;
-    let w: u16 = w.trim().parse().map_err(|_| "COLS must be a whole number")?;
-    let h: u16 = h.trim().parse().map_err(|_| "ROWS must be a whole number")?;
-    if !(1..=1000).contains(&w) || !(1..=1000).contains(&h) {
-        return Err("COLS and ROWS must be between 1 and 1000".into());
-    }
-    Ok((w, h))
+    let side = |v: &str, what: &str| -> Result<u16, String> {
+        let v = v.trim();
+        if v.is_empty() || !v.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(format!("{what} must be a whole number"));
+        }
+        match v.parse::<u64>() {
+            Ok(n @ 1..=1000) => Ok(n as u16),
+            Ok(0) => Err(format!("{what} must be at least 1")),
+            _ => Err(format!("{what} {v} is too large (at most 1000)")),
+        }
+    };
+    Ok((side(w, "COLS")?, side(h, "ROWS")?))
 }
 
 /// Prints a script so that [`parse_script`] reads it back as the same items.

@@ -341,3 +341,283 @@ fn inspect_of_a_deep_chain_stays_near_the_size_of_the_file() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Runs with a hang guard: a run that has not ended after `secs` is killed and fails the
+/// test (these inputs once blocked forever).
+fn run_guarded(args: &[&str], stdin: Stdio, secs: u64) -> Out {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args(args)
+        .stdin(stdin)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            let o = child.wait_with_output().unwrap();
+            return Out { code: o.status.code().unwrap_or(-1), stdout: o.stdout, stderr: o.stderr };
+        }
+        if start.elapsed().as_secs() >= secs {
+            let _ = child.kill();
+            panic!("trisect {args:?} still running after {secs} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+fn mkfifo(path: &Path) {
+    let c = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    // SAFETY: a valid C string; mkfifo only creates a file.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0, "mkfifo {}", path.display());
+}
+
+/// `script --check DIR` walks without following symlinks (two links to `.` once hung it),
+/// skips FIFOs and the temporary files of interrupted writes, and checks each snapshot once.
+#[test]
+fn snapshot_folders_with_links_fifos_and_debris_are_walked_once() {
+    let dir = scratch("walk");
+    let snaps = dir.join("snaps");
+    std::fs::create_dir_all(snaps.join("sub")).unwrap();
+    let one = snaps.join("sub/one.snap");
+    let o = run(&["script", "--keys", "<dump>", "--update", one.to_str().unwrap()], None);
+    assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    std::os::unix::fs::symlink(".", snaps.join("loop1")).unwrap();
+    std::os::unix::fs::symlink("..", snaps.join("sub/loop2")).unwrap();
+    mkfifo(&snaps.join("pipe.snap"));
+    // Debris of a killed --update: a snapshot header, but a temporary name.
+    std::fs::copy(&one, snaps.join(".two.snap.tmp-99-0")).unwrap();
+    let o = run_guarded(&["script", "--check", snaps.to_str().unwrap()], Stdio::null(), 60);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.code, 0, "{err}");
+    assert_eq!(
+        err.matches("ok").count() + String::from_utf8_lossy(&o.stdout).matches("ok").count(),
+        1,
+        "{err}"
+    );
+    // A CRLF checkout of the same snapshot still checks.
+    let crlf = dir.join("crlf.snap");
+    std::fs::write(&crlf, std::fs::read_to_string(&one).unwrap().replace('\n', "\r\n")).unwrap();
+    let o = run(&["script", "--check", crlf.to_str().unwrap()], None);
+    assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A snapshot's scene is a path relative to the snapshot, which must stay inside the folder
+/// the check runs in: `/dev/zero` or `../../secret.glb` are refused, not read.
+#[test]
+fn snapshot_scene_paths_are_confined() {
+    let dir = scratch("confined");
+    let snap = dir.join("s.snap");
+    let o = run(&["script", "--keys", "<dump>", "--update", snap.to_str().unwrap()], None);
+    assert_eq!(o.code, 0);
+    let text = std::fs::read_to_string(&snap).unwrap();
+    for (scene, expect) in
+        [("/dev/zero", "absolute path"), ("../../../../../../../../etc/hostname", "outside the folder")]
+    {
+        let bad = dir.join("bad.snap");
+        std::fs::write(&bad, text.replace("# scene: @assignment", &format!("# scene: {scene}"))).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_trisect"))
+            .args(["script", "--check", bad.to_str().unwrap()])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{scene}: {err}");
+        assert!(err.contains(expect), "{scene}: {err}");
+    }
+    // Recorded from elsewhere, a scene file is named relative to the snapshot and found
+    // again from any folder inside the tree.
+    let models = dir.join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    std::fs::write(models.join("t.gltf"), serde_json::to_vec(&evil_gltf("plain")).unwrap()).unwrap();
+    let snaps = dir.join("snaps");
+    std::fs::create_dir_all(&snaps).unwrap();
+    let rec = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args(["script", "models/t.gltf", "--keys", "<dump>", "--format", "json", "--update", "snaps/t.snap"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(rec.status.code(), Some(0), "{}", String::from_utf8_lossy(&rec.stderr));
+    let stored = std::fs::read_to_string(snaps.join("t.snap")).unwrap();
+    assert!(stored.contains("# scene: ../models/t.gltf\n"), "{stored}");
+    let check = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args(["script", "--check", "t.snap"])
+        .current_dir(&snaps)
+        .output();
+    let check = check.unwrap();
+    // From inside snaps/ the model is outside the folder the check runs in.
+    assert_eq!(check.status.code(), Some(2), "{}", String::from_utf8_lossy(&check.stderr));
+    let check = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args(["script", "--check", "snaps"])
+        .current_dir(&dir)
+        .output();
+    let check = check.unwrap();
+    assert_eq!(check.status.code(), Some(0), "{}", String::from_utf8_lossy(&check.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--update` replaces only a regular file (or makes a new one).
+#[test]
+fn updates_never_replace_what_is_not_a_regular_file() {
+    let dir = scratch("update-targets");
+    let target = dir.join("a.snap");
+    std::fs::write(&target, "keep").unwrap();
+    let link = dir.join("link.snap");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let folder = dir.join("folder.snap");
+    std::fs::create_dir_all(&folder).unwrap();
+    let fifo = dir.join("fifo.snap");
+    mkfifo(&fifo);
+    for t in [&link, &folder, &fifo] {
+        let o =
+            run_guarded(&["script", "--keys", "<dump>", "--update", t.to_str().unwrap()], Stdio::null(), 30);
+        assert_ne!(o.code, 0, "{}", t.display());
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("not a regular file"),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo_like());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+trait FifoLike {
+    fn is_fifo_like(&self) -> bool;
+}
+
+impl FifoLike for std::fs::FileType {
+    fn is_fifo_like(&self) -> bool {
+        use std::os::unix::fs::FileTypeExt;
+        self.is_fifo()
+    }
+}
+
+/// A FIFO or device named as a scene or as a buffer is refused at once (it blocked, or never
+/// ended); a missing scene is said before `--rays -` is read.
+#[test]
+fn fifos_devices_and_missing_scenes_fail_at_once() {
+    let dir = scratch("fifos");
+    let fifo = dir.join("scene.glb");
+    mkfifo(&fifo);
+    let o = run_guarded(&["inspect", fifo.to_str().unwrap()], Stdio::null(), 30);
+    assert_eq!(o.code, 1);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a regular file"));
+    let o = run_guarded(&["inspect", "/dev/zero"], Stdio::null(), 30);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a regular file"));
+    mkfifo(&dir.join("data.bin"));
+    let mut v = evil_gltf("x");
+    v["buffers"][0]["uri"] = json!("data.bin");
+    let scene = dir.join("fifo-buffer.gltf");
+    write(&scene, &v);
+    let o = run_guarded(&["inspect", scene.to_str().unwrap()], Stdio::null(), 30);
+    assert_eq!(o.code, 1);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("not a regular file"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // stdin stays open (piped, never written): the missing scene must not wait for it.
+    let o =
+        run_guarded(&["cast", dir.join("missing.glb").to_str().unwrap(), "--rays", "-"], Stdio::piped(), 30);
+    assert_eq!(o.code, 1);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot open"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Numbers out of range say "too large"; a rays file with a byte order mark reads; `:cam`
+/// refuses NaN as `:ray` does; an error quoting 100 KB of multi-line input is one short line.
+#[test]
+fn bounds_say_what_is_wrong() {
+    for (args, expect) in [
+        (vec!["cast", "@assignment", "--rays", "-", "--threads", "2000"], "--threads 2000 is too large"),
+        (vec!["script", "--keys", "<tick:99999999999999>"], "N is too large"),
+        (vec!["script", "--keys", "<resize:5000x20>"], "COLS 5000 is too large"),
+        (vec!["script", "--keys", "a", "--size", "80x99999"], "ROWS 99999 is too large"),
+    ] {
+        let o = run(&args, Some(b"0 0 5 0 0 -1\n"));
+        assert_eq!(o.code, 2, "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+    let o = run(&["cast", "@assignment", "--rays", "-"], Some(b"\xEF\xBB\xBF0 0 5 0 0 -1\n"));
+    assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\"hit\":true"));
+    let o = run(&["script", "--keys", ":cam nan,0,0 0,0,0<Enter><dump>", "--format", "json"], None);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["camera"]["eye"], json!([0.0, 0.0, 10.0]), "a NaN eye is refused: {v}");
+    let dir = scratch("long-errors");
+    let mut v = evil_gltf("x");
+    v["buffers"][0]["uri"] = json!(format!("{}.bin", "line\n".repeat(20_000)));
+    let scene = dir.join("long.gltf");
+    write(&scene, &v);
+    let o = run(&["inspect", scene.to_str().unwrap()], None);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.len() < 1200 && err.contains("characters)"), "{} bytes: {err}", err.len());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A GLB whose writer did not pad the JSON chunk, and a node matrix that is not affine.
+#[test]
+fn unpadded_glb_and_projective_matrices_load_with_a_word() {
+    let mut json = serde_json::to_vec(&json!({"asset": {"version": "2.0"},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "nodes": [{"mesh": 0, "matrix": [1.0, 0.0, 0.0, 0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}], "buffers": [{"byteLength": 36}]}))
+    .unwrap();
+    if json.len() % 4 == 0 {
+        json.push(b' ');
+    }
+    let bin: Vec<u8> =
+        [-1.0f32, -1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0, 0.0].iter().flat_map(|x| x.to_le_bytes()).collect();
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut glb = Vec::new();
+    glb.extend_from_slice(b"glTF");
+    glb.extend_from_slice(&2u32.to_le_bytes());
+    glb.extend_from_slice(&(total as u32).to_le_bytes());
+    glb.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"JSON");
+    glb.extend_from_slice(&json);
+    glb.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"BIN\0");
+    glb.extend_from_slice(&bin);
+    let dir = scratch("unpadded");
+    let p = dir.join("unpadded.glb");
+    std::fs::write(&p, glb).unwrap();
+    let s = trisect::scene::load_path(&p, &Default::default()).unwrap();
+    assert_eq!(s.len(), 1);
+    assert!(s.warnings.iter().any(|w| w.contains("not affine")), "{:?}", s.warnings);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A write interrupted by SIGTERM or SIGINT leaves no `.NAME.tmp-*` file behind.
+#[test]
+fn interrupted_writes_leave_no_temporary_files() {
+    let dir = scratch("interrupted");
+    for (k, delay_ms) in [150u64, 400, 700, 1000, 1300, 1600].into_iter().enumerate() {
+        let out = dir.join(format!("big{k}.glb"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_trisect"))
+            .args(["gen", "icosphere", "--subdivisions", "9", "--out", out.to_str().unwrap()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let sig = if k % 2 == 0 { libc::SIGTERM } else { libc::SIGINT };
+        // SAFETY: a signal to our own child process.
+        unsafe { libc::kill(child.id() as i32, sig) };
+        let _ = child.wait();
+        let debris: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| trisect::fsx::is_temp_name(&e.file_name()))
+            .map(|e| e.file_name())
+            .collect();
+        assert!(debris.is_empty(), "after a signal at {delay_ms} ms: {debris:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

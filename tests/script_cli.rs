@@ -72,7 +72,7 @@ fn snapshots_record_check_and_diff() {
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let text = std::fs::read_to_string(&a).unwrap();
-    assert!(text.starts_with("# trisect snapshot v1\n# scene: @assignment\n# size: 100x30\n"), "{text}");
+    assert!(text.starts_with("# trisect snapshot v2\n# scene: @assignment\n# size: 100x30\n"), "{text}");
     // One file, the folder, a glob: all pass with no other arguments.
     for target in [
         a.to_str().unwrap().to_string(),

@@ -135,6 +135,11 @@ pub fn parse(line: &str) -> Result<Command, String> {
                 };
                 let eye = vec3(e, ":cam eye")?;
                 let target = vec3(t, ":cam target")?;
+                for (v, what) in [(eye, "eye"), (target, "target")] {
+                    if !v.is_finite() || v.abs().max_element() > crate::geom::RAY_LIMIT {
+                        return Err(format!(":cam: the {what} must be finite and within ±1e100"));
+                    }
+                }
                 if eye == target {
                     return Err(":cam: eye and target must differ".into());
                 }

@@ -2,11 +2,8 @@
 //! and writing it atomically in one of the three [`Container`]s.
 
 use std::collections::BTreeMap;
-use std::ffi::OsString;
-use std::fs::{self, OpenOptions};
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::io;
+use std::path::Path;
 
 use base64::Engine as _;
 use gltf::json::{
@@ -419,50 +416,14 @@ fn percent_encode(name: &str) -> String {
     out
 }
 
-/// Distinguishes temporary files of concurrent writes within one process.
-static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Writes `parts` one after the other to `.<name>.tmp-<pid>-<n>` next to `path`, syncs
-/// it, and renames it over `path` (with `replace`) or links it into place, which fails if
-/// `path` exists; on failure the temporary file is removed. Returns the number of bytes
-/// written.
+/// Writes `parts` to `path` through [`crate::fsx::write_parts`] (a temporary file renamed, or
+/// linked when `path` must not exist yet). Returns the number of bytes written.
 fn write_atomic(path: &Path, parts: &[&[u8]], replace: bool) -> Result<u64, GenError> {
-    let io_error = |source: io::Error| GenError::Io { path: path.to_path_buf(), source };
-    let file_name = path.file_name().ok_or_else(|| unsupported(path, "the path has no file name"))?;
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    let mut tmp_name = OsString::from(".");
-    tmp_name.push(file_name);
-    tmp_name.push(format!(".tmp-{}-{}", std::process::id(), TMP_COUNTER.fetch_add(1, Ordering::Relaxed)));
-    let tmp: PathBuf = dir.join(tmp_name);
-
-    let file = OpenOptions::new().write(true).create_new(true).open(&tmp).map_err(io_error)?;
-    let result = (|| {
-        let mut writer = BufWriter::new(file);
-        let mut written = 0u64;
-        for part in parts {
-            writer.write_all(part)?;
-            written += part.len() as u64;
-        }
-        let file = writer.into_inner().map_err(io::IntoInnerError::into_error)?;
-        file.sync_all()?;
-        drop(file);
-        if replace {
-            fs::rename(&tmp, path)?;
-        } else {
-            fs::hard_link(&tmp, path)?;
-            fs::remove_file(&tmp)?;
-        }
-        Ok(written)
-    })();
-    if result.is_err() {
-        // Best effort: the error being reported is the write's, not the clean-up's.
-        let _ = fs::remove_file(&tmp);
+    if path.file_name().is_none() {
+        return Err(unsupported(path, "the path has no file name"));
     }
-    result.map_err(|e: io::Error| match e.kind() {
+    crate::fsx::write_parts(path, parts, replace).map_err(|e: io::Error| match e.kind() {
         io::ErrorKind::AlreadyExists => GenError::Exists { path: path.to_path_buf() },
-        _ => io_error(e),
+        _ => GenError::Io { path: path.to_path_buf(), source: e },
     })
 }

@@ -64,6 +64,10 @@ pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<Scene> {
     if meta.is_dir() {
         return Err(Error::load(&shown, "is a folder, not a .gltf or .glb file"));
     }
+    if !meta.is_file() {
+        // A FIFO would block the load, a device (/dev/zero) never end it.
+        return Err(Error::load(&shown, "is not a regular file (a device, FIFO or socket): refused"));
+    }
     let bytes = crate::fsx::read_whole(path).map_err(|e| Error::load(&shown, format!("cannot read: {e}")))?;
     let dir = path
         .parent()
@@ -224,6 +228,16 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
     }
 
     let locals = local_matrices(&root)?;
+    for (i, n) in root.nodes.iter().enumerate() {
+        if let Some(m) = n.matrix
+            && [m[3], m[7], m[11], m[15]] != [0.0, 0.0, 0.0, 1.0]
+        {
+            warnings.once(format!(
+                "nodes[{i}].matrix is not affine (its bottom row is {} {} {} {}, not 0 0 0 1): the row is ignored",
+                m[3], m[7], m[11], m[15]
+            ));
+        }
+    }
     let (children, parent) = hierarchy(&root, &mut warnings)?;
     let worlds = world_matrices(&root, &locals, &children, &parent)?;
 

@@ -111,8 +111,16 @@ fn split_glb(bytes: &[u8]) -> Result<(Range<usize>, Option<Range<usize>>), Strin
             CHUNK_BIN => return Err(format!("GLB chunk {index} is a BIN chunk out of place")),
             _ => {} // Unknown chunks are ignored, as the spec says.
         }
-        // Chunks are 4-byte aligned; a writer that did not pad is tolerated.
-        at = stop.div_ceil(4) * 4;
+        // Chunks are 4-byte aligned; a writer that did not pad is tolerated: the next chunk is
+        // read where padding would end it, unless no chunk header is there and one is right
+        // at the end of this chunk.
+        let aligned = stop.div_ceil(4) * 4;
+        let header_at = |k: usize| matches!(read_u32(bytes, k + 4), Some(CHUNK_JSON | CHUNK_BIN));
+        at = if aligned != stop && aligned < end && !header_at(aligned) && header_at(stop) {
+            stop
+        } else {
+            aligned
+        };
         index += 1;
     }
     let json = json.ok_or("GLB has no JSON chunk")?;
@@ -168,7 +176,9 @@ pub fn load_buffer<'a>(
                 )));
             }
         },
-        Some(uri) => BufferData::Owned(read_uri(asset, uri, policy).map_err(|e| format!("{here}: {e}"))?),
+        Some(uri) => {
+            BufferData::Owned(read_uri(asset, uri, policy, declared).map_err(|e| format!("{here}: {e}"))?)
+        }
     };
     let have = data.bytes().map(|b| b.len() as u64).unwrap_or(0);
     if have < declared {
@@ -177,8 +187,11 @@ pub fn load_buffer<'a>(
     Ok(data)
 }
 
-/// Reads the bytes a URI names: a base64 `data:` URI or a file next to the asset.
-pub fn read_uri(asset: &Asset, uri: &str, policy: UriPolicy) -> Result<Vec<u8>, String> {
+/// Reads the bytes a URI names: a base64 `data:` URI or a file next to the asset. Of a file,
+/// at most `limit` bytes are read (the buffer's `byteLength`: a 44-byte buffer naming a 2 GB
+/// file reads 44 bytes), and only a regular file is read at all (a FIFO would block, a
+/// device never end).
+pub fn read_uri(asset: &Asset, uri: &str, policy: UriPolicy, limit: u64) -> Result<Vec<u8>, String> {
     if let Some(rest) = strip_prefix_ignore_case(uri, "data:") {
         return decode_data_uri(rest);
     }
@@ -194,7 +207,16 @@ pub fn read_uri(asset: &Asset, uri: &str, policy: UriPolicy) -> Result<Vec<u8>, 
         });
     }
     let path = resolve_relative(asset, uri, policy)?;
-    std::fs::read(&path).map_err(|e| format!("cannot read '{}': {e}", path.display()))
+    let fail = |e: std::io::Error| format!("cannot read '{}': {e}", path.display());
+    let file = crate::fsx::open_regular(&path).map_err(fail)?;
+    let len = file.metadata().map_err(fail)?.len().min(limit);
+    let mut bytes = Vec::new();
+    bytes
+        .try_reserve_exact(len as usize)
+        .map_err(|_| format!("cannot allocate {len} bytes for '{}'", path.display()))?;
+    use std::io::Read as _;
+    file.take(limit).read_to_end(&mut bytes).map_err(fail)?;
+    Ok(bytes)
 }
 
 fn strip_prefix_ignore_case<'a>(s: &'a str, prefix: &str) -> Option<&'a str> {
@@ -331,9 +353,9 @@ mod tests {
     fn schemes_are_refused() {
         let a = Asset::from_bytes(origin(), b"{}".to_vec()).unwrap();
         let p = UriPolicy::default();
-        assert!(read_uri(&a, "https://example.com/x.bin", p).unwrap_err().contains("never fetches"));
-        assert!(read_uri(&a, "file:///etc/passwd", p).unwrap_err().contains("file: URI"));
-        assert_eq!(read_uri(&a, "data:application/octet-stream;base64,AAEC", p).unwrap(), vec![0, 1, 2]);
+        assert!(read_uri(&a, "https://example.com/x.bin", p, 99).unwrap_err().contains("never fetches"));
+        assert!(read_uri(&a, "file:///etc/passwd", p, 99).unwrap_err().contains("file: URI"));
+        assert_eq!(read_uri(&a, "data:application/octet-stream;base64,AAEC", p, 99).unwrap(), vec![0, 1, 2]);
         assert_eq!(uri_scheme("C:/x.bin"), None);
     }
 
@@ -349,17 +371,24 @@ mod tests {
             bin: None,
         };
         let p = UriPolicy::default();
-        assert_eq!(read_uri(&a, "in%20side.bin", p).unwrap(), vec![7]);
-        assert!(read_uri(&a, "../sub/in%20side.bin", p).unwrap_err().contains("outside"));
-        assert!(read_uri(&a, "/etc/passwd", p).unwrap_err().contains("outside"));
-        assert_eq!(read_uri(&a, "../sub/in%20side.bin", UriPolicy { allow_outside: true }).unwrap(), vec![7]);
+        assert_eq!(read_uri(&a, "in%20side.bin", p, 99).unwrap(), vec![7]);
+        // A file is read only up to the buffer's byteLength, however large it is.
+        let big = std::fs::File::create(dir.join("sub/big.bin")).unwrap();
+        big.set_len(1 << 40).unwrap();
+        assert_eq!(read_uri(&a, "big.bin", p, 5).unwrap(), vec![0; 5]);
+        assert!(read_uri(&a, "../sub/in%20side.bin", p, 99).unwrap_err().contains("outside"));
+        assert!(read_uri(&a, "/etc/passwd", p, 99).unwrap_err().contains("outside"));
+        assert_eq!(
+            read_uri(&a, "../sub/in%20side.bin", UriPolicy { allow_outside: true }, 99).unwrap(),
+            vec![7]
+        );
         #[cfg(unix)]
         {
             std::fs::write(dir.join("secret.bin"), [9u8]).unwrap();
             let link = dir.join("sub/link.bin");
             let _ = std::fs::remove_file(&link);
             std::os::unix::fs::symlink(dir.join("secret.bin"), &link).unwrap();
-            assert!(read_uri(&a, "link.bin", p).unwrap_err().contains("outside the asset's folder"));
+            assert!(read_uri(&a, "link.bin", p, 99).unwrap_err().contains("outside the asset's folder"));
         }
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -211,3 +211,58 @@ fn display_hit_100k_one_core(bencher: divan::Bencher) {
     let rs = rays(100_000);
     bencher.bench_local(|| rs.iter().filter(|r| b.first_hit_f32(r.origin, r.dir).is_some()).count());
 }
+
+/// Hostile inputs (#19) against an ordinary one of the same size: a million triangles, all
+/// identical, concentric (nested boxes, which defeat PLOC's mutual-neighbour rule), or a
+/// soup of distinct ones. With the degenerate and duplicate triangles out and the
+/// clustering's guard, each builds in about the time of the soup.
+fn hostile_scene(kind: &str) -> Scene {
+    let n = 1 << 20;
+    let mut vertices = Vec::with_capacity(3 * n);
+    let mut s: u64 = 99;
+    let mut next = || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let z = (s ^ (s >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        ((z ^ (z >> 27)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for i in 0..n {
+        let (c, r) = match kind {
+            "identical" => (DVec3::ZERO, 1.0),
+            "concentric" => (DVec3::ZERO, 1.0 + i as f64 * 1e-6),
+            _ => (DVec3::new(next(), next(), next()) * 10.0, 0.01),
+        };
+        vertices.extend([
+            c + DVec3::new(-r, -r, 0.0),
+            c + DVec3::new(r, -r, 0.0),
+            c + DVec3::new(0.0, r, 0.0),
+        ]);
+    }
+    let triangles = (0..n as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+    let mut bounds = scene::Bounds::point(vertices[0]);
+    for v in &vertices {
+        bounds.include(*v);
+    }
+    Scene {
+        name: kind.into(),
+        vertices,
+        triangles,
+        primitives: vec![scene::PrimitiveInstance {
+            node: 0,
+            mesh: 0,
+            primitive: 0,
+            first: 0,
+            count: n as u32,
+            mirrored: false,
+        }],
+        document: Default::default(),
+        warnings: Vec::new(),
+        bounds: Some(bounds),
+        pose: "static".into(),
+    }
+}
+
+#[divan::bench(sample_count = 5, args = ["soup", "identical", "concentric"])]
+fn bvh_build_1m(bencher: divan::Bencher, kind: &str) {
+    let s = hostile_scene(kind);
+    bencher.bench(|| Bvh::build(&s).heap_bytes());
+}
