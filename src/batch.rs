@@ -11,8 +11,8 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::fmt::unsign_zero;
 use crate::geom::Ray;
-use crate::scene::bvh::Rules;
-use crate::scene::{Bvh, Hit, Scene};
+use crate::geom::Rules;
+use crate::scene::{Hit, World};
 
 /// Output formats of a batch cast.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -218,8 +218,7 @@ pub struct Timings {
 /// Casts all rays and writes the results.
 pub fn write_results(
     out: &mut dyn Write,
-    scene: &Scene,
-    bvh: &Bvh,
+    world: &World,
     rays: &[Ray],
     rules: Rules,
     format: BatchFormat,
@@ -228,7 +227,8 @@ pub fn write_results(
     let memory = crate::scene::bvh::memory_usage();
     let start = Instant::now();
     let cpu0 = cpu_time();
-    let hits = bvh.cast_many(scene, rays, rules);
+    let scene = world.scene();
+    let hits = world.cast_many(rays, rules);
     timings.cast = start.elapsed();
     let cast_cpu = cpu_time().saturating_sub(cpu0);
     let io = |e| Error::io("stdout", e);

@@ -25,6 +25,8 @@ pub enum Error {
     Io { path: String, source: std::io::Error },
     /// A snapshot check found differences (exit code 1); the diff has been printed.
     CheckFailed(String),
+    /// The user cancelled (an open in the viewer, by `q`, Esc or Ctrl-C): exit code 130.
+    Cancelled,
 }
 
 impl fmt::Display for Error {
@@ -34,6 +36,7 @@ impl fmt::Display for Error {
             Error::Usage(m) | Error::CheckFailed(m) => m.clone(),
             Error::BadInput { location, message } => format!("{location}: {message}"),
             Error::Io { path, source } => format!("{path}: {source}"),
+            Error::Cancelled => "cancelled".to_string(),
         };
         f.write_str(&safe_line(&raw))
     }
@@ -55,6 +58,7 @@ impl Error {
         match self {
             Error::Load { .. } | Error::Io { .. } | Error::CheckFailed(_) => 1,
             Error::Usage(_) | Error::BadInput { .. } => 2,
+            Error::Cancelled => 130,
         }
     }
 

@@ -154,6 +154,15 @@ pub fn is_temp_name(name: &std::ffi::OsStr) -> bool {
     name.starts_with('.') && name.contains(".tmp-")
 }
 
+/// What else to do when a signal ends the process while a file is written (the viewer
+/// restores the terminal).
+static ON_SIGNAL: std::sync::OnceLock<fn()> = std::sync::OnceLock::new();
+
+/// Sets what the signal watcher of [`write_parts`] does before the process exits (once).
+pub fn on_signal(f: fn()) {
+    let _ = ON_SIGNAL.set(f);
+}
+
 /// Temporary files being written, removed by [`remove_temps`] when a signal ends the process.
 static TEMPS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 
@@ -168,7 +177,7 @@ pub fn remove_temps() {
 
 /// A temporary file on the list [`remove_temps`] clears; taken off it when dropped. The first
 /// one starts a thread that waits for SIGINT, SIGTERM and SIGHUP, removes the list's files,
-/// restores the terminal if the viewer had it and exits as the signal would.
+/// runs the [`on_signal`] hook (the viewer's terminal restore) and exits as the signal would.
 struct TempGuard(PathBuf);
 
 impl TempGuard {
@@ -180,7 +189,9 @@ impl TempGuard {
                 let _ = std::thread::Builder::new().name("temp-files".into()).spawn(move || {
                     if let Some(sig) = signals.forever().next() {
                         remove_temps();
-                        crate::term::restore();
+                        if let Some(f) = ON_SIGNAL.get() {
+                            f();
+                        }
                         std::process::exit(128 + sig);
                     }
                 });
@@ -211,7 +222,7 @@ mod tests {
     fn read_whole_gives_the_bytes_of_the_file() {
         let dir = std::env::temp_dir().join(format!("trisect-fsx-read-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let mut rng = crate::generate::SplitMix64::new(7);
+        let mut rng = crate::rng::SplitMix64::new(7);
         for len in [0usize, 5, (8 << 20) - 1, (9 << 20) + 7] {
             let bytes: Vec<u8> = (0..len).map(|_| rng.next_u64() as u8).collect();
             let p = dir.join(format!("f{len}"));

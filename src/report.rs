@@ -5,10 +5,10 @@ use glam::DVec3;
 use serde_json::{Value, json};
 
 use crate::fmt::{json_num, json_vec, short, vec_short};
+use crate::geom::Rules;
 use crate::geom::system::{Failure, Singularity, StepOp};
 use crate::geom::{Ray, Solution, Status, Step, system};
-use crate::scene::bvh::Rules;
-use crate::scene::{Bvh, Hit, Scene};
+use crate::scene::{Hit, Scene, World};
 
 /// The unknowns' names, by index.
 pub const VARS: [&str; 3] = ["β", "γ", "t"];
@@ -36,8 +36,9 @@ pub struct CastReport {
 impl CastReport {
     /// Casts `ray` and solves the focus triangle's system. `triangle` forces the focus; by
     /// default it is the closest hit, or on a miss the scene's only triangle if it has one.
-    pub fn new(scene: &Scene, bvh: &Bvh, ray: Ray, triangle: Option<usize>, rules: Rules) -> CastReport {
-        let closest = bvh.closest_hit(scene, &ray, rules);
+    pub fn new(world: &World, ray: Ray, triangle: Option<usize>, rules: Rules) -> CastReport {
+        let scene = world.scene();
+        let closest = world.closest_hit(&ray, rules, None);
         let focus = triangle.or(closest.map(|h| h.triangle)).or((scene.len() == 1).then_some(0));
         let solution = focus.map(|i| system::solve(&scene.triangle(i), &ray));
         CastReport { ray, rules, closest, focus, solution, hidden: false }

@@ -195,8 +195,8 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
             "the viewer needs a terminal; use `trisect script` for headless frames or `trisect cast` for numbers".into(),
         ));
     }
-    let (scene, bvh) = crate::cli::open_with_progress(name, load_opts)?;
-    let assignment = name == "@assignment";
+    let (world, _) = crate::scene::open(name, load_opts, &crate::scene::Progress::new())?;
+    crate::fsx::on_signal(restore);
     // A panic restores the terminal before the message is printed.
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
@@ -211,7 +211,7 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
         execute!(io::stdout(), EnableMouseCapture)?;
         let size = terminal.size()?;
         let opts = AppOptions { size: (size.width, size.height), color: detect_color(), clock: true };
-        let mut app = App::new(scene, bvh, assignment, opts);
+        let mut app = App::new(world, opts);
         app.load_options = *load_opts;
         if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
             // A hidden trigger for the terminal-restore tests, after a first frame (which

@@ -6,6 +6,8 @@
 //!
 //! This binary has a single test so that nothing else allocates while it measures.
 
+#[allow(dead_code, unused_imports)]
+#[path = "support/mod.rs"]
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -48,7 +48,7 @@ pub enum Setting {
 }
 
 fn vec3(s: &str, what: &str) -> Result<DVec3, String> {
-    crate::cli::parse_vec3(s, what).map_err(|e| e.to_string())
+    crate::geom::parse_vec3(s, what)
 }
 
 fn index(s: &str, what: &str) -> Result<usize, String> {

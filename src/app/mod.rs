@@ -16,10 +16,10 @@ use std::time::Duration;
 
 use glam::DVec3;
 
+use crate::geom::Rules;
 use crate::geom::{Camera, Ray, Solution};
 use crate::render::{CellGrid, CellMode, ColorMode, Framebuffer, Grid, View};
-use crate::scene::bvh::Rules;
-use crate::scene::{Bvh, Hit, LoadOptions, Scene, builtin};
+use crate::scene::{Hit, LoadOptions, Scene, World, builtin};
 use crate::walkthrough::Walkthrough;
 
 /// Animation ticks per second (the assignment's 90°/s is 3° per tick).
@@ -78,10 +78,8 @@ pub struct GltfView {
 
 /// The viewer's state.
 pub struct App {
-    /// The scene shown.
-    pub scene: Scene,
-    /// Its BVH.
-    pub bvh: Bvh,
+    /// The scene shown, with its BVH.
+    pub world: World,
     /// The scene is the built-in assignment scene.
     pub assignment: bool,
     /// How the scene was loaded (switching scenes reloads it with another `scene`).
@@ -179,6 +177,11 @@ pub struct AppOptions {
 }
 
 impl App {
+    /// The scene shown.
+    pub fn scene(&self) -> &Scene {
+        self.world.scene()
+    }
+
     /// Opens the scene a switch left waiting (see `defer_opening`), if any.
     pub fn open_pending(&mut self) {
         if let Some(n) = self.opening.take() {
@@ -189,13 +192,13 @@ impl App {
 
     /// A viewer on `scene`; `assignment` selects the assignment's camera, ray, grid and
     /// animation (SPEC §4), otherwise everything is framed on the scene.
-    pub fn new(scene: Scene, bvh: Bvh, assignment: bool, opts: AppOptions) -> App {
-        let (ray, camera, grid, scale) = initial_view(&scene, &bvh, assignment);
-        let nav = Nav::new(&scene);
+    pub fn new(world: World, opts: AppOptions) -> App {
+        let assignment = builtin::is_assignment(&world.scene().name);
+        let (ray, camera, grid, scale) = initial_view(&world, assignment);
+        let nav = Nav::new(world.scene());
         let cell_mode = if opts.color == ColorMode::Mono { CellMode::Ascii } else { CellMode::HalfBlock };
         let mut app = App {
-            scene,
-            bvh,
+            world,
             assignment,
             load_options: LoadOptions::default(),
             nav,
@@ -238,7 +241,7 @@ impl App {
             defer_opening: false,
             opening: None,
         };
-        if app.scene.len() == 1 {
+        if app.world.scene().len() == 1 {
             app.focus = Some(0);
         }
         update::recompute(&mut app);
@@ -322,7 +325,7 @@ pub fn nice(x: f64) -> f64 {
 
 /// The starting ray, camera, grid and size: the assignment's (SPEC §4), or the default view
 /// framed on the scene.
-pub(crate) fn initial_view(scene: &Scene, bvh: &Bvh, assignment: bool) -> (Ray, Camera, Option<Grid>, f64) {
+pub(crate) fn initial_view(world: &World, assignment: bool) -> (Ray, Camera, Option<Grid>, f64) {
     if assignment {
         let ray = Ray::new(builtin::ASSIGNMENT_ORIGIN, builtin::ASSIGNMENT_DIR)
             .expect("the assignment ray is valid");
@@ -334,7 +337,7 @@ pub(crate) fn initial_view(scene: &Scene, bvh: &Bvh, assignment: bool) -> (Ray, 
         let grid = Grid { axis: 2, offset: 0.0, center: DVec3::ZERO, spacing: 1.0, half_count: 10 };
         (ray, cam, Some(grid), 5.0)
     } else {
-        default_view(scene, bvh)
+        default_view(world)
     }
 }
 
@@ -342,7 +345,8 @@ pub(crate) fn initial_view(scene: &Scene, bvh: &Bvh, assignment: bool) -> (Ray, 
 /// front) and a little above; the ray from the upper left towards what the camera sees at the
 /// centre of the view (t = 1 there), or the triangle nearest the centre of the bounds; a grid
 /// on the ground plane y = min.
-fn default_view(scene: &Scene, bvh: &Bvh) -> (Ray, Camera, Option<Grid>, f64) {
+fn default_view(world: &World) -> (Ray, Camera, Option<Grid>, f64) {
+    let scene = world.scene();
     let (center, diag, min_y) = match scene.bounds {
         Some(b) => (b.center(), b.diagonal(), b.min.y),
         None => (DVec3::ZERO, 2.0, 0.0),
@@ -351,7 +355,7 @@ fn default_view(scene: &Scene, bvh: &Bvh) -> (Ray, Camera, Option<Grid>, f64) {
     let cam = frame_camera(center, diag, DVec3::new(0.35, 0.3, 1.0), 45.0);
     let origin = center + DVec3::new(-0.55, 0.35, 0.6) * diag;
     let look = cam.target - cam.eye;
-    let seen = bvh.first_hit_f32(cam.eye, look);
+    let seen = world.first_hit_f32(cam.eye, look, None);
     let aim = match seen {
         Some((_, s)) => cam.eye + look * s,
         None => nearest_centroid(scene, center).unwrap_or(center),
@@ -362,7 +366,7 @@ fn default_view(scene: &Scene, bvh: &Bvh) -> (Ray, Camera, Option<Grid>, f64) {
     // just misses (a triangle whose hypotenuse crosses the bounds' centre): aim at the
     // centroid of the triangle seen instead, so that the first ray always hits.
     if let Some((id, _)) = seen
-        && bvh.closest_hit(scene, &ray, Rules::default()).is_none()
+        && world.closest_hit(&ray, Rules::default(), None).is_none()
     {
         ray = towards(scene.triangle(id).centroid());
     }

@@ -10,7 +10,7 @@ use super::{App, Focus, frame_camera, initial_view};
 use crate::geom::camera::Projection;
 use crate::geom::{Camera, Ray};
 use crate::scene::{
-    self, Bounds, Bvh, CameraPose, CameraProjection, Hit, LoadOptions, NodeTree, Scene, TriangleMask,
+    self, Bounds, CameraPose, CameraProjection, Hit, LoadOptions, NodeTree, Scene, TriangleMask, World,
 };
 
 /// Trees with at most this many nodes open fully expanded; larger ones show their roots'
@@ -136,7 +136,7 @@ pub fn inner_height(height: u16, style: PanelStyle) -> usize {
 /// (unless the panel has the keys) it becomes the selection; the list scrolls to what matters.
 pub(super) fn after_hit(app: &mut App) {
     let nav = &mut app.nav;
-    nav.hit_node = app.hit.map(|h| app.scene.origin(h.triangle).node);
+    nav.hit_node = app.hit.map(|h| app.world.scene().origin(h.triangle).node);
     if nav.hit_node != nav.auto_opened {
         nav.auto_opened = nav.hit_node;
         if let Some(n) = nav.hit_node {
@@ -174,7 +174,7 @@ fn follow(app: &mut App) {
 /// The hidden triangles again, after `hidden` changed.
 fn remask(app: &mut App) {
     let nav = &mut app.nav;
-    let mask = TriangleMask::of_instances(&app.scene, |p| nav.hidden[p.node as usize]);
+    let mask = TriangleMask::of_instances(app.world.scene(), |p| nav.hidden[p.node as usize]);
     nav.mask = (!mask.is_empty()).then_some(mask);
     nav.mask_generation += 1;
 }
@@ -189,7 +189,7 @@ fn target(app: &mut App, node: Option<usize>, what: &str) -> Option<usize> {
         }
     };
     if app.nav.tree.pos.get(n).copied().flatten().is_none() {
-        let total = app.scene.document.nodes.len();
+        let total = app.world.scene().document.nodes.len();
         error(
             app,
             &if n < total {
@@ -204,7 +204,7 @@ fn target(app: &mut App, node: Option<usize>, what: &str) -> Option<usize> {
 }
 
 fn label(app: &App, node: usize) -> String {
-    match app.scene.document.nodes[node].name.as_deref() {
+    match app.world.scene().document.nodes[node].name.as_deref() {
         Some(n) if !n.is_empty() => format!("node {node} \"{}\"", crate::safe::safe(n)),
         _ => format!("node {node}"),
     }
@@ -363,8 +363,8 @@ fn subtree_bounds(app: &App, node: usize) -> Option<Bounds> {
     let mut b: Option<Bounds> = None;
     for &n in app.nav.tree.subtree(node) {
         for i in app.nav.tree.triangles[n].clone() {
-            for &v in &app.scene.triangles[i] {
-                let p = app.scene.vertices[v as usize];
+            for &v in &app.world.scene().triangles[i] {
+                let p = app.world.scene().vertices[v as usize];
                 b = Some(b.map_or(Bounds::point(p), |b| b.union(&Bounds::point(p))));
             }
         }
@@ -378,7 +378,7 @@ pub(super) fn frame_node(app: &mut App, node: Option<usize>) {
     let Some(n) = target(app, node, ":frame node") else { return };
     let (center, diag) = match subtree_bounds(app, n) {
         Some(b) => (b.center(), b.diagonal()),
-        None => (app.scene.document.nodes[n].world.w_axis.truncate(), 0.0),
+        None => (app.world.scene().document.nodes[n].world.w_axis.truncate(), 0.0),
     };
     let diag = if diag > 0.0 { diag } else { app.scale * 0.1 };
     let cam = app.view_camera();
@@ -396,7 +396,7 @@ pub(super) fn frame_node(app: &mut App, node: Option<usize>) {
 /// else the first whose name contains it (ignoring case); it is selected and framed and
 /// the scene panel opens.
 pub(super) fn find_node(app: &mut App, name: &str) {
-    let nodes = &app.scene.document.nodes;
+    let nodes = &app.world.scene().document.nodes;
     let named = |n: &usize| nodes[*n].name.as_deref();
     let exact: Vec<usize> = app.nav.tree.order.iter().copied().filter(|n| named(n) == Some(name)).collect();
     let found = if exact.is_empty() {
@@ -430,7 +430,7 @@ pub(super) fn focus_in_mesh(app: &mut App, step: i64) {
         error(app, "no focus triangle: aim at the scene or pick one with :tri N");
         return;
     };
-    let node = app.scene.origin(f).node;
+    let node = app.world.scene().origin(f).node;
     let r = app.nav.tree.triangles[node].clone();
     if r.is_empty() {
         return;
@@ -445,7 +445,7 @@ pub(super) fn focus_in_mesh(app: &mut App, step: i64) {
 /// hidden nodes and panel selection reset, the view framed), keeping display settings. Under
 /// the loop (`defer_opening`) the load waits for the loop to draw "opening scene n…" first.
 pub(super) fn switch_scene(app: &mut App, n: usize) {
-    let count = app.scene.document.scenes.len();
+    let count = app.world.scene().document.scenes.len();
     if n >= count {
         let have = if count == 0 { "no scenes".to_string() } else { format!("scenes 0..{}", count - 1) };
         error(app, &format!(":scene {n}: the file has {have}"));
@@ -461,16 +461,18 @@ pub(super) fn switch_scene(app: &mut App, n: usize) {
 
 /// Loads scene `n` of the file (checked to exist) with a new BVH and puts it in place.
 pub(super) fn open_scene(app: &mut App, n: usize) {
-    let count = app.scene.document.scenes.len();
+    let count = app.world.scene().document.scenes.len();
     let opts = LoadOptions { scene: Some(n), ..app.load_options };
-    match scene::load(&app.scene.name, &opts) {
-        Ok(s) => {
-            let bvh = Bvh::build(&s);
+    match scene::open(&app.world.scene().name, &opts, &scene::Progress::new()) {
+        Ok((world, _)) => {
             app.load_options = opts;
-            install_scene(app, s, bvh);
-            let name =
-                app.scene.document.scenes[n].name.as_deref().map(|s| format!(" \"{s}\"")).unwrap_or_default();
-            info(app, &format!("scene {n}{name} of {count}: {} triangles", app.scene.len()));
+            install_scene(app, world);
+            let name = app.world.scene().document.scenes[n]
+                .name
+                .as_deref()
+                .map(|s| format!(" \"{}\"", crate::safe::safe(s)))
+                .unwrap_or_default();
+            info(app, &format!("scene {n}{name} of {count}: {} triangles", app.world.scene().len()));
         }
         Err(e) => error(app, &format!(":scene {n}: {e}")),
     }
@@ -478,24 +480,23 @@ pub(super) fn open_scene(app: &mut App, n: usize) {
 
 /// The next (or previous) scene of the file, wrapping around.
 pub(super) fn cycle_scene(app: &mut App, step: i32) {
-    let count = app.scene.document.scenes.len() as i64;
+    let count = app.world.scene().document.scenes.len() as i64;
     if count < 2 {
         error(app, if count == 0 { "the file defines no scenes" } else { "the file has only one scene" });
         return;
     }
-    let cur = app.scene.document.scene.unwrap_or(0) as i64;
+    let cur = app.world.scene().document.scene.unwrap_or(0) as i64;
     switch_scene(app, (cur + step as i64).rem_euclid(count) as usize);
 }
 
 /// Puts a freshly loaded scene in place of the current one.
-fn install_scene(app: &mut App, scene: Scene, bvh: Bvh) {
-    let (ray, camera, grid, scale) = initial_view(&scene, &bvh, app.assignment);
+fn install_scene(app: &mut App, world: World) {
+    let (ray, camera, grid, scale) = initial_view(&world, app.assignment);
     let show = app.nav.show;
-    app.nav = Nav::new(&scene);
+    app.nav = Nav::new(world.scene());
     app.nav.show = show;
-    app.focus = (scene.len() == 1).then_some(0);
-    app.scene = scene;
-    app.bvh = bvh;
+    app.focus = (world.scene().len() == 1).then_some(0);
+    app.world = world;
     app.ray = ray;
     app.ray_home = ray;
     app.camera = camera;
@@ -515,8 +516,8 @@ fn install_scene(app: &mut App, scene: Scene, bvh: Bvh) {
 /// the file's field of view (or `ymag`); the aspect comes from the viewport. The orbit
 /// target is what the camera looks at (or the scene's depth along its view).
 pub fn gltf_camera(app: &App, pose: &CameraPose) -> Camera {
-    let depth = app.scene.bounds.map(|b| (b.center() - pose.eye).dot(pose.forward)).unwrap_or(0.0);
-    let dist = match app.bvh.first_hit_f32_masked(pose.eye, pose.forward, app.nav.mask.as_ref()) {
+    let depth = app.world.scene().bounds.map(|b| (b.center() - pose.eye).dot(pose.forward)).unwrap_or(0.0);
+    let dist = match app.world.first_hit_f32(pose.eye, pose.forward, app.nav.mask.as_ref()) {
         Some((_, s)) if s > 0.0 => s,
         _ if depth > 0.0 => depth,
         _ => app.scale.max(1e-30),
@@ -541,7 +542,7 @@ fn projection_text(p: &CameraProjection) -> String {
 
 /// The file's cameras in one line (for `:view camera` without a number).
 fn camera_list(app: &App) -> String {
-    let d = &app.scene.document;
+    let d = &app.world.scene().document;
     if d.cameras.is_empty() {
         return "the file has no cameras (the free camera is framed on the scene)".into();
     }
@@ -563,7 +564,7 @@ fn pose(app: &mut App, camera: Option<usize>, what: &str) -> Option<CameraPose> 
         info(app, &list);
         return None;
     };
-    match scene::camera_pose(&app.scene.document, n) {
+    match scene::camera_pose(&app.world.scene().document, n) {
         Ok(p) => Some(p),
         Err(e) => {
             error(app, &format!("{what}: {e}"));
@@ -599,7 +600,7 @@ pub(super) fn view_camera(app: &mut App, camera: Option<usize>) {
 
 /// Looks through the next glTF camera, and after the last one through the free camera.
 pub(super) fn cycle_camera(app: &mut App) {
-    let count = app.scene.document.cameras.len();
+    let count = app.world.scene().document.cameras.len();
     if count == 0 {
         error(app, "the file has no cameras");
         return;
@@ -651,6 +652,6 @@ pub(super) fn leave_gltf_view(app: &mut App) {
 /// triangles, when it is a hidden one — for the panel and the status line.
 pub(super) fn through_hidden(app: &App) -> Option<Hit> {
     let mask = app.nav.mask.as_ref()?;
-    let all = app.bvh.closest_hit(&app.scene, &app.ray, app.rules)?;
+    let all = app.world.closest_hit(&app.ray, app.rules, None)?;
     mask.contains(all.triangle).then_some(all)
 }

@@ -62,7 +62,7 @@ pub fn update(app: &mut App, action: Action) {
         Action::ResetRay => app.ray = app.ray_home,
         Action::AimAtCentroid => match app.focus {
             Some(f) => {
-                let target = app.scene.triangle(f).centroid();
+                let target = app.world.scene().triangle(f).centroid();
                 let to = target - app.ray.origin;
                 if to.length() > 0.0 {
                     set_dir(app, to.normalize() * app.ray.dir.length());
@@ -73,7 +73,7 @@ pub fn update(app: &mut App, action: Action) {
             None => error(app, "no focus triangle to aim at"),
         },
         Action::CycleAlongRay(step) => {
-            app.along = app.bvh.all_hits_masked(&app.scene, &app.ray, app.rules, app.nav.mask.as_ref());
+            app.along = app.world.all_hits(&app.ray, app.rules, app.nav.mask.as_ref());
             if app.along.is_empty() {
                 error(app, "the ray crosses no triangle");
             } else {
@@ -90,7 +90,7 @@ pub fn update(app: &mut App, action: Action) {
             }
         }
         Action::FocusStep(step) => {
-            let n = app.scene.len() as i64;
+            let n = app.world.scene().len() as i64;
             if n > 0 {
                 let cur = app.focus.map(|f| f as i64).unwrap_or(-1);
                 let next = (cur + step).rem_euclid(n) as usize;
@@ -98,15 +98,15 @@ pub fn update(app: &mut App, action: Action) {
             }
         }
         Action::FocusTriangle(i) => {
-            if i < app.scene.len() {
+            if i < app.world.scene().len() {
                 app.focus_mode = Focus::Pinned(i);
             } else {
                 error(
                     app,
                     &format!(
                         ":tri {i}: the scene has {} triangles (0..{})",
-                        app.scene.len(),
-                        app.scene.len()
+                        app.world.scene().len(),
+                        app.world.scene().len()
                     ),
                 );
             }
@@ -158,7 +158,7 @@ pub fn update(app: &mut App, action: Action) {
         Action::FrameAll => {
             app.view_along_ray = false;
             nav::leave_gltf_view(app);
-            if let Some(b) = app.scene.bounds {
+            if let Some(b) = app.world.scene().bounds {
                 let from = app.camera.eye - app.camera.target;
                 let fov = match app.camera.projection {
                     Projection::Perspective { yfov } => yfov.to_degrees(),
@@ -489,7 +489,7 @@ fn run_command(app: &mut App, text: &str) {
         }
         Ok(Command::TriangleByOrigin([node, mesh, primitive, local])) => {
             let o = crate::scene::TriangleOrigin { node, mesh, primitive, local };
-            match app.scene.find(&o) {
+            match app.world.scene().find(&o) {
                 Some(i) => update(app, Action::FocusTriangle(i)),
                 None => {
                     error(
@@ -561,7 +561,18 @@ fn run_command(app: &mut App, text: &str) {
             recompute(app);
         }
         Ok(Command::Export { path, force }) => {
-            let result = crate::walkthrough::export::export_to_file(app, &path, force);
+            let fmt = app
+                .walkthrough
+                .as_ref()
+                .map(|w| crate::walkthrough::text::NumFmt { exact: w.exact, decimals: w.precision })
+                .unwrap_or_default();
+            let result = crate::walkthrough::export::export_to_file(
+                app.world.scene(),
+                &app.report(),
+                fmt,
+                &path,
+                force,
+            );
             match result {
                 Ok(msg) => info(app, &msg),
                 Err(e) => error(app, &e),
@@ -583,7 +594,7 @@ fn aim_through_cell(app: &mut App, col: u16, row: u16) {
     let y = ((row - vp.y) as usize * py) as f64 + py as f64 * 0.5;
     let (o, d) = view.pixel_ray(x, y);
     // Aim at what the pixel shows; with nothing there, at the depth of the camera's target.
-    let target = match app.bvh.first_hit_f32_masked(o, d, app.nav.mask.as_ref()) {
+    let target = match app.world.first_hit_f32(o, d, app.nav.mask.as_ref()) {
         Some((_, s)) => o + d * s,
         None => o + d * view.camera.distance(),
     };
@@ -596,17 +607,17 @@ fn aim_through_cell(app: &mut App, col: u16, row: u16) {
 /// Recomputes the hit, the focus, its system, the walkthrough and the viewport cells.
 pub(super) fn recompute(app: &mut App) {
     let start = Instant::now();
-    app.hit = app.bvh.closest_hit_masked(&app.scene, &app.ray, app.rules, app.nav.mask.as_ref());
+    app.hit = app.world.closest_hit(&app.ray, app.rules, app.nav.mask.as_ref());
     app.nav.through_hidden = nav::through_hidden(app);
     app.focus = match app.focus_mode {
-        Focus::Pinned(i) if i < app.scene.len() => Some(i),
+        Focus::Pinned(i) if i < app.world.scene().len() => Some(i),
         _ => app.hit.map(|h| h.triangle).or(app.focus),
     };
-    app.solution = app.focus.map(|f| system::solve(&app.scene.triangle(f), &app.ray));
+    app.solution = app.focus.map(|f| system::solve(&app.world.scene().triangle(f), &app.ray));
     app.query_time = Some(start.elapsed());
     nav::after_hit(app);
     if let Some(w) = &mut app.walkthrough {
-        w.rebuild(&app.scene, app.focus, app.solution.as_ref(), &app.ray, app.rules);
+        w.rebuild(app.world.scene(), app.focus, app.solution.as_ref(), &app.ray, app.rules);
     }
     refresh_view(app);
 }
@@ -629,8 +640,7 @@ fn refresh_view(app: &mut App) {
         None => true,
     };
     if stale {
-        let fb =
-            render::render_scene_masked(&app.scene, &app.bvh, &view, grid.as_ref(), app.nav.mask.as_ref());
+        let fb = render::render_scene(&app.world, &view, grid.as_ref(), app.nav.mask.as_ref());
         app.framebuffer = Some((view, fb));
         app.framebuffer_grid = grid;
         app.framebuffer_mask = app.nav.mask_generation;
@@ -640,9 +650,9 @@ fn refresh_view(app: &mut App) {
     let emphasis = app.walkthrough.as_ref().and_then(|w| w.emphasis());
     let input = OverlayInput {
         ray: Some(app.ray),
-        ray_length: render::reach_past(app.scene.bounds, &app.ray),
+        ray_length: render::reach_past(app.world.scene().bounds, &app.ray),
         hit_point,
-        focus: app.focus.map(|f| app.scene.triangle(f)),
+        focus: app.focus.map(|f| app.world.scene().triangle(f)),
         emphasis,
         gizmo: true,
     };

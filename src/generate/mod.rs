@@ -13,10 +13,6 @@
 mod encode;
 mod shapes;
 
-/// The generators' random numbers, for the seeded tests elsewhere in the crate.
-#[cfg(test)]
-pub(crate) use shapes::SplitMix64;
-
 #[cfg(test)]
 mod tests;
 

@@ -5,35 +5,7 @@ use std::f64::consts::TAU;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use super::{GenError, GenMesh, GenNode, GenScene, GenTransform, MAX_SUBDIVISIONS, MAX_TRIANGLES};
-
-/// SplitMix64 (Steele, Lea & Flood 2014): tiny, fast, and identical on every platform.
-pub(crate) struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator whose whole future is fixed by `seed`.
-    pub(crate) fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    /// Next 64 uniformly distributed bits.
-    pub(crate) fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)` with 53 random bits (exact, no rounding involved).
-    pub(crate) fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    pub(crate) fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-}
+use crate::rng::SplitMix64;
 
 /// Rounds an `f64` point to the `f32` that is stored (round to nearest, deterministic).
 fn to_f32(p: [f64; 3]) -> [f32; 3] {

@@ -5,12 +5,22 @@
 //! `A = [a−b | a−c | d]`, `b = a − r`, solved for `x = [β, γ, t]`.
 
 pub mod camera;
+pub mod parse;
 pub mod system;
 
 pub use camera::Camera;
+pub use parse::parse_vec3;
 pub use system::{Conditions, Solution, Status, Step, System};
 
 use glam::DVec3;
+
+/// Which hits count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Rules {
+    /// Ignore t ≥ 0, as the assignment did: the closest hit along the whole line (smallest
+    /// |t|) counts.
+    pub assignment: bool,
+}
 
 /// Why a ray was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,7 +1,7 @@
 //! The expensive pass: one primary ray per pixel through the BVH, rows in parallel.
 //!
-//! Primary rays use the f32 display query [`Bvh::first_hit_f32`] (no f64 verification):
-//! about a third cheaper per ray than the exact [`Bvh::closest_hit`], and it may differ from
+//! Primary rays use the f32 display query [`World::first_hit_f32`] (no f64 verification):
+//! about a third cheaper per ray than the exact [`World::closest_hit`], and it may differ from
 //! it only within rounding of an edge, where either neighbour is a fair picture.
 //!
 //! Each pixel depends only on the view, the scene and its own coordinates, so the result is
@@ -14,25 +14,19 @@ use rayon::prelude::*;
 
 use super::view::Lens;
 use super::{AMBIENT, Framebuffer, Grid, NO_TRIANGLE, View};
-use crate::scene::{Bvh, Scene, TriangleMask};
+use crate::scene::{Scene, TriangleMask, World};
 
 /// Renders the scene: per pixel the triangle seen, its distance, its shade and the grid's
-/// coverage in front of it. `bvh` must have been built from `scene` (as for
-/// [`Bvh::closest_hit`]). Any size (0×0 included), camera and scene is fine; a size beyond
-/// [`super::MAX_PIXELS`] gives an empty 0×0 framebuffer.
-pub fn render_scene(scene: &Scene, bvh: &Bvh, view: &View, grid: Option<&Grid>) -> Framebuffer {
-    render_scene_masked(scene, bvh, view, grid, None)
-}
-
-/// [`render_scene`] without the triangles in `hidden` (the hidden nodes): they are neither
-/// drawn nor hide what lies behind them.
-pub fn render_scene_masked(
-    scene: &Scene,
-    bvh: &Bvh,
+/// coverage in front of it, without the triangles in `hidden` (the hidden nodes: neither
+/// drawn nor hiding what lies behind them). Any size (0×0 included), camera and scene is
+/// fine; a size beyond [`super::MAX_PIXELS`] gives an empty 0×0 framebuffer.
+pub fn render_scene(
+    world: &World,
     view: &View,
     grid: Option<&Grid>,
     hidden: Option<&TriangleMask>,
 ) -> Framebuffer {
+    let scene = world.scene();
     let mut fb = Framebuffer::empty(view.width, view.height);
     let w = fb.width;
     if w == 0 || fb.height == 0 {
@@ -52,7 +46,7 @@ pub fn render_scene_masked(
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
                 let (origin, dir) = lens.pixel_ray(px, py);
                 let mut far = f64::INFINITY;
-                if let Some((id, s)) = primary_hit(bvh, origin, dir, hidden)
+                if let Some((id, s)) = primary_hit(world, origin, dir, hidden)
                     && let Ok(id32) = u32::try_from(id)
                     && id32 != NO_TRIANGLE
                 {
@@ -71,9 +65,14 @@ pub fn render_scene_masked(
 
 /// The first triangle not in `hidden` along `origin + s·dir` (`dir` a unit vector) and its
 /// distance `s ≥ 0`.
-fn primary_hit(bvh: &Bvh, origin: DVec3, dir: DVec3, hidden: Option<&TriangleMask>) -> Option<(usize, f64)> {
+fn primary_hit(
+    world: &World,
+    origin: DVec3,
+    dir: DVec3,
+    hidden: Option<&TriangleMask>,
+) -> Option<(usize, f64)> {
     // `dir` is a unit vector, so the parameter is a distance.
-    bvh.first_hit_f32_masked(origin, dir, hidden).map(|(id, s)| (id, s.max(0.0)))
+    world.first_hit_f32(origin, dir, hidden).map(|(id, s)| (id, s.max(0.0)))
 }
 
 /// Two-sided Lambert shade of triangle `id` seen along the unit direction `dir`, over the

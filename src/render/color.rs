@@ -66,21 +66,64 @@ pub const AXIS_Y: Rgb = Rgb(120, 185, 120);
 /// Gizmo Z: a light blue, brighter and paler than the triangles' blue.
 pub const AXIS_Z: Rgb = Rgb(130, 160, 255);
 
-/// Colour depth of the terminal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+/// Colour depth of the terminal. Its names (`truecolor`, `256`, `16`, `mono`, with the
+/// aliases `24bit`, `true`, `none`) are the same for `--color` and `:color`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
 pub enum ColorMode {
     /// 24-bit colour.
     #[default]
+    #[value(name = "truecolor", alias = "24bit", alias = "true")]
     TrueColor,
     /// The xterm 256-colour palette.
+    #[value(name = "256")]
     Ansi256,
     /// The 16 named ANSI colours.
+    #[value(name = "16")]
     Ansi16,
-    /// No colour: fg and bg are [`Color::Reset`]; characters carry the picture.
+    /// No colour: characters carry the picture.
+    #[value(name = "mono", alias = "none", alias = "monochrome")]
     Mono,
 }
 
+impl std::str::FromStr for ColorMode {
+    type Err = String;
+
+    /// `truecolor`, `256`, `16` or `mono` (and the aliases), in any case.
+    fn from_str(s: &str) -> Result<ColorMode, String> {
+        <ColorMode as clap::ValueEnum>::from_str(s, true)
+            .map_err(|_| format!("'{s}': expected truecolor, 256, 16 or mono"))
+    }
+}
+
+impl std::fmt::Display for ColorMode {
+    /// The canonical name (`truecolor`, `256`, `16`, `mono`), as a snapshot header keeps it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = clap::ValueEnum::to_possible_value(self).expect("no variant is skipped");
+        f.write_str(v.get_name())
+    }
+}
+
 impl ColorMode {
+    /// The name for people: "true colour", "256 colours", "16 colours", "monochrome".
+    pub fn label(self) -> &'static str {
+        match self {
+            ColorMode::TrueColor => "true colour",
+            ColorMode::Ansi256 => "256 colours",
+            ColorMode::Ansi16 => "16 colours",
+            ColorMode::Mono => "monochrome",
+        }
+    }
+
+    /// The next depth down (true colour → 256 → 16 → mono → true colour), as `M` cycles.
+    pub fn next(self) -> ColorMode {
+        match self {
+            ColorMode::TrueColor => ColorMode::Ansi256,
+            ColorMode::Ansi256 => ColorMode::Ansi16,
+            ColorMode::Ansi16 => ColorMode::Mono,
+            ColorMode::Mono => ColorMode::TrueColor,
+        }
+    }
+
     /// From the environment: `no_color` (NO_COLOR set and non-empty) → Mono;
     /// `COLORTERM` = `truecolor` or `24bit` → TrueColor; `TERM` containing `256color` →
     /// Ansi256; `TERM` = `dumb` → Mono; otherwise Ansi16.

@@ -30,7 +30,7 @@ mod view;
 #[cfg(test)]
 mod tests;
 
-pub use cast::{render_scene, render_scene_masked};
+pub use cast::render_scene;
 pub use color::{ColorMode, Rgb};
 pub use encode::{encode, encode_pixel_grid, mark_rgb};
 pub use overlay::{draw_overlay, reach_past};
@@ -48,11 +48,13 @@ pub const NO_TRIANGLE: u32 = u32::MAX;
 /// empty 0×0 framebuffer instead of exhausting memory.
 pub const MAX_PIXELS: usize = 1 << 26;
 
-/// How cells are built from pixels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+/// How cells are built from pixels. Its names (`halfblock`, `braille`, `ascii`, with the
+/// aliases `half-block`, `half`) are the same for every option and `:mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
 pub enum CellMode {
     /// `'▀'` with fg = top pixel, bg = bottom pixel: 1×2 pixels per cell.
     #[default]
+    #[value(name = "halfblock", alias = "half-block", alias = "half")]
     HalfBlock,
     /// Braille dots: 2×4 pixels per cell, one fg colour per cell.
     Braille,
@@ -60,7 +62,43 @@ pub enum CellMode {
     Ascii,
 }
 
+impl std::str::FromStr for CellMode {
+    type Err = String;
+
+    /// `halfblock`, `braille` or `ascii` (and the aliases), in any case.
+    fn from_str(s: &str) -> Result<CellMode, String> {
+        <CellMode as clap::ValueEnum>::from_str(s, true)
+            .map_err(|_| format!("'{s}': expected halfblock, braille or ascii"))
+    }
+}
+
+impl std::fmt::Display for CellMode {
+    /// The canonical name.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = clap::ValueEnum::to_possible_value(self).expect("no variant is skipped");
+        f.write_str(v.get_name())
+    }
+}
+
 impl CellMode {
+    /// The name for people: "half-block", "braille", "ASCII".
+    pub fn label(self) -> &'static str {
+        match self {
+            CellMode::HalfBlock => "half-block",
+            CellMode::Braille => "braille",
+            CellMode::Ascii => "ASCII",
+        }
+    }
+
+    /// The next mode (half-block → braille → ASCII → half-block), as `m` cycles.
+    pub fn next(self) -> CellMode {
+        match self {
+            CellMode::HalfBlock => CellMode::Braille,
+            CellMode::Braille => CellMode::Ascii,
+            CellMode::Ascii => CellMode::HalfBlock,
+        }
+    }
+
     /// Pixels per cell as (columns, rows): (1, 2), (2, 4) or (1, 1).
     pub fn pixels_per_cell(self) -> (usize, usize) {
         match self {

@@ -7,18 +7,14 @@ use super::*;
 use crate::generate::{self, GenKind};
 use crate::geom::camera::Projection;
 use crate::geom::{Camera, Ray};
-use crate::scene::{self, Bounds, Bvh, PrimitiveInstance, Scene};
+use crate::scene::{self, Bounds, PrimitiveInstance, Scene, World};
 
-/// SplitMix64: the same sequence on every machine.
-struct Rng(u64);
+/// The crate's SplitMix64, with the draws these tests use.
+struct Rng(crate::rng::SplitMix64);
 
 impl Rng {
     fn f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
 
     fn signed(&mut self) -> DVec3 {
@@ -35,10 +31,9 @@ fn assignment_view(width: usize, height: usize) -> View {
     }
 }
 
-fn assignment() -> (Scene, Bvh) {
+fn assignment() -> World {
     let s = scene::load("@assignment", &Default::default()).expect("built-in scene");
-    let bvh = Bvh::build(&s);
-    (s, bvh)
+    World::new(s)
 }
 
 /// A scene straight from vertex and index arrays (one primitive, no file).
@@ -88,7 +83,7 @@ fn count(ov: &Overlay, f: impl Fn(Mark) -> bool) -> usize {
 
 #[test]
 fn project_and_pixel_ray_are_inverse() {
-    let mut rng = Rng(7);
+    let mut rng = Rng(crate::rng::SplitMix64::new(7));
     let cameras = [
         Camera::perspective(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, 60.0),
         Camera::perspective(DVec3::new(3.0, -2.0, 1.5), DVec3::new(0.5, 0.2, -0.3), 35.0),
@@ -144,9 +139,9 @@ fn pixel_ray_agrees_with_the_camera() {
 
 #[test]
 fn assignment_scene_centre_hits_corner_misses() {
-    let (s, bvh) = assignment();
+    let w = assignment();
     let view = assignment_view(40, 20);
-    let fb = render_scene(&s, &bvh, &view, None);
+    let fb = render_scene(&w, &view, None, None);
     assert_eq!((fb.width, fb.height, fb.tri.len()), (40, 20, 800));
     let centre = 10 * 40 + 20;
     assert_eq!(fb.tri[centre], 0, "centre pixel should see triangle 0");
@@ -166,14 +161,15 @@ fn faces_on_the_bounding_box_are_seen_from_the_front() {
     let m = &g.meshes[0];
     let vertices = m.positions.iter().map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)).collect();
     let s = scene_from(vertices, m.indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect());
-    let bvh = Bvh::build(&s);
+    let w = World::new(s);
+    let s = w.scene();
     let view = View {
         camera: Camera::perspective(DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 40.0),
         width: 30,
         height: 30,
         pixel_aspect: 1.0,
     };
-    let fb = render_scene(&s, &bvh, &view, None);
+    let fb = render_scene(&w, &view, None, None);
     let centre = 15 * 30 + 15;
     let front = s.triangle(fb.tri[centre] as usize);
     assert!(front.a.z == 0.5 && front.b.z == 0.5 && front.c.z == 0.5, "centre sees {front:?}");
@@ -183,9 +179,9 @@ fn faces_on_the_bounding_box_are_seen_from_the_front() {
 
 #[test]
 fn grid_lines_cover_only_lines_in_front_of_the_surface() {
-    let (s, bvh) = assignment();
+    let w = assignment();
     let view = assignment_view(160, 80);
-    let fb = render_scene(&s, &bvh, &view, Some(&Grid::assignment()));
+    let fb = render_scene(&w, &view, Some(&Grid::assignment()), None);
     let at = |p: DVec3| {
         let (x, y, _) = view.project(p).expect("in view");
         fb.grid[y as usize * fb.width + x as usize]
@@ -200,13 +196,13 @@ fn grid_lines_cover_only_lines_in_front_of_the_surface() {
 
 #[test]
 fn overlay_ray_partly_hidden_with_arrow_and_hit_point() {
-    let (s, bvh) = assignment();
+    let w = assignment();
     let view = assignment_view(160, 80);
-    let fb = render_scene(&s, &bvh, &view, None);
+    let fb = render_scene(&w, &view, None, None);
     // From beside and behind the triangle up to its centre (0,0,1), from behind: the part
     // whose image overlaps the triangle is hidden by it.
     let ray = Ray::new(DVec3::new(4.0, 0.0, -2.0), DVec3::new(-4.0, 0.0, 3.0)).expect("ray");
-    let hit = bvh.closest_hit(&s, &ray, Default::default()).expect("the ray hits the triangle");
+    let hit = w.closest_hit(&ray, Default::default(), None).expect("the ray hits the triangle");
     assert_eq!(hit.triangle, 0);
     let p = ray.at(hit.t);
     assert!((p - DVec3::new(0.0, 0.0, 1.0)).length() < 1e-12, "{p}");
@@ -247,9 +243,10 @@ fn overlay_ray_partly_hidden_with_arrow_and_hit_point() {
 
 #[test]
 fn focus_edges_emphasis_and_gizmo() {
-    let (s, bvh) = assignment();
+    let w = assignment();
+    let s = w.scene();
     let view = assignment_view(120, 60);
-    let fb = render_scene(&s, &bvh, &view, None);
+    let fb = render_scene(&w, &view, None, None);
     let tri = s.triangle(0);
     let input = OverlayInput {
         ray: None,
@@ -296,12 +293,13 @@ fn focus_edges_emphasis_and_gizmo() {
 #[test]
 fn rendering_is_deterministic_across_runs_and_threads() {
     let s = icosphere(4);
-    let bvh = Bvh::build(&s);
+    let w = World::new(s);
+    let s = w.scene();
     let cam = Camera::perspective(DVec3::new(1.2, 1.5, 2.5), DVec3::ZERO, 50.0);
     let view = View { camera: cam, width: 97, height: 61, pixel_aspect: 1.0 };
     let grid = Grid { axis: 1, offset: -1.0, center: DVec3::ZERO, spacing: 0.25, half_count: 12 };
     let ray = Ray::new(DVec3::new(2.0, 0.3, 0.4), DVec3::new(-1.0, 0.05, -0.1)).expect("ray");
-    let hit = bvh.closest_hit(&s, &ray, Default::default());
+    let hit = w.closest_hit(&ray, Default::default(), None);
     let input = OverlayInput {
         ray: Some(ray),
         ray_length: reach_past(s.bounds, &ray),
@@ -313,7 +311,7 @@ fn rendering_is_deterministic_across_runs_and_threads() {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
         pool.install(|| {
-            let fb = render_scene(&s, &bvh, &view, Some(&grid));
+            let fb = render_scene(&w, &view, Some(&grid), None);
             let ov = draw_overlay(&fb, &view, &input);
             let cells: Vec<CellGrid> = [CellMode::HalfBlock, CellMode::Braille, CellMode::Ascii]
                 .into_iter()
@@ -346,9 +344,10 @@ fn rendering_is_deterministic_across_runs_and_threads() {
 
 #[test]
 fn degenerate_inputs_do_not_panic() {
-    let (s, bvh) = assignment();
+    let world = assignment();
+    let s = world.scene();
     let empty = scene_from(Vec::new(), Vec::new());
-    let empty_bvh = Bvh::build(&empty);
+    let empty = World::new(empty);
     let tri = s.triangle(0);
     let cameras = [
         Camera::perspective(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, 60.0),
@@ -370,9 +369,10 @@ fn degenerate_inputs_do_not_panic() {
     let sizes = [(0, 0), (0, 7), (5, 0), (1, 1), (2, 3), (17, 9)];
     for cam in cameras {
         for (w, h) in sizes {
-            for (scene, bvh) in [(&s, &bvh), (&empty, &empty_bvh)] {
+            for world in [&world, &empty] {
+                let scene = world.scene();
                 let view = View { camera: cam, width: w, height: h, pixel_aspect: 2.0 };
-                let fb = render_scene(scene, bvh, &view, Some(&Grid::assignment()));
+                let fb = render_scene(world, &view, Some(&Grid::assignment()), None);
                 assert_eq!(fb.tri.len(), w * h);
                 for ray in rays.iter().flatten() {
                     let input = OverlayInput {
@@ -400,8 +400,8 @@ fn degenerate_inputs_do_not_panic() {
     }
     // A size too large to allocate renders nothing; a mismatched overlay is ignored.
     let huge = View { camera: cameras[0], width: usize::MAX, height: 3, pixel_aspect: 1.0 };
-    assert_eq!(render_scene(&s, &bvh, &huge, None).tri.len(), 0);
-    let fb = render_scene(&s, &bvh, &assignment_view(4, 4), None);
+    assert_eq!(render_scene(&world, &huge, None, None).tri.len(), 0);
+    let fb = render_scene(&world, &assignment_view(4, 4), None, None);
     let stale = Overlay { width: 9, height: 9, marks: vec![Mark::HitPoint; 81] };
     let pal = Palette { hit: None, focus: None, color: ColorMode::Mono, mode: CellMode::Ascii };
     assert!(encode(&fb, &stale, &pal).cells.iter().all(|c| c.ch != 'X'));
@@ -431,7 +431,7 @@ fn hidden_triangles_are_not_drawn() {
     };
     let vertices: Vec<DVec3> = square(1.0).into_iter().chain(square(0.0)).collect();
     let s = scene_from(vertices, vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]]);
-    let bvh = Bvh::build(&s);
+    let w = World::new(s);
     let view = View {
         camera: Camera::perspective(DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, 30.0),
         width: 20,
@@ -444,13 +444,13 @@ fn hidden_triangles_are_not_drawn() {
         ids.dedup();
         ids
     };
-    let all = render_scene(&s, &bvh, &view, None);
+    let all = render_scene(&w, &view, None, None);
     assert_eq!(seen(&all), vec![0, 1]);
     let mut front = scene::TriangleMask::new(4);
     front.insert_range(0..2);
-    let behind = render_scene_masked(&s, &bvh, &view, None, Some(&front));
+    let behind = render_scene(&w, &view, None, Some(&front));
     assert_eq!(seen(&behind), vec![2, 3], "hiding the front square shows the back one");
     let centre = 10 * 20 + 10;
     assert!(behind.depth[centre] > all.depth[centre], "the back square is farther");
-    assert_eq!(render_scene_masked(&s, &bvh, &view, None, None), all, "no mask is the plain render");
+    assert_eq!(render_scene(&w, &view, None, None), all, "no mask is the plain render");
 }

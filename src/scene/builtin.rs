@@ -20,6 +20,12 @@ pub fn lookup(name: &str) -> Option<&'static [u8]> {
     }
 }
 
+/// Whether a scene named `name` is the built-in assignment scene (which starts with the
+/// assignment's camera, ray, grid and animation).
+pub fn is_assignment(name: &str) -> bool {
+    name == "@assignment"
+}
+
 /// The assignment's starting ray origin r.
 pub const ASSIGNMENT_ORIGIN: DVec3 = DVec3::new(0.0, -3.0, 2.0);
 /// The assignment's starting ray direction d (not normalised).

@@ -17,6 +17,7 @@ use gltf::json::validation::Checked;
 use gltf::json::{self, Root};
 use rayon::prelude::*;
 
+use super::Progress;
 use super::accessor::{self, Views};
 use super::budget::{self, Work};
 use super::source::{self, Asset, BufferData, Origin, UriPolicy};
@@ -44,9 +45,15 @@ pub struct LoadOptions {
 
 /// Loads a scene by name: a built-in (`@assignment`) or a path.
 pub fn load(name: &str, opts: &LoadOptions) -> Result<Scene> {
+    load_with(name, opts, &Progress::new())
+}
+
+/// [`load`], reporting to `progress` and stopping with `Error::Cancelled` once it is
+/// cancelled.
+pub fn load_with(name: &str, opts: &LoadOptions, progress: &Progress) -> Result<Scene> {
     if let Some(builtin) = super::builtin::lookup(name) {
         let origin = Origin { name: name.to_string(), dir: None };
-        return load_bytes(origin, builtin.to_vec(), opts);
+        return load_bytes_with(origin, builtin.to_vec(), opts, progress);
     }
     if name.starts_with('@') {
         return Err(Error::load(
@@ -54,11 +61,15 @@ pub fn load(name: &str, opts: &LoadOptions) -> Result<Scene> {
             format!("no built-in scene of that name (built-ins: {})", super::builtin::NAMES.join(", ")),
         ));
     }
-    load_path(Path::new(name), opts)
+    load_path_with(Path::new(name), opts, progress)
 }
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<Scene> {
+    load_path_with(path, opts, &Progress::new())
+}
+
+fn load_path_with(path: &Path, opts: &LoadOptions, progress: &Progress) -> Result<Scene> {
     let shown = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| Error::load(&shown, format!("cannot open: {e}")))?;
     if meta.is_dir() {
@@ -68,19 +79,35 @@ pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<Scene> {
         // A FIFO would block the load, a device (/dev/zero) never end it.
         return Err(Error::load(&shown, "is not a regular file (a device, FIFO or socket): refused"));
     }
+    progress.phase("reading the file");
     let bytes = crate::fsx::read_whole(path).map_err(|e| Error::load(&shown, format!("cannot read: {e}")))?;
     let dir = path
         .parent()
         .map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p })
         .map(Path::to_path_buf);
-    load_bytes(Origin { name: shown, dir }, bytes, opts)
+    load_bytes_with(Origin { name: shown, dir }, bytes, opts, progress)
 }
 
 /// Loads from bytes already in memory.
 pub fn load_bytes(origin: Origin, bytes: Vec<u8>, opts: &LoadOptions) -> Result<Scene> {
+    load_bytes_with(origin, bytes, opts, &Progress::new())
+}
+
+fn load_bytes_with(origin: Origin, bytes: Vec<u8>, opts: &LoadOptions, progress: &Progress) -> Result<Scene> {
     let name = origin.name.clone();
+    progress.check().map_err(|_| Error::Cancelled)?;
     let asset = Asset::from_bytes(origin, bytes).map_err(|m| Error::load(&name, m))?;
-    build(&asset, opts).map_err(|m| Error::load(&name, m))
+    build(&asset, opts, progress)
+        .map_err(|m| if m == CANCELLED { Error::Cancelled } else { Error::load(&name, m) })
+}
+
+/// What a cancelled check turns into inside the loader, whose errors are messages (mapped to
+/// `Error::Cancelled` at its edge). It cannot be a message about a file: it starts with NUL.
+const CANCELLED: &str = "\u{0}cancelled";
+
+/// [`Progress::check`] as the loader's error.
+fn go_on(progress: &Progress) -> std::result::Result<(), String> {
+    progress.check().map_err(|_| CANCELLED.to_string())
 }
 
 /// Extensions that do not change geometry: safe to ignore even when required.
@@ -207,8 +234,10 @@ impl Warnings {
     }
 }
 
-fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String> {
+fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result::Result<Scene, String> {
+    progress.phase("reading the glTF JSON");
     let mut root = parse_root(asset)?;
+    go_on(progress)?;
     let version = root.asset.version.trim();
     if !version.starts_with("2.") && version != "2" {
         return Err(format!("asset.version is '{version}': trisect reads glTF 2.0 files"));
@@ -414,6 +443,8 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
         instances.iter().any(|i| prim_plans[i.mesh].iter().any(|p| i.active_weights(p).is_some()));
 
     // Load what the plans need, and only that.
+    go_on(progress)?;
+    progress.phase("reading the buffers");
     let needed_accessors = needed_accessors(&root, &instances, &prim_plans);
     let (needed_views, needed_buffers) = needed_views_and_buffers(&root, &needed_accessors)?;
     let policy = UriPolicy { allow_outside: opts.allow_outside_uris };
@@ -437,7 +468,9 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
             .sum::<u64>();
     let work = Work { decoded: decoded_views(&root, &needed_views), ..work };
     budget::check(&work, data, limits, &biggest, budget::available_memory())?;
+    go_on(progress)?;
     let views = Views::resolve(&root, &buffers, &needed_views)?;
+    go_on(progress)?;
 
     // The exact counts: every count used here has been checked against its data. Every
     // instance gets its own world vertices, so they are counted per instance too.
@@ -476,7 +509,10 @@ fn build(asset: &Asset, opts: &LoadOptions) -> std::result::Result<Scene, String
     let mut node_tris = vec![0usize; nodes.len()];
     let mut scratch = Vec::new();
     let mut warned_leftover = std::collections::HashSet::new();
+    progress.phase("reading the geometry");
     for inst in &instances {
+        go_on(progress)?;
+        progress.fraction(triangles.len() as f64 / planned.max(1) as f64);
         for pp in &prim_plans[inst.mesh] {
             let plan = inst.plan(pp, &nodes);
             let here = format!("meshes[{}].primitives[{}]", plan.mesh, plan.primitive);

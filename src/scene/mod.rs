@@ -11,16 +11,19 @@ pub mod builtin;
 pub mod bvh;
 mod load;
 pub mod mask;
-pub mod pages;
-pub mod ploc;
+pub mod memory;
+pub mod progress;
+
 pub mod source;
 pub mod tree;
-mod wide;
+mod world;
 
-pub use bvh::{Bvh, Hit};
-pub use load::{LoadOptions, load, load_bytes, load_path};
+pub use bvh::Hit;
+pub use load::{LoadOptions, load, load_bytes, load_path, load_with};
 pub use mask::TriangleMask;
+pub use progress::{Cancelled, Progress};
 pub use tree::{CameraPose, NodeTree, camera_pose};
+pub use world::{Timings, World, open};
 
 use glam::{DMat4, DVec3};
 

@@ -122,11 +122,14 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
         spans.push(Span::styled(format!("  {hidden} hidden"), th.key));
     }
     if let Some(h) = app.nav.through_hidden {
-        spans.push(Span::styled(format!(", ray through node {}", app.scene.origin(h.triangle).node), th.bad));
+        spans.push(Span::styled(
+            format!(", ray through node {}", app.world.scene().origin(h.triangle).node),
+            th.bad,
+        ));
     }
     match app.hit {
         Some(h) => {
-            let o = app.scene.origin(h.triangle);
+            let o = app.world.scene().origin(h.triangle);
             spans.push(Span::raw(format!(
                 "  tri {} ({}/{}/{}/{} {})",
                 h.triangle,
@@ -134,7 +137,7 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
                 o.mesh,
                 o.primitive,
                 o.local,
-                app.scene.node_label(o.node)
+                app.world.scene().node_label(o.node)
             )));
         }
         None => spans.push(Span::raw("  no hit")),
@@ -142,7 +145,7 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
     if let Some(g) = app.gltf_view {
         spans.push(Span::styled(format!("  camera {}", g.camera), th.key));
     }
-    spans.push(Span::raw(format!("  {} tris", app.scene.len())));
+    spans.push(Span::raw(format!("  {} tris", app.world.scene().len())));
     if app.rules.assignment {
         spans.push(Span::styled("  assignment rules", th.key));
     }

@@ -46,7 +46,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         out.extend(banner(false).iter().map(|r| Line::from(Span::styled(r.to_string(), th.bad))));
         return out;
     };
-    let o = app.scene.origin(focus);
+    let o = app.world.scene().origin(focus);
     let pinned = matches!(app.focus_mode, crate::app::Focus::Pinned(_));
     let title = format!(
         "Triangle {focus}{}",
@@ -59,7 +59,8 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         }
     );
     out.push(Line::from(Span::styled(title, th.heading)));
-    let node_name = app.scene.document.nodes.get(o.node).and_then(|n| n.name.clone()).unwrap_or_default();
+    let node_name =
+        app.world.scene().document.nodes.get(o.node).and_then(|n| n.name.clone()).unwrap_or_default();
     if compact {
         out.push(Line::from(dim(format!(
             "node {} · mesh {} · prim {} · #{}",
@@ -67,7 +68,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         ))));
     } else {
         let mesh_name =
-            app.scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone()).unwrap_or_default();
+            app.world.scene().document.meshes.get(o.mesh).and_then(|m| m.name.clone()).unwrap_or_default();
         out.push(Line::from(dim(format!(
             "node {} {} · mesh {} {}",
             o.node,
@@ -80,7 +81,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
             o.primitive, o.local
         ))));
     }
-    let tri = app.scene.triangle(focus);
+    let tri = app.world.scene().triangle(focus);
     for (n, p) in [("a", tri.a), ("b", tri.b), ("c", tri.c)] {
         out.push(Line::from(vec![Span::styled(format!("{n} "), th.key), text(v3(p))]));
     }

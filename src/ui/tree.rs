@@ -55,7 +55,7 @@ fn fit(s: &str, w: usize) -> String {
 pub fn lines(app: &App, th: &Theme, width: u16, height: usize) -> Vec<Line<'static>> {
     let width = width as usize;
     let nav = &app.nav;
-    let d = &app.scene.document;
+    let d = &app.world.scene().document;
     let mut out: Vec<Line<'static>> = Vec::new();
     let heading = match d.scene {
         Some(s) => format!(
@@ -70,7 +70,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, height: usize) -> Vec<Line<'stat
     let mut counts = format!(
         "{} · {}",
         plural(nav.tree.order.len(), "node", "nodes"),
-        plural(app.scene.len(), "triangle", "triangles")
+        plural(app.world.scene().len(), "triangle", "triangles")
     );
     if !d.cameras.is_empty() {
         counts.push_str(&format!(" · {}", plural(d.cameras.len(), "camera", "cameras")));
@@ -78,7 +78,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, height: usize) -> Vec<Line<'stat
     out.push(Line::from(Span::styled(counts, th.dim)));
     let hidden = nav.hidden_count();
     let state = if let Some(h) = nav.through_hidden {
-        let n = app.scene.origin(h.triangle).node;
+        let n = app.world.scene().origin(h.triangle).node;
         Span::styled(format!("ray through hidden node {n}{}", quoted(d.nodes[n].name.as_deref())), th.bad)
     } else if hidden > 0 {
         Span::styled(format!("{hidden} hidden: not hit by the ray, not drawn"), th.key)
@@ -116,7 +116,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, height: usize) -> Vec<Line<'stat
 /// the mesh, primitive and triangle columns.
 fn row(app: &App, th: &Theme, n: usize, left_w: usize) -> Line<'static> {
     let nav = &app.nav;
-    let d = &app.scene.document;
+    let d = &app.world.scene().document;
     let node = &d.nodes[n];
     let selected = nav.selected == Some(n);
     let hit = nav.hit_node == Some(n);
@@ -135,7 +135,7 @@ fn row(app: &App, th: &Theme, n: usize, left_w: usize) -> Line<'static> {
         (true, false) => '▸',
     };
     let indent = " ".repeat(nav.tree.depth[n].min(MAX_INDENT));
-    let name = app.scene.node_label(n);
+    let name = app.world.scene().node_label(n);
     let left = format!("{sel}{mark}{indent}{fold} {n} {name}");
     let mesh = match (node.mesh, node.camera) {
         (Some(m), _) => m.to_string(),
@@ -168,7 +168,7 @@ fn row(app: &App, th: &Theme, n: usize, left_w: usize) -> Line<'static> {
 /// The selected node in detail: place in the tree, mesh or camera, world transform.
 fn details_lines(app: &App, th: &Theme) -> Vec<Line<'static>> {
     let nav = &app.nav;
-    let d = &app.scene.document;
+    let d = &app.world.scene().document;
     let mut out = Vec::with_capacity(nav::DETAIL_LINES);
     let Some(n) = nav.selected else {
         out.push(Line::from(Span::styled("── no node selected".to_string(), th.heading)));

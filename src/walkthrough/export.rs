@@ -6,7 +6,6 @@ use std::path::Path;
 
 use super::text::{NumFmt, tex_num};
 use super::{Block, Mark, Page, build, text};
-use crate::app::App;
 use crate::fmt::vec_short;
 use crate::report::CastReport;
 use crate::scene::Scene;
@@ -358,21 +357,21 @@ fn tex_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
     }
 }
 
-/// `:export FILE` — writes the current walkthrough (`.md` or `.tex`) with the numbers as the
-/// walkthrough shows them, atomically; refuses to overwrite unless `force` (`:export! FILE`).
+/// `:export FILE` — writes the walkthrough of `report` (`.md` or `.tex`) with the numbers as
+/// `fmt` shows them, atomically; refuses to overwrite unless `force` (`:export! FILE`).
 /// Returns a message for the status line.
-pub fn export_to_file(app: &App, path: &str, force: bool) -> Result<String, String> {
+pub fn export_to_file(
+    scene: &Scene,
+    report: &CastReport,
+    fmt: NumFmt,
+    path: &str,
+    force: bool,
+) -> Result<String, String> {
     let p = Path::new(path);
     let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let report = app.report();
-    let fmt = app
-        .walkthrough
-        .as_ref()
-        .map(|w| NumFmt { exact: w.exact, decimals: w.precision })
-        .unwrap_or_default();
     let text = match ext.as_deref() {
-        Some("md" | "markdown") => markdown(&app.scene, &report, fmt),
-        Some("tex" | "latex") => latex(&app.scene, &report, fmt),
+        Some("md" | "markdown") => markdown(scene, report, fmt),
+        Some("tex" | "latex") => latex(scene, report, fmt),
         _ => return Err(format!(":export {path}: the name must end in .md or .tex")),
     };
     crate::fsx::write_atomic(p, text.as_bytes(), force).map_err(|e| format!(":export {path}: {e}"))?;

@@ -13,10 +13,11 @@ use ratatui::backend::TestBackend;
 use trisect::app::action::Action;
 use trisect::app::{App, AppOptions, update};
 use trisect::generate::{self, Container, GenKind};
+use trisect::geom::Rules;
 use trisect::geom::{Ray, system};
 use trisect::render::{self, CellMode, ColorMode, View};
-use trisect::scene::bvh::{BuildQuality, Rules};
-use trisect::scene::{self, Bvh, Scene};
+use trisect::scene::bvh::BuildQuality;
+use trisect::scene::{self, Scene, World};
 
 fn main() {
     divan::main();
@@ -42,13 +43,13 @@ fn ico_path() -> &'static PathBuf {
     })
 }
 
-fn ico() -> &'static (Scene, Bvh) {
-    static S: OnceLock<(Scene, Bvh)> = OnceLock::new();
-    S.get_or_init(|| {
-        let s = scene::load_path(ico_path(), &Default::default()).expect("load");
-        let b = Bvh::build(&s);
-        (s, b)
-    })
+fn ico() -> &'static World {
+    static S: OnceLock<World> = OnceLock::new();
+    S.get_or_init(|| World::new(ico_scene()))
+}
+
+fn ico_scene() -> Scene {
+    scene::load_path(ico_path(), &Default::default()).expect("load")
 }
 
 /// Incoherent rays as the peers make them: origins on a sphere around the bounds, aimed at
@@ -88,8 +89,9 @@ fn load_glb() -> usize {
 }
 
 #[divan::bench(sample_count = 5)]
-fn bvh_build() -> usize {
-    Bvh::build(&ico().0).heap_bytes()
+fn bvh_build(bencher: divan::Bencher) {
+    let s = ico().scene();
+    bencher.with_inputs(|| s.clone()).bench_local_values(|s| World::new(s).bvh_bytes());
 }
 
 const QUALITIES: [BuildQuality; 4] =
@@ -97,53 +99,52 @@ const QUALITIES: [BuildQuality; 4] =
 
 /// Each preset's build time…
 #[divan::bench(sample_count = 3, args = QUALITIES)]
-fn bvh_build_preset(q: BuildQuality) -> usize {
-    Bvh::build_with(&ico().0, q).heap_bytes()
+fn bvh_build_preset(bencher: divan::Bencher, q: BuildQuality) {
+    let s = ico().scene();
+    bencher.with_inputs(|| s.clone()).bench_local_values(|s| World::with_quality(s, q).bvh_bytes());
 }
 
 /// …and what it buys in casting (100k incoherent rays).
 #[divan::bench(sample_count = 3, args = QUALITIES)]
 fn cast_100k_with_preset(bencher: divan::Bencher, q: BuildQuality) {
-    let s = &ico().0;
-    let b = Bvh::build_with(s, q);
+    let w = World::with_quality(ico().scene().clone(), q);
     let rs = rays(100_000);
-    bencher.bench_local(|| b.cast_many(s, &rs, Rules::default()).iter().flatten().count());
+    bencher.bench_local(|| w.cast_many(&rs, Rules::default()).iter().flatten().count());
 }
 
 #[divan::bench]
 fn closest_hit_single(bencher: divan::Bencher) {
-    let (s, b) = ico();
+    let w = ico();
     let rs = rays(4096);
     let mut i = 0;
     bencher.bench_local(|| {
         i = (i + 1) % rs.len();
-        b.closest_hit(s, &rs[i], Rules::default())
+        w.closest_hit(&rs[i], Rules::default(), None)
     });
 }
 
 #[divan::bench(sample_count = 5)]
 fn cast_100k_incoherent(bencher: divan::Bencher) {
-    let (s, b) = ico();
+    let w = ico();
     let rs = rays(100_000);
-    bencher.bench_local(|| b.cast_many(s, &rs, Rules::default()).iter().flatten().count());
+    bencher.bench_local(|| w.cast_many(&rs, Rules::default()).iter().flatten().count());
 }
 
 /// One core, 100k incoherent rays one after another: the portable node test (`false`)
 /// against the AVX2 one (`true`; the same as `false` on a CPU without AVX2).
 #[divan::bench(sample_count = 5, args = [false, true])]
 fn cast_100k_one_core_wide(bencher: divan::Bencher, wide: bool) {
-    let s = &ico().0;
-    let mut b = Bvh::build(s);
-    b.set_wide(wide);
+    let mut w = World::new(ico().scene().clone());
+    w.set_wide(wide);
     let rs = rays(100_000);
-    bencher.bench_local(|| rs.iter().filter(|r| b.closest_hit(s, r, Rules::default()).is_some()).count());
+    bencher.bench_local(|| rs.iter().filter(|r| w.closest_hit(r, Rules::default(), None).is_some()).count());
 }
 
 /// The assignment's method: solve every triangle's 3×3 system for one ray (on a copy of the
 /// first 81,920 triangles, as the peers' numpy baseline does).
 #[divan::bench(sample_count = 5)]
 fn every_triangle_system_82k(bencher: divan::Bencher) {
-    let (s, _) = ico();
+    let s = ico().scene();
     let r = rays(1)[0];
     bencher
         .bench_local(|| (0..81_920).filter(|&i| system::solve_quiet(&s.triangle(i), &r).hit(false)).count());
@@ -157,14 +158,14 @@ fn view_200x60(s: &Scene) -> View {
 
 #[divan::bench(sample_count = 20)]
 fn render_frame_200x60() -> usize {
-    let (s, b) = ico();
-    render::render_scene(s, b, &view_200x60(s), None).tri.len()
+    let w = ico();
+    render::render_scene(w, &view_200x60(w.scene()), None, None).tri.len()
 }
 
 fn app_200x60() -> App {
-    let mut s = scene::load_path(ico_path(), &Default::default()).expect("load");
-    let b = Bvh::build_localized(&mut s);
-    App::new(s, b, false, AppOptions { size: (200, 60), color: ColorMode::TrueColor, clock: false })
+    let (w, _) = scene::open(&ico_path().display().to_string(), &Default::default(), &scene::Progress::new())
+        .expect("open");
+    App::new(w, AppOptions { size: (200, 60), color: ColorMode::TrueColor, clock: false })
 }
 
 /// Open to first frame: load, BVH build (with the vertex renumbering), the first render and
@@ -177,10 +178,15 @@ fn open_to_first_frame_200x60() -> usize {
     app.cells.cells.len()
 }
 
-/// An aiming keypress: closest hit + system + overlay + encode + draw, at 200×60.
-#[divan::bench(sample_count = 50)]
-fn aim_keypress_200x60(bencher: divan::Bencher) {
+/// An aiming keypress: closest hit + system + overlay + encode + draw, at 200×60; fresh,
+/// and after the scene was reopened by `:scene 0` (which once rebuilt the BVH without the
+/// vertex renumbering of the first open: the same keypress then cost more).
+#[divan::bench(sample_count = 50, args = ["fresh", "after :scene 0"])]
+fn aim_keypress_200x60(bencher: divan::Bencher, when: &str) {
     let mut app = app_200x60();
+    if when != "fresh" {
+        update(&mut app, Action::Run("scene 0".into()));
+    }
     let mut term = Terminal::new(TestBackend::new(200, 60)).expect("terminal");
     let mut k = 0;
     bencher.bench_local(|| {
@@ -207,9 +213,9 @@ fn camera_move_200x60(bencher: divan::Bencher) {
 /// one after another: what the closest hit's exact verdicts cost on top of the walk.
 #[divan::bench(sample_count = 5)]
 fn display_hit_100k_one_core(bencher: divan::Bencher) {
-    let (_, b) = ico();
+    let w = ico();
     let rs = rays(100_000);
-    bencher.bench_local(|| rs.iter().filter(|r| b.first_hit_f32(r.origin, r.dir).is_some()).count());
+    bencher.bench_local(|| rs.iter().filter(|r| w.first_hit_f32(r.origin, r.dir, None).is_some()).count());
 }
 
 /// Hostile inputs (#19) against an ordinary one of the same size: a million triangles, all
@@ -264,5 +270,5 @@ fn hostile_scene(kind: &str) -> Scene {
 #[divan::bench(sample_count = 5, args = ["soup", "identical", "concentric"])]
 fn bvh_build_1m(bencher: divan::Bencher, kind: &str) {
     let s = hostile_scene(kind);
-    bencher.bench(|| Bvh::build(&s).heap_bytes());
+    bencher.with_inputs(|| s.clone()).bench_local_values(|s| World::new(s).bvh_bytes());
 }

@@ -24,7 +24,7 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(next as usize, s.len());
             assert_eq!(s.bounds.is_some(), !s.is_empty());
             assert!(s.warnings.iter().all(|w| !w.contains('\n')));
-            let _ = trisect::inspect::to_json(&s);
+            let _ = trisect::commands::inspect::to_json(&s);
         }
         Err(e) => {
             let msg = e.to_string();

@@ -8,27 +8,26 @@ use std::sync::LazyLock;
 use libfuzzer_sys::fuzz_target;
 use trisect::batch::parse_rays;
 use trisect::geom::{Status, system};
-use trisect::scene::bvh::{Rules, brute_force};
+use trisect::geom::Rules;
 use trisect::scene::source::Origin;
-use trisect::scene::{self, Bvh, LoadOptions, Scene};
+use trisect::scene::{self, LoadOptions, World};
 
-static CUBE: LazyLock<(Scene, Bvh)> = LazyLock::new(|| {
+static CUBE: LazyLock<World> = LazyLock::new(|| {
     let origin = Origin { name: "cube.glb".into(), dir: None };
     let bytes = include_bytes!("../../../scenes/cube.glb").to_vec();
-    let s = scene::load_bytes(origin, bytes, &LoadOptions::default()).unwrap();
-    let bvh = Bvh::build(&s);
-    (s, bvh)
+    World::new(scene::load_bytes(origin, bytes, &LoadOptions::default()).unwrap())
 });
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let Ok(rays) = parse_rays(text, "fuzz.txt") else { return };
-    let (scene, bvh) = &*CUBE;
+    let world = &*CUBE;
+    let scene = world.scene();
     for ray in rays.iter().take(8) {
         assert!(ray.origin.is_finite() && ray.dir.is_finite() && ray.dir.abs().max_element() > 0.0);
         for rules in [Rules::default(), Rules { assignment: true }] {
-            let fast = bvh.closest_hit(scene, ray, rules).map(|h| h.triangle);
-            let slow = brute_force(scene, ray, rules).map(|h| h.triangle);
+            let fast = world.closest_hit(ray, rules, None).map(|h| h.triangle);
+            let slow = world.brute_force(ray, rules, None).map(|h| h.triangle);
             assert_eq!(fast, slow, "{ray:?} {rules:?}");
         }
         for i in 0..scene.len() {

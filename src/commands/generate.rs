@@ -1,0 +1,97 @@
+//! `trisect gen`: a generated scene written as `.glb` or `.gltf`.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+
+use crate::error::{Error, Result};
+use crate::generate::{self, Container, GenKind};
+
+/// Kinds of generated scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GenKindArg {
+    /// The assignment triangle.
+    Assignment,
+    /// Two triangles sharing an edge.
+    SharedEdge,
+    /// A closed unit cube, 12 triangles.
+    Cube,
+    /// A closed icosphere: 20·4^s triangles (s = 8 gives 1,310,720).
+    Icosphere,
+    /// A heightfield grid: 2·cells² triangles.
+    Terrain,
+    /// Independent small triangles in the unit cube.
+    Soup,
+    /// A node hierarchy with shared meshes, TRS and matrix nodes, a mirror.
+    Nested,
+}
+
+/// `trisect gen`.
+#[derive(Debug, clap::Args)]
+pub struct GenArgs {
+    /// What to generate.
+    #[arg(value_enum)]
+    pub kind: GenKindArg,
+    /// Output file: .glb, or .gltf (buffer embedded as a data: URI).
+    #[arg(long, value_name = "PATH")]
+    pub out: PathBuf,
+    /// Icosphere subdivisions.
+    #[arg(long, default_value_t = 3)]
+    pub subdivisions: u32,
+    /// Icosphere radius.
+    #[arg(long, default_value_t = 1.0)]
+    pub radius: f64,
+    /// Terrain cells per side.
+    #[arg(long, default_value_t = 1000)]
+    pub cells: u32,
+    /// Terrain extent (side length).
+    #[arg(long, default_value_t = 10.0)]
+    pub extent: f64,
+    /// Soup triangle count.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub count: u32,
+    /// Soup triangle size.
+    #[arg(long, default_value_t = 0.01)]
+    pub size: f64,
+    /// Seed for terrain and soup.
+    #[arg(long, default_value_t = 20240601)]
+    pub seed: u64,
+    /// Write the buffer as a separate .bin next to a .gltf.
+    #[arg(long)]
+    pub separate_bin: bool,
+    /// Replace the output file(s) if they exist (otherwise an existing file is an error).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Runs `gen`.
+pub fn run(args: GenArgs) -> Result<()> {
+    let kind = match args.kind {
+        GenKindArg::Assignment => GenKind::Assignment,
+        GenKindArg::SharedEdge => GenKind::SharedEdge,
+        GenKindArg::Cube => GenKind::Cube,
+        GenKindArg::Icosphere => GenKind::Icosphere { subdivisions: args.subdivisions, radius: args.radius },
+        GenKindArg::Terrain => GenKind::Terrain { cells: args.cells, extent: args.extent, seed: args.seed },
+        GenKindArg::Soup => GenKind::Soup { count: args.count, size: args.size, seed: args.seed },
+        GenKindArg::Nested => GenKind::Nested,
+    };
+    let container = match Container::from_path(&args.out).map_err(|e| Error::Usage(e.to_string()))? {
+        Container::GltfEmbedded if args.separate_bin => Container::GltfSeparate,
+        c => c,
+    };
+    let scene = generate::generate(&kind).map_err(|e| Error::Usage(e.to_string()))?;
+    let write = if args.force { generate::write } else { generate::write_new };
+    let summary = write(&scene, &args.out, container).map_err(|e| match e {
+        generate::GenError::Exists { .. } => Error::Usage(format!("--out: {e}")),
+        generate::GenError::Io { source, .. } => Error::io(args.out.display(), source),
+        e => Error::Usage(e.to_string()),
+    })?;
+    eprintln!(
+        "wrote {}: {} triangles and {} vertices in its meshes (instances not counted), {} bytes",
+        crate::safe::safe(&args.out.display().to_string()),
+        summary.triangles,
+        summary.vertices,
+        summary.bytes
+    );
+    Ok(())
+}

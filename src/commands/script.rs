@@ -1,0 +1,162 @@
+//! `trisect script`: run a script and print its frames, record them as a snapshot, or check
+//! snapshots.
+
+use std::path::PathBuf;
+
+use crate::error::{Error, Result};
+use crate::headless::snapshot::{self, Snapshot};
+use crate::headless::{self, ScriptFormat, ScriptRun};
+use crate::input;
+use crate::render::ColorMode;
+use crate::safe::safe;
+use crate::scene::LoadOptions;
+
+/// `trisect script …`.
+/// `trisect script`.
+#[derive(Debug, clap::Args)]
+pub struct ScriptArgs {
+    /// The scene (a .gltf/.glb path or @assignment; default @assignment, or the one a
+    /// snapshot being checked names).
+    pub scene: Option<String>,
+    /// The script inline, e.g. ':ray 0,0,5 0,0,-1<Enter><dump>'.
+    #[arg(long, conflicts_with = "script", allow_hyphen_values = true)]
+    pub keys: Option<String>,
+    /// The script in a file ('#' lines are comments; line breaks are not keys).
+    #[arg(long, value_name = "FILE")]
+    pub script: Option<PathBuf>,
+    /// Terminal size, COLSxROWS (default 100x30).
+    #[arg(long, value_name = "COLSxROWS")]
+    pub size: Option<String>,
+    /// Output: the screen as text, with ANSI colours, or the state as JSON.
+    #[arg(long, value_enum)]
+    pub format: Option<ScriptFormat>,
+    /// Colour depth to render with (default truecolor; never taken from the environment).
+    #[arg(long, value_enum)]
+    pub color: Option<ColorMode>,
+    /// Compare with saved snapshots (files, folders or globs) and exit 1 on a difference.
+    #[arg(long, value_name = "SNAPSHOT", num_args = 1.., conflicts_with = "update")]
+    pub check: Vec<String>,
+    /// Write the output as a snapshot file (with the scene, size and script it came from).
+    #[arg(long, value_name = "SNAPSHOT")]
+    pub update: Option<PathBuf>,
+}
+
+/// Runs `script`.
+pub fn run(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
+    if !args.check.is_empty() {
+        return check(&args, opts);
+    }
+    let items = match (&args.keys, &args.script) {
+        (Some(k), _) => input::parse_script(k)
+            .map_err(|e| Error::BadInput { location: "--keys".into(), message: e.to_string() })?,
+        (None, Some(f)) => {
+            let text = std::fs::read_to_string(f).map_err(|e| Error::BadInput {
+                location: f.display().to_string(),
+                message: format!("cannot read: {e}"),
+            })?;
+            input::parse_script(&text).map_err(|e| Error::BadInput {
+                location: format!("{}:{}:{}", f.display(), e.line, e.column),
+                message: e.message.clone(),
+            })?
+        }
+        (None, None) => {
+            return Err(Error::Usage(
+                "script: give --keys KEYS or --script FILE (or --check SNAPSHOT)".into(),
+            ));
+        }
+    };
+    let run_spec = ScriptRun {
+        scene: args.scene.clone().unwrap_or_else(|| "@assignment".into()),
+        items,
+        size: match &args.size {
+            Some(s) => input::parse_size(s).map_err(|e| Error::Usage(format!("--size {s}: {e}")))?,
+            None => (100, 30),
+        },
+        format: args.format.unwrap_or(ScriptFormat::Text),
+        color: args.color.unwrap_or(ColorMode::TrueColor),
+    };
+    match &args.update {
+        Some(path) => {
+            // The frames name the scene as the snapshot will: relative to its folder.
+            let from = run_spec.scene.clone();
+            let run_spec = ScriptRun { scene: snapshot::scene_beside(&from, path)?, ..run_spec };
+            let output = headless::run_loading(&run_spec, opts, &from)?;
+            let snap = Snapshot { run: run_spec, output, scene_beside: true };
+            crate::fsx::write_atomic(path, snap.to_text().as_bytes(), true)
+                .map_err(|e| Error::io(path.display(), e))?;
+            eprintln!("wrote {}", crate::safe::safe(&path.display().to_string()));
+            Ok(())
+        }
+        None => {
+            use std::io::Write;
+            let output = headless::run(&run_spec, opts)?;
+            let mut out = std::io::stdout().lock();
+            out.write_all(output.as_bytes()).map_err(|e| Error::io("stdout", e))?;
+            out.flush().map_err(|e| Error::io("stdout", e))
+        }
+    }
+}
+
+fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
+    let files = snapshot::snapshot_files(&args.check)?;
+    if files.is_empty() {
+        return Err(Error::Usage("--check: no snapshot files found".into()));
+    }
+    let mut failed = Vec::new();
+    let mut broken = 0;
+    for f in &files {
+        let name = f.display().to_string();
+        let result = (|| -> Result<(Snapshot, String)> {
+            let mut text = String::new();
+            use std::io::Read as _;
+            crate::fsx::open_regular(f)
+                .and_then(|mut file| file.read_to_string(&mut text))
+                .map_err(|e| Error::io(&name, e))?;
+            // A checkout that turned line ends into CRLF (Windows) holds the same snapshot.
+            if text.contains("\r\n") {
+                text = text.replace("\r\n", "\n");
+            }
+            let snap = Snapshot::parse(&text, &name)?;
+            let from = snapshot::snapshot_scene(&snap, f, opts.allow_outside_uris)?;
+            let actual = headless::run_loading(&snap.run, opts, &from)?;
+            Ok((snap, actual))
+        })();
+        // One snapshot that cannot run (its scene moved, say) does not stop the others.
+        let (snap, actual) = match result {
+            Ok(r) => r,
+            Err(e) if files.len() == 1 => return Err(e),
+            Err(e) => {
+                eprintln!("ERROR   {}: {e}", safe(&name));
+                failed.push(name);
+                broken += 1;
+                continue;
+            }
+        };
+        if actual == snap.output {
+            eprintln!("ok      {}", safe(&name));
+        } else {
+            // The stored body is foreign text (an ANSI snapshot holds escapes by design):
+            // the diff shows its control characters escaped.
+            print!(
+                "{}",
+                crate::safe::safe_text(&snapshot::diff(&snap.output, &actual, &safe(&name).to_string()))
+            );
+            eprintln!("DIFFERS {}", safe(&name));
+            failed.push(name);
+        }
+    }
+    if files.len() > 1 || !failed.is_empty() {
+        eprintln!(
+            "checked {} snapshots: {} ok, {} differ, {broken} could not run",
+            files.len(),
+            files.len() - failed.len(),
+            failed.len() - broken
+        );
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        let what = if broken == 0 { "snapshot differs" } else { "snapshots differ or could not run" };
+        Err(Error::CheckFailed(format!("{what}: {}", failed.join(", "))))
+    }
+}

@@ -1,0 +1,151 @@
+//! `trisect script`: the viewer run headless — the same loop, fed by a script, drawn into
+//! ratatui's `TestBackend` — printing frames as text, ANSI or JSON ([`frames`]), and the
+//! snapshot files that keep them ([`snapshot`]). Output depends only on the inputs: no clock,
+//! no environment, one float formatter.
+
+pub mod frames;
+pub mod snapshot;
+
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+use crate::app::{App, AppOptions};
+use crate::driver::{self, Event, EventSource};
+use crate::error::{Error, Result};
+use crate::input::ScriptItem;
+use crate::render::ColorMode;
+use crate::scene::{LoadOptions, Progress};
+use clap::ValueEnum;
+
+/// Output formats of `script`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ScriptFormat {
+    /// The screen as plain text.
+    Text,
+    /// The screen with colours as SGR escapes.
+    Ansi,
+    /// The state at each dump, in the shape of `cast --format json`.
+    Json,
+}
+
+impl std::fmt::Display for ScriptFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.to_possible_value().expect("no variant is skipped").get_name())
+    }
+}
+
+/// Everything a run depends on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScriptRun {
+    /// Scene name.
+    pub scene: String,
+    /// The script.
+    pub items: Vec<ScriptItem>,
+    /// Starting size.
+    pub size: (u16, u16),
+    /// Output format.
+    pub format: ScriptFormat,
+    /// Colour depth.
+    pub color: ColorMode,
+}
+
+struct ScriptEvents {
+    items: std::vec::IntoIter<ScriptItem>,
+}
+
+impl ScriptEvents {
+    fn convert(item: ScriptItem) -> Event {
+        match item {
+            ScriptItem::Key(k) => Event::Key(k),
+            ScriptItem::Dump => Event::Dump,
+            ScriptItem::Tick(n) => Event::Tick(n),
+            ScriptItem::Resize(w, h) => Event::Resize(w, h),
+        }
+    }
+}
+
+impl EventSource for ScriptEvents {
+    fn next(&mut self, _animating: bool) -> std::io::Result<Option<Event>> {
+        Ok(self.items.next().map(Self::convert))
+    }
+
+    fn pending(&mut self) -> std::io::Result<Option<Event>> {
+        // One event at a time, so that every key is drawn exactly as in a slow terminal.
+        Ok(None)
+    }
+}
+
+/// Runs a script and returns the output text (every dump, or the last frame).
+pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
+    run_loading(run, opts, &run.scene)
+}
+
+/// [`run`] with the scene loaded from `from` while the frames and the state name it as
+/// `run.scene` (a snapshot's scene path is relative to the snapshot, not to where the check
+/// runs).
+pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
+    let (mut world, _) = crate::scene::open(from, opts, &Progress::new())?;
+    world.rename(run.scene.clone());
+    let app_opts = AppOptions { size: run.size, color: run.color, clock: false };
+    let mut app = App::new(world, app_opts);
+    app.load_options = *opts;
+    let mut terminal = Terminal::new(TestBackend::new(run.size.0, run.size.1))
+        .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
+    let mut frames: Vec<String> = Vec::new();
+    let format = run.format;
+    let mut events = ScriptEvents { items: run.items.clone().into_iter() };
+    let dumps = run.items.iter().filter(|i| **i == ScriptItem::Dump).count();
+    driver::run(&mut terminal, &mut app, &mut events, |t, app| {
+        frames.push(frames::frame(t.backend().buffer(), app, format, frames.len() + 1))
+    })
+    .map_err(|e| Error::io("script", e))?;
+    if dumps == 0 {
+        terminal
+            .draw(|f| crate::ui::draw(f, &app))
+            .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
+        frames.push(frames::frame(terminal.backend().buffer(), &app, format, 1));
+    }
+    Ok(frames::join_frames(&frames, format))
+}
+
+/// The state at a dump: `cast --format json`'s object plus the camera and the view.
+pub fn state_json(app: &App) -> serde_json::Value {
+    let report = app.report();
+    let mut v = report.to_json(app.world.scene());
+    let cam = app.view_camera();
+    let fov = match cam.projection {
+        crate::geom::camera::Projection::Perspective { yfov } => crate::fmt::json_num(yfov.to_degrees()),
+        crate::geom::camera::Projection::Orthographic { .. } => serde_json::Value::Null,
+    };
+    v["camera"] = serde_json::json!({
+        "eye": crate::fmt::json_vec(cam.eye),
+        "target": crate::fmt::json_vec(cam.target),
+        "fov": fov,
+        "view_along_ray": app.view_along_ray,
+    });
+    v["scene"] = serde_json::json!({
+        "name": app.world.scene().name,
+        "triangles": app.world.scene().len(),
+        "index": app.world.scene().document.scene,
+        "scenes": app.world.scene().document.scenes.len(),
+    });
+    let nav = &app.nav;
+    v["nodes"] = serde_json::json!({
+        "panel": nav.show,
+        "selected": nav.selected,
+        "hit_node": nav.hit_node,
+        "hidden": (0..nav.hidden.len()).filter(|n| nav.hidden[*n]).collect::<Vec<_>>(),
+        "through_hidden": nav.through_hidden.map(|h| app.world.scene().origin(h.triangle).node),
+    });
+    v["camera"]["gltf_camera"] = serde_json::json!(app.gltf_view.map(|g| g.camera));
+    v["size"] = serde_json::json!([app.size.0, app.size.1]);
+    v["animating"] = serde_json::json!(app.animating);
+    v["ticks"] = serde_json::json!(app.ticks);
+    v["walkthrough"] = match &app.walkthrough {
+        Some(w) => {
+            serde_json::json!({"step": w.index + 1, "steps": w.pages.len(), "title": w.page().map(|p| p.title.clone())})
+        }
+        None => serde_json::Value::Null,
+    };
+    v
+}

@@ -1,0 +1,592 @@
+//! The real binary (SPEC §2): `cast` as text and JSON with the assignment's numbers, batch
+//! casting from files and stdin, `inspect --format json`, `gen`, exit codes and one-line
+//! errors. Every run also checks that nothing panicked.
+
+use crate::support as common;
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+use common::scratch;
+use serde_json::Value;
+
+/// A finished run of the binary.
+struct Run {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn trisect(args: &[&str], stdin: Option<&str>) -> Run {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
+    cmd.args(args).stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() });
+    cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).env("RUST_BACKTRACE", "1");
+    let mut child = cmd.spawn().expect("the binary runs");
+    if let Some(input) = stdin {
+        // The binary may exit before reading (a usage error): a broken pipe is fine.
+        let _ = child.stdin.take().unwrap().write_all(input.as_bytes());
+    }
+    let Output { status, stdout, stderr } = child.wait_with_output().unwrap();
+    let run = Run {
+        code: status.code().expect("exited, not killed by a signal"),
+        stdout: String::from_utf8(stdout).expect("stdout is UTF-8"),
+        stderr: String::from_utf8(stderr).expect("stderr is UTF-8"),
+    };
+    for bad in ["panicked", "stack backtrace", "RUST_BACKTRACE"] {
+        assert!(!run.stderr.contains(bad), "trisect {args:?} panicked:\n{}", run.stderr);
+    }
+    run
+}
+
+/// Runs and expects success.
+fn ok(args: &[&str]) -> Run {
+    let r = trisect(args, None);
+    assert_eq!(r.code, 0, "trisect {args:?}: {}", r.stderr);
+    r
+}
+
+/// Runs and expects exit code `code` with a single line on stderr starting `trisect: `.
+fn fails(args: &[&str], stdin: Option<&str>, code: i32) -> String {
+    let r = trisect(args, stdin);
+    assert_eq!(r.code, code, "trisect {args:?}: stdout {:?} stderr {:?}", r.stdout, r.stderr);
+    let line = r.stderr.strip_suffix('\n').unwrap_or(&r.stderr);
+    assert!(!line.contains('\n'), "trisect {args:?}: the error is not one line:\n{}", r.stderr);
+    assert!(line.starts_with("trisect: "), "trisect {args:?}: {line}");
+    assert!(r.stdout.is_empty(), "trisect {args:?}: printed before failing: {}", r.stdout);
+    line.to_string()
+}
+
+fn json(r: &Run) -> Value {
+    serde_json::from_str(&r.stdout).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", r.stdout))
+}
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/invalid").join(name)
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn nums(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap_or_else(|| panic!("not an array: {v}")).iter().map(num).collect()
+}
+
+/// The numbers in a text line, in order (`-4`, `0.125`, `1e-20`, …).
+fn numbers_in(line: &str) -> Vec<f64> {
+    line.split(|c: char| !(c.is_ascii_digit() || matches!(c, '-' | '.' | 'e')))
+        .filter_map(|w| w.parse::<f64>().ok())
+        .collect()
+}
+
+#[test]
+fn cast_reports_the_assignment_system_as_text() {
+    let r = ok(&["cast", "@assignment", "--origin", "0,-3,2", "--dir", "4,4,1"]);
+    let lines: Vec<&str> = r.stdout.lines().collect();
+    // The three rows of [A | b] are the lines drawn with ┌ │ └.
+    let rows: Vec<Vec<f64>> = lines
+        .iter()
+        .filter(|l| ["┌", "│", "└"].iter().any(|b| l.trim_start().starts_with(b)))
+        .map(|l| numbers_in(l))
+        .collect();
+    assert_eq!(
+        rows,
+        vec![vec![-4.0, -2.0, 4.0, -2.0], vec![0.0, -4.0, 4.0, 1.0], vec![0.0, 0.0, 1.0, -1.0]],
+        "{}",
+        r.stdout
+    );
+    let solution = lines.iter().find(|l| l.starts_with("solution")).expect("a solution line");
+    assert!(
+        solution.contains("β = 0.125") && solution.contains("γ = -1.25") && solution.contains("t = -1 "),
+        "{solution}"
+    );
+    let result = lines.iter().find(|l| l.starts_with("result")).unwrap();
+    assert!(result.contains("MISS") && result.contains("γ < 0"), "{result}");
+    assert!(r.stdout.contains("a = (-2, -2, 1)") && r.stdout.contains("c = (0, 2, 1)"));
+    assert!(r.stdout.contains("det A      16"), "{}", r.stdout);
+    assert!(r.stderr.is_empty(), "{}", r.stderr);
+}
+
+#[test]
+fn cast_json_has_the_spec_keys_and_numbers() {
+    let r = ok(&["cast", "@assignment", "--origin", "0,-3,2", "--dir", "4,4,1", "--format", "json"]);
+    let j = json(&r);
+    assert_eq!(nums(&j["ray"]["origin"]), [0.0, -3.0, 2.0]);
+    assert_eq!(nums(&j["ray"]["direction"]), [4.0, 4.0, 1.0]);
+    assert_eq!(j["hit"], false);
+    let t = &j["triangle"];
+    for (key, want) in [("index", 0), ("node", 0), ("mesh", 0), ("primitive", 0), ("local", 0)] {
+        assert_eq!(t[key], want, "triangle.{key}");
+    }
+    let v: Vec<Vec<f64>> = t["vertices"].as_array().unwrap().iter().map(nums).collect();
+    assert_eq!(v, [[-2.0, -2.0, 1.0], [2.0, -2.0, 1.0], [0.0, 2.0, 1.0]]);
+    let s = &j["system"];
+    let a: Vec<Vec<f64>> = s["A"].as_array().unwrap().iter().map(nums).collect();
+    assert_eq!(a, [[-4.0, -2.0, 4.0], [0.0, -4.0, 4.0], [0.0, 0.0, 1.0]], "A is row-major");
+    assert_eq!(nums(&s["b"]), [-2.0, 1.0, -1.0]);
+    assert_eq!((num(&s["det"]), num(&s["beta"]), num(&s["gamma"]), num(&s["t"])), (16.0, 0.125, -1.25, -1.0));
+    assert_eq!(s["singular"], false);
+    let c = &j["conditions"];
+    assert_eq!(
+        (&c["beta"], &c["gamma"], &c["sum"], &c["t"]),
+        (&Value::Bool(true), &Value::Bool(false), &Value::Bool(true), &Value::Bool(false))
+    );
+    assert_eq!(nums(&j["point"]), [-4.0, -7.0, 1.0]);
+    let steps = j["steps"].as_array().unwrap();
+    let ops: Vec<&str> = steps.iter().map(|s| s["op"].as_str().unwrap()).collect();
+    assert_eq!(ops, ["pivot", "pivot", "pivot", "back_substitute", "back_substitute", "back_substitute"]);
+    let back: Vec<(&str, f64)> =
+        steps[3..].iter().map(|s| (s["variable"].as_str().unwrap(), num(&s["value"]))).collect();
+    assert_eq!(back, [("t", -1.0), ("gamma", -1.25), ("beta", 0.125)]);
+}
+
+#[test]
+fn cast_straight_down_hits() {
+    let r = ok(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1", "--format", "json"]);
+    let j = json(&r);
+    assert_eq!(j["hit"], true);
+    let s = &j["system"];
+    assert_eq!((num(&s["beta"]), num(&s["gamma"]), num(&s["t"])), (0.25, 0.5, 4.0));
+    assert_eq!(nums(&j["point"]), [0.0, 0.0, 1.0]);
+    assert_eq!(j["conditions"]["t"], true);
+    let text = ok(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1"]).stdout;
+    assert!(text.lines().any(|l| l.starts_with("result") && l.contains("HIT")), "{text}");
+    assert!(text.contains("β = 0.25") && text.contains("γ = 0.5") && text.contains("t = 4 "), "{text}");
+}
+
+#[test]
+fn cast_json_records_swaps_and_eliminations() {
+    let dir = scratch("cli-cube");
+    let cube = dir.join("cube.glb");
+    ok(&["gen", "cube", "--out", cube.to_str().unwrap()]);
+    let j = json(&ok(&[
+        "cast",
+        cube.to_str().unwrap(),
+        "--origin",
+        "3,0.1,0.2",
+        "--dir",
+        "-1,0,0",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(j["hit"], true);
+    assert_eq!(num(&j["system"]["t"]), 2.5);
+    let steps = j["steps"].as_array().unwrap();
+    let swap = steps.iter().find(|s| s["op"] == "swap").expect("a side face needs a row swap");
+    assert_eq!(swap["rows"], serde_json::json!([0, 1]));
+    assert_eq!(swap["labels"], serde_json::json!([2, 1, 3]));
+    let elim = steps.iter().find(|s| s["op"] == "eliminate").expect("an elimination");
+    assert!(elim["multiplier"].is_number() && elim["target"].is_number() && elim["matrix"].is_array());
+    // A miss with no focus triangle: "triangle" and "system" are null (SPEC §2).
+    let j = json(&ok(&[
+        "cast",
+        cube.to_str().unwrap(),
+        "--origin",
+        "3,3,3",
+        "--dir",
+        "1,0,0",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(j["hit"], false);
+    assert!(j["triangle"].is_null() && j["system"].is_null() && j["closest"].is_null(), "{j}");
+    assert_eq!(j["steps"], serde_json::json!([]));
+    // With --triangle the miss is explained on that triangle.
+    let j = json(&ok(&[
+        "cast",
+        cube.to_str().unwrap(),
+        "--origin",
+        "3,3,3",
+        "--dir",
+        "1,0,0",
+        "--triangle",
+        "5",
+        "--format",
+        "json",
+    ]));
+    assert_eq!((j["hit"].as_bool(), j["triangle"]["index"].as_u64()), (Some(false), Some(5)));
+    assert!(j["system"]["A"].is_array());
+}
+
+#[test]
+fn assignment_rules_accept_a_triangle_behind_the_ray() {
+    let args = ["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,1", "--format", "json"];
+    let j = json(&ok(&args));
+    assert_eq!(j["hit"], false);
+    assert!(j["closest"].is_null());
+    let mut with = args.to_vec();
+    with.push("--assignment-rules");
+    let j = json(&ok(&with));
+    assert_eq!(j["hit"], true);
+    assert_eq!(num(&j["closest"]["t"]), -4.0);
+    assert_eq!(j["conditions"]["t"], false);
+}
+
+#[test]
+fn exit_codes_and_one_line_errors() {
+    // 2: bad usage.
+    let e = fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,0"], None, 2);
+    assert!(e.contains("zero"), "{e}");
+    let e = fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "1,2"], None, 2);
+    assert_eq!(e, "trisect: --dir: expected three numbers X,Y,Z, got '1,2'");
+    let e =
+        fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1", "--format", "yaml"], None, 2);
+    // clap refuses it and lists the formats.
+    assert!(e.contains("'yaml' for '--format") && e.contains("possible values: text, json"), "{e}");
+    let e = fails(&["cast", "@assignment", "--rays", "-", "--format", "text"], Some("0 0 5 0 0 -1\n"), 2);
+    assert!(e.contains("--format text"), "{e}");
+    let e = fails(&["inspect", "@assignment", "--format", "yaml"], None, 2);
+    assert!(e.contains("yaml"), "{e}");
+    fails(&["cast", "@assignment", "--origin", "0,0,5"], None, 2);
+    fails(&["cast", "@assignment", "--bogus"], None, 2);
+    fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1", "--triangle", "7"], None, 2);
+    fails(&["cast", "@assignment", "--rays", "-", "--threads", "0"], Some("0 0 5 0 0 -1\n"), 2);
+
+    // 1: the scene cannot be loaded; the message names the file and the element.
+    let bad = fixture("index_out_of_range.gltf");
+    let bad = bad.to_str().unwrap();
+    for cmd in [
+        vec!["cast", bad, "--origin", "0,0,5", "--dir", "0,0,-1"],
+        vec!["inspect", bad],
+        vec!["cast", bad, "--rays", "-"],
+    ] {
+        let e = fails(&cmd, Some("0 0 5 0 0 -1\n"), 1);
+        assert_eq!(
+            e,
+            format!(
+                "trisect: {bad}: meshes[0].primitives[0].indices: index 9000 (at position 2) out of range for 3 vertices"
+            )
+        );
+    }
+    let e = fails(&["inspect", "no/such/scene.glb"], None, 1);
+    assert!(e.starts_with("trisect: no/such/scene.glb: "), "{e}");
+    let e = fails(&["inspect", "@nothing"], None, 1);
+    assert!(e.contains("@nothing") && e.contains("@assignment"), "{e}");
+    // Refused URIs are load errors too; allowed with the flag.
+    let parent = fixture("uri_parent.gltf");
+    let e = fails(&["inspect", parent.to_str().unwrap()], None, 1);
+    assert!(e.contains("outside the asset's folder"), "{e}");
+    let j = json(&ok(&["inspect", parent.to_str().unwrap(), "--allow-outside-uris", "--format", "json"]));
+    assert_eq!(j["triangles"], 1);
+}
+
+#[test]
+fn malformed_rays_files_name_the_line_and_print_nothing() {
+    let dir = scratch("cli-rays-bad");
+    let file = dir.join("rays.txt");
+    std::fs::write(&file, "# header\n0 0 5 0 0 -1\n\n0 0 5 0 0\n").unwrap();
+    let e = fails(&["cast", "@assignment", "--rays", file.to_str().unwrap()], None, 2);
+    assert_eq!(e, format!("trisect: {}:4: expected 6 numbers (ox oy oz dx dy dz), found 5", file.display()));
+    let e = fails(&["cast", "@assignment", "--rays", "-"], Some("0 0 5 0 0 -1\n1 2 x 0 0 1\n"), 2);
+    assert!(e.starts_with("trisect: stdin:2: 'x' is not a number"), "{e}");
+    let e = fails(&["cast", "@assignment", "--rays", "-"], Some("0 0 5 0 0 0\n"), 2);
+    assert!(e.starts_with("trisect: stdin:1: ") && e.contains("zero"), "{e}");
+    let e = fails(&["cast", "@assignment", "--rays", dir.join("missing.txt").to_str().unwrap()], None, 2);
+    assert!(e.contains("missing.txt"), "{e}");
+}
+
+/// Seeded rays around a scene, as a rays file (mixed separators, comments, blank lines).
+fn rays_text(n: usize, seed: u64) -> String {
+    let mut rng = common::Rng::new(seed);
+    let mut s = String::from("# origin direction\n");
+    for i in 0..n {
+        let o = rng.vec_signed() * 3.0;
+        let target = rng.vec_signed() * 0.8;
+        let d = (target - o) * (0.5 + rng.f64());
+        if i % 7 == 0 {
+            s.push_str("\n# a comment line\n");
+        }
+        let sep = if i % 2 == 0 { " " } else { ", " };
+        let v = [o.x, o.y, o.z, d.x, d.y, d.z].map(|x| x.to_string());
+        s.push_str(&v.join(sep));
+        s.push('\n');
+    }
+    s
+}
+
+fn rays_of(text: &str) -> Vec<[String; 2]> {
+    text.lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|l| {
+            let v: Vec<&str> = l.split([' ', ',']).filter(|w| !w.is_empty()).collect();
+            [v[..3].join(","), v[3..].join(",")]
+        })
+        .collect()
+}
+
+#[test]
+fn batch_output_is_in_input_order_and_equals_single_casts() {
+    let dir = scratch("cli-batch");
+    let scene = dir.join("ico.glb");
+    ok(&["gen", "icosphere", "--subdivisions", "2", "--radius", "0.7", "--out", scene.to_str().unwrap()]);
+    let scene = scene.to_str().unwrap();
+    let text = rays_text(60, 11);
+    let file = dir.join("rays.txt");
+    std::fs::write(&file, &text).unwrap();
+    let from_file = ok(&["cast", scene, "--rays", file.to_str().unwrap()]).stdout;
+    let from_stdin = trisect(&["cast", scene, "--rays", "-", "--format", "jsonl"], Some(&text));
+    assert_eq!(from_stdin.code, 0, "{}", from_stdin.stderr);
+    assert_eq!(from_file, from_stdin.stdout, "file and stdin give the same output");
+    let rays = rays_of(&text);
+    let lines: Vec<Value> = from_file.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), rays.len());
+    let mut hits = 0;
+    for (k, (line, [o, d])) in lines.iter().zip(&rays).enumerate() {
+        let single = json(&ok(&["cast", scene, "--origin", o, "--dir", d, "--format", "json"]));
+        let closest = &single["closest"];
+        assert_eq!(line["hit"], !closest.is_null(), "ray {k}: {line} vs {closest}");
+        if closest.is_null() {
+            assert!(line["triangle"].is_null() && line["t"].is_null() && line["point"].is_null());
+            continue;
+        }
+        hits += 1;
+        for key in ["triangle", "t", "beta", "gamma"] {
+            assert_eq!(num(&line[key]), num(&closest[key]), "ray {k}: {key}");
+        }
+        assert_eq!(nums(&line["point"]), nums(&single["point"]), "ray {k}");
+    }
+    assert!(hits > 15 && hits < rays.len(), "{hits} hits of {}", rays.len());
+
+    // CSV: a header and the same rows; summary: the totals.
+    let csv = ok(&["cast", scene, "--rays", file.to_str().unwrap(), "--format", "csv"]).stdout;
+    let mut rows = csv.lines();
+    assert_eq!(rows.next(), Some("ray,hit,triangle,t,beta,gamma,px,py,pz"));
+    for (k, (row, line)) in rows.zip(&lines).enumerate() {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[0], k.to_string());
+        assert_eq!(cells[1] == "1", line["hit"] == true, "row {k}: {row}");
+        if line["hit"] == true {
+            assert_eq!(cells[3].parse::<f64>().unwrap(), num(&line["t"]), "row {k}");
+        }
+    }
+    let summary = ok(&["cast", scene, "--rays", file.to_str().unwrap(), "--format", "summary"]).stdout;
+    let field = |name: &str| -> f64 {
+        let l = summary.lines().find(|l| l.split_whitespace().next() == Some(name)).unwrap();
+        l.split_whitespace().nth(1).unwrap().parse().unwrap()
+    };
+    assert_eq!(field("rays"), rays.len() as f64);
+    assert_eq!(field("hits"), hits as f64);
+    let sum_t: f64 = lines.iter().filter(|l| l["hit"] == true).map(|l| num(&l["t"])).sum();
+    assert!((field("sum_t") - sum_t).abs() <= 1e-12 * sum_t.abs(), "{} vs {sum_t}", field("sum_t"));
+    assert_eq!(field("triangles"), 320.0);
+}
+
+#[test]
+fn thread_count_does_not_change_the_output() {
+    let dir = scratch("cli-threads");
+    let scene = dir.join("soup.glb");
+    ok(&["gen", "soup", "--count", "5000", "--size", "0.05", "--out", scene.to_str().unwrap()]);
+    let scene = scene.to_str().unwrap();
+    // Enough rays for several parallel chunks.
+    let text = rays_text(20_000, 5);
+    let file = dir.join("rays.txt");
+    std::fs::write(&file, &text).unwrap();
+    for format in ["jsonl", "csv"] {
+        let one =
+            ok(&["cast", scene, "--rays", file.to_str().unwrap(), "--format", format, "--threads", "1"])
+                .stdout;
+        let three =
+            ok(&["cast", scene, "--rays", file.to_str().unwrap(), "--format", format, "--threads", "3"])
+                .stdout;
+        let all = ok(&["cast", scene, "--rays", file.to_str().unwrap(), "--format", format]).stdout;
+        assert!(one == all && three == all, "{format}: output depends on the thread count");
+        assert!(all.lines().count() >= 20_000);
+        assert!(all.contains("true") || all.contains(",1,"), "{format}: no hits at all");
+    }
+}
+
+#[test]
+fn inspect_json_has_the_spec_keys() {
+    let j = json(&ok(&["inspect", "@assignment", "--format", "json"]));
+    for key in ["triangles", "bounds", "scene", "scenes", "nodes", "meshes", "cameras", "warnings"] {
+        assert!(j.get(key).is_some(), "inspect --format json lacks {key}: {j}");
+    }
+    assert_eq!(j["triangles"], 1);
+    assert_eq!(nums(&j["bounds"]["min"]), [-2.0, -2.0, 1.0]);
+    assert_eq!(nums(&j["bounds"]["max"]), [2.0, 2.0, 1.0]);
+    assert_eq!(j["scene"], 0);
+    assert!(j["warnings"].as_array().unwrap().is_empty());
+    assert!(j["nodes"].as_array().unwrap().len() == 1 && j["meshes"].as_array().unwrap().len() == 1);
+
+    // Warnings are strings, one per thing skipped.
+    let j = json(&ok(&["inspect", fixture("shared_child.gltf").to_str().unwrap(), "--format", "json"]));
+    let w = j["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 1);
+    assert!(w[0].as_str().unwrap().contains("child of both"));
+    // Text and Markdown forms work too.
+    let text = ok(&["inspect", "@assignment"]).stdout;
+    assert!(text.contains("triangles   1"), "{text}");
+    assert!(ok(&["inspect", "@assignment", "--format", "markdown"]).stdout.starts_with("# @assignment"));
+}
+
+#[test]
+fn inspect_follows_the_corpus() {
+    let Some(dir) = common::samples_dir() else { return };
+    let path = dir.join("MultipleScenes/glTF/MultipleScenes.gltf");
+    let path = path.to_str().unwrap();
+    let j = json(&ok(&["inspect", path, "--format", "json"]));
+    assert_eq!((j["scene"].as_u64(), j["triangles"].as_u64()), (Some(1), Some(2)));
+    assert_eq!(j["scenes"].as_array().unwrap().len(), 2);
+    let j = json(&ok(&["inspect", path, "--scene", "0", "--format", "json"]));
+    assert_eq!((j["scene"].as_u64(), j["triangles"].as_u64()), (Some(0), Some(1)));
+    let modes = dir.join("MeshPrimitiveModes/glTF/MeshPrimitiveModes.gltf");
+    let j = json(&ok(&["inspect", modes.to_str().unwrap(), "--format", "json"]));
+    assert_eq!(j["triangles"], 16);
+    assert_eq!(j["warnings"].as_array().unwrap().len(), 4);
+    let cams = dir.join("Cameras/glTF/Cameras.gltf");
+    let j = json(&ok(&["inspect", cams.to_str().unwrap(), "--format", "json"]));
+    assert_eq!(j["cameras"].as_array().unwrap().len(), 2);
+    // Where the cameras are, and the node tree the scene panel shows.
+    assert_eq!(j["cameras"][1]["node"], 2);
+    assert_eq!(nums(&j["cameras"][1]["eye"]), [0.5, 0.5, 3.0]);
+    assert_eq!(nums(&j["cameras"][0]["forward"]), [0.0, 0.0, -1.0]);
+    assert_eq!(j["order"], serde_json::json!([0, 1, 2]));
+    assert_eq!((j["nodes"][0]["depth"].as_u64(), j["nodes"][0]["primitives"].as_u64()), (Some(0), Some(1)));
+    assert_eq!(j["nodes"][0]["first_triangle"], 0);
+}
+
+#[test]
+fn gen_writes_files_that_inspect_reads_back() {
+    let dir = scratch("cli-gen");
+    // The world triangles each kind documents (nested: two icospheres of 80 and three cubes).
+    let cases: [(&[&str], &str, u64); 5] = [
+        (&["gen", "cube"], "cube.glb", 12),
+        (&["gen", "cube"], "cube.gltf", 12),
+        (&["gen", "icosphere", "--subdivisions", "3"], "ico.glb", 1280),
+        (&["gen", "terrain", "--cells", "10"], "terrain.gltf", 200),
+        (&["gen", "nested", "--separate-bin"], "nested.gltf", 2 * 80 + 3 * 12),
+    ];
+    for (args, file, want) in cases {
+        let out = dir.join(file);
+        let _ = std::fs::remove_file(&out);
+        let mut a = args.to_vec();
+        a.extend(["--out", out.to_str().unwrap()]);
+        let r = ok(&a);
+        assert!(r.stdout.is_empty(), "gen writes the file, not stdout");
+        assert!(r.stderr.starts_with(&format!("wrote {}", out.display())), "{}", r.stderr);
+        let j = json(&ok(&["inspect", out.to_str().unwrap(), "--format", "json"]));
+        assert_eq!(j["triangles"].as_u64(), Some(want), "{file}");
+        assert!(j["warnings"].as_array().unwrap().is_empty(), "{file}: {}", j["warnings"]);
+    }
+    assert!(dir.join("nested.bin").is_file(), "--separate-bin writes nested.bin");
+    let e = fails(&["gen", "cube", "--out", dir.join("cube.txt").to_str().unwrap()], None, 2);
+    assert!(e.contains(".glb or .gltf"), "{e}");
+}
+
+/// `gen` never replaces a file unless `--force` says so (nor the .bin of a separate-bin
+/// .gltf), and leaves no temporary files either way.
+#[test]
+fn gen_refuses_to_replace_files_without_force() {
+    let dir = scratch("cli-gen-force");
+    for (file, extra) in [("cube.glb", None), ("nested.gltf", Some("--separate-bin"))] {
+        let out = dir.join(file);
+        let out_s = out.to_str().unwrap();
+        std::fs::write(&out, b"precious").unwrap();
+        let mut args = vec!["gen", "cube", "--out", out_s];
+        args.extend(extra);
+        let e = fails(&args, None, 2);
+        assert!(e.contains("exists: not replaced (pass --force to replace it)"), "{e}");
+        assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+        args.push("--force");
+        ok(&args);
+        assert_ne!(std::fs::read(&out).unwrap(), b"precious");
+    }
+    // Only the .bin of a separate-bin .gltf exists: refused before anything is written.
+    let (gltf, bin) = (dir.join("lone.gltf"), dir.join("lone.bin"));
+    std::fs::write(&bin, b"precious").unwrap();
+    fails(&["gen", "cube", "--separate-bin", "--out", gltf.to_str().unwrap()], None, 2);
+    assert!(!gltf.exists());
+    assert_eq!(std::fs::read(&bin).unwrap(), b"precious");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["cube.glb", "lone.bin", "nested.bin", "nested.gltf"], "no temporary files are left");
+}
+
+/// Every writer that replaces a file (gen --force, script --update, :export!) writes a new
+/// file and renames it into place, never truncating the old one: a second hard link to the
+/// old file keeps the old bytes.
+#[test]
+fn replacing_a_file_never_rewrites_it_in_place() {
+    let dir = scratch("cli-replace");
+    let keys_export = format!(":export! {}<Enter>", dir.join("notes.md").display());
+    let update = dir.join("start.snap");
+    let update_s = update.to_str().unwrap().to_string();
+    let cube = dir.join("cube.glb");
+    let cube_s = cube.to_str().unwrap().to_string();
+    let runs: [(&PathBuf, Vec<&str>); 3] = [
+        (&cube, vec!["gen", "cube", "--force", "--out", &cube_s]),
+        (&update, vec!["script", "@assignment", "--keys", "<dump>", "--update", &update_s]),
+        (&dir.join("notes.md"), vec!["script", "@assignment", "--keys", &keys_export]),
+    ];
+    for (target, args) in &runs {
+        std::fs::write(target, b"old").unwrap();
+        let other = target.with_extension("link");
+        let _ = std::fs::remove_file(&other);
+        std::fs::hard_link(target, &other).unwrap();
+        ok(args);
+        assert_ne!(std::fs::read(target).unwrap(), b"old", "{args:?} did not write");
+        assert_eq!(std::fs::read(&other).unwrap(), b"old", "{args:?} rewrote the old file in place");
+    }
+}
+
+#[test]
+fn help_and_version_exit_zero() {
+    let r = ok(&["--help"]);
+    assert!(r.stdout.contains("cast") && r.stdout.contains("inspect"));
+    assert!(ok(&["--version"]).stdout.starts_with("trisect "));
+    assert!(ok(&["cast", "--help"]).stdout.contains("--rays"));
+}
+
+/// The options every command shares may come before the command too, as the README shows.
+#[test]
+fn shared_options_go_before_or_after_the_command() {
+    let uri = fixture("uri_parent.gltf");
+    let uri = uri.to_str().unwrap();
+    assert!(fails(&["inspect", uri], None, 1).contains("outside"));
+    for args in [["--allow-outside-uris", "inspect", uri], ["inspect", "--allow-outside-uris", uri]] {
+        assert!(ok(&args).stdout.contains("triangles"), "{args:?}");
+    }
+    let Some(dir) = common::samples_dir() else { return };
+    let multi = dir.join("MultipleScenes/glTF/MultipleScenes.gltf");
+    let multi = multi.to_str().unwrap();
+    let a = json(&ok(&["--scene", "0", "inspect", multi, "--format", "json"]));
+    let b = json(&ok(&["inspect", multi, "--scene", "0", "--format", "json"]));
+    assert_eq!((a["scene"].as_u64(), b["scene"].as_u64()), (Some(0), Some(0)));
+    assert_ne!(json(&ok(&["inspect", multi, "--format", "json"]))["scene"].as_u64(), Some(0));
+}
+
+/// A rays "file" that never ends a line (here 9 MiB of zero bytes) is refused once a line
+/// passes 1 MiB, instead of being read on without bound.
+#[test]
+fn a_rays_file_without_line_ends_is_refused() {
+    let dir = scratch("cli-no-newlines");
+    let path = dir.join("zeros.rays");
+    std::fs::write(&path, vec![0u8; 9 << 20]).unwrap();
+    let e = fails(&["cast", "@assignment", "--rays", path.to_str().unwrap()], None, 2);
+    assert!(e.ends_with(":1: a line longer than 1 MiB: not a rays file"), "{e}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// `inspect` describes a Draco-compressed file, with a warning for each primitive it cannot
+/// decode, while `cast` (which needs the triangles) refuses it naming the primitive.
+#[test]
+fn inspect_describes_what_cast_refuses() {
+    let Some(dir) = common::samples_dir() else { return };
+    let draco = dir.join("Box/glTF-Draco/Box.gltf");
+    let draco = draco.to_str().unwrap();
+    let j = json(&ok(&["inspect", draco, "--format", "json"]));
+    let warnings: Vec<&str> = j["warnings"].as_array().unwrap().iter().filter_map(|w| w.as_str()).collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.starts_with("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported")),
+        "{warnings:?}"
+    );
+    assert_eq!(j["triangles"].as_u64(), Some(0));
+    let e = fails(&["cast", draco, "--origin", "0,0,5", "--dir", "0,0,-1"], None, 1);
+    assert!(e.contains("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported"), "{e}");
+}

@@ -1,0 +1,23 @@
+//! The integration tests, in one crate (one build, one link): a module per area. Shared
+//! helpers are in `tests/support` (the seeded generator, `assert_close!`, generated and sample
+//! scenes, the hostile files, the glTF oracle). `tests/README.md` says where a new test goes.
+
+#[macro_use]
+#[path = "../support/mod.rs"]
+mod support;
+
+mod app;
+mod bvh;
+mod cli;
+mod corpus;
+mod fuzz_regressions;
+mod hostile;
+mod invalid;
+mod nav;
+mod numeric;
+mod pty;
+mod script_cli;
+mod snapshots;
+mod system;
+mod walkthrough;
+mod watertight;

@@ -1,0 +1,134 @@
+//! `trisect script` through the real binary: frames, snapshots recorded and checked (one
+//! file, a folder, a glob), the diff and exit code on a difference, bad scripts.
+
+use crate::support as common;
+
+use std::process::{Command, Stdio};
+
+use common::scratch;
+
+struct Run {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn trisect(args: &[&str]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs");
+    let run = Run {
+        code: out.status.code().expect("exited"),
+        stdout: String::from_utf8(out.stdout).unwrap(),
+        stderr: String::from_utf8(out.stderr).unwrap(),
+    };
+    assert!(!run.stderr.contains("panicked"), "{args:?}: {}", run.stderr);
+    run
+}
+
+#[test]
+fn frames_are_the_screen_and_byte_identical() {
+    let a = trisect(&["script", "--keys", ":ray 0,0,5 0,0,-1<Enter><dump>", "--size", "80x24"]);
+    assert_eq!(a.code, 0, "{}", a.stderr);
+    assert_eq!(a.stdout.lines().count(), 24);
+    assert!(a.stdout.contains("β 0.250"), "{}", a.stdout);
+    let b = trisect(&["script", "--keys", ":ray 0,0,5 0,0,-1<Enter><dump>", "--size", "80x24"]);
+    assert_eq!(a.stdout, b.stdout);
+    let two = trisect(&["script", "--keys", "<dump>m<dump>", "--size", "80x24"]);
+    assert!(two.stdout.starts_with("--- frame 1 ---\n") && two.stdout.contains("\n--- frame 2 ---\n"));
+}
+
+#[test]
+fn json_dumps_have_the_cast_shape() {
+    let r = trisect(&["script", "--keys", ":ray 0,0,5 0,0,-1<Enter><dump>", "--format", "json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("one JSON object");
+    assert_eq!(v["hit"], true);
+    assert_eq!(v["system"]["beta"], 0.25);
+    assert_eq!(v["triangle"]["index"], 0);
+    assert!(v["camera"]["eye"].is_array());
+}
+
+#[test]
+fn snapshots_record_check_and_diff() {
+    let dir = scratch("script-cli");
+    let snaps = dir.join("snaps");
+    let _ = std::fs::remove_dir_all(&snaps);
+    std::fs::create_dir_all(&snaps).unwrap();
+    let a = snaps.join("start.snap");
+    let b = snaps.join("hit.snap");
+    let r = trisect(&["script", "@assignment", "--keys", "<dump>", "--update", a.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let r = trisect(&[
+        "script",
+        "--keys",
+        ":ray 0,0,5 0,0,-1<Enter><dump>",
+        "--format",
+        "json",
+        "--update",
+        b.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&a).unwrap();
+    assert!(text.starts_with("# trisect snapshot v2\n# scene: @assignment\n# size: 100x30\n"), "{text}");
+    // One file, the folder, a glob: all pass with no other arguments.
+    for target in [
+        a.to_str().unwrap().to_string(),
+        snaps.to_str().unwrap().to_string(),
+        format!("{}/*.snap", snaps.display()),
+    ] {
+        let r = trisect(&["script", "--check", &target]);
+        assert_eq!(r.code, 0, "--check {target}: {}{}", r.stdout, r.stderr);
+    }
+    let r = trisect(&["script", "--check", snaps.to_str().unwrap()]);
+    assert!(r.stderr.contains("checked 2 snapshots: 2 ok, 0 differ"), "{}", r.stderr);
+    // Change one expected line: exit 1 and a unified diff naming the file.
+    let changed = std::fs::read_to_string(&b).unwrap().replacen("\"beta\": 0.25", "\"beta\": 0.5", 1);
+    std::fs::write(&b, changed).unwrap();
+    let r = trisect(&["script", "--check", snaps.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(r.stdout.contains("-  \"beta\": 0.5") || r.stdout.contains("-    \"beta\": 0.5"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("+    \"beta\": 0.25") || r.stdout.contains("+  \"beta\": 0.25"),
+        "{}",
+        r.stdout
+    );
+    assert!(r.stdout.contains("(expected)"), "{}", r.stdout);
+    assert!(r.stderr.contains("1 ok, 1 differ"), "{}", r.stderr);
+    let leftovers: Vec<_> = std::fs::read_dir(&snaps)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    // A snapshot that cannot run (its scene is gone) is reported and the others still run.
+    let moved = snaps.join("moved.snap");
+    let text = std::fs::read_to_string(&a).unwrap().replace("# scene: @assignment", "# scene: gone.glb");
+    std::fs::write(&moved, text).unwrap();
+    let r = trisect(&["script", "--check", snaps.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    assert!(
+        r.stderr.contains("ERROR") && r.stderr.contains("moved.snap") && r.stderr.contains("gone.glb"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("checked 3 snapshots: 1 ok, 1 differ, 1 could not run"), "{}", r.stderr);
+}
+
+#[test]
+fn bad_scripts_give_line_and_column_and_exit_2() {
+    let r = trisect(&["script", "--keys", "ab<Nope>"]);
+    assert_eq!(r.code, 2);
+    assert_eq!(r.stderr.trim(), "trisect: --keys: 1:3: unknown key <Nope>");
+    let dir = scratch("script-cli-bad");
+    let f = dir.join("bad.keys");
+    std::fs::write(&f, "# comment\n:ray 0,0,5 0,0,-1<Enter>\n<tick:x>\n").unwrap();
+    let r = trisect(&["script", "--script", f.to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.trim().ends_with("bad.keys:3:1: <tick:x>: N must be a whole number"), "{}", r.stderr);
+    assert!(r.stdout.is_empty());
+    let r = trisect(&["script", "--keys", "<dump>", "--size", "0x10"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+}
