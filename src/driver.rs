@@ -1,14 +1,24 @@
-//! The one loop body, generic over the ratatui backend and the event source: the interactive
+//! The one loop, generic over the ratatui backend and the event source: the interactive
 //! viewer (crossterm events, the real terminal) and scripts (parsed keys, `TestBackend`) run
-//! the very same code.
+//! the very same code. It feeds events to `update`, carries out the effects `update` returns
+//! (leaving, opening a scene, writing an export) and draws.
+//!
+//! Opening a scene can take seconds. From a live terminal it runs on a thread of its own
+//! while the loop stays in charge: the status line shows the phase and how far it is, and
+//! `q`, Esc or Ctrl-C cancel it at once (the open stops at its next check and is dropped; the
+//! viewer keeps the scene it had). Scripts open synchronously, so that their frames do not
+//! depend on timing.
 
 use std::io;
+use std::time::Duration;
 
 use ratatui::Terminal;
 use ratatui::backend::{Backend, TestBackend};
 
-use crate::app::{Action, App, keymap, update};
-use crate::input::Key;
+use crate::app::{Action, App, Effect, keymap, update};
+use crate::error::Error;
+use crate::input::{Key, KeyCode};
+use crate::scene::{self, LoadOptions, Progress, Timings, World};
 
 /// Something that happened.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,6 +46,18 @@ pub trait EventSource {
     /// An event that is already waiting, without blocking (used to absorb bursts before a
     /// redraw).
     fn pending(&mut self) -> io::Result<Option<Event>>;
+
+    /// A person is at the other end (a terminal): long work runs beside the loop, which
+    /// keeps reading events ([`EventSource::wait`]) to show progress and take a cancel.
+    /// Scripts are not live: their work is done in place, in order.
+    fn live(&self) -> bool {
+        false
+    }
+
+    /// The next event within `timeout`, or `Ok(None)` when none came (live sources only).
+    fn wait(&mut self, _timeout: Duration) -> io::Result<Option<Event>> {
+        Ok(None)
+    }
 }
 
 /// A backend whose size the loop can set (a script's `<resize:…>`); real terminals resize
@@ -55,29 +77,25 @@ impl<W: io::Write> Resizable for ratatui::backend::CrosstermBackend<W> {
     fn set_size(&mut self, _: u16, _: u16) {}
 }
 
-/// Applies one event to the app (and, for resizes, the backend).
+/// Applies one event to the app (and, for resizes, the backend); returns what `update`
+/// asks for.
 pub fn apply<B: Backend + Resizable>(
     terminal: &mut Terminal<B>,
     app: &mut App,
     ev: Event,
-) -> Result<(), B::Error> {
-    match ev {
-        Event::Key(k) => {
-            if let Some(a) = keymap::action_for(app, &k) {
-                update(app, a);
-            }
-        }
+) -> Result<Option<Effect>, B::Error> {
+    Ok(match ev {
+        Event::Key(k) => keymap::action_for(app, &k).and_then(|a| update(app, a)),
         Event::Click(col, row) => update(app, Action::AimThroughCell(col, row)),
         Event::Wheel(d) => update(app, Action::Zoom(if d > 0 { 1.25 } else { 0.8 })),
         Event::Resize(w, h) => {
             terminal.backend_mut().set_size(w, h);
             terminal.autoresize()?;
-            update(app, Action::Resize(w, h));
+            update(app, Action::Resize(w, h))
         }
         Event::Tick(n) => update(app, Action::Tick(n)),
-        Event::Dump => {}
-    }
-    Ok(())
+        Event::Dump => None,
+    })
 }
 
 /// Runs until the app quits or the events end. `on_dump` is called with the drawn terminal
@@ -94,34 +112,157 @@ where
     B::Error: std::error::Error + Send + Sync + 'static,
 {
     let err = io::Error::other;
-    app.defer_opening = true;
     terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
-    app.dirty = false;
-    while let Some(first) = events.next(app.animating)? {
+    while let Some(first) = events.next(app.aim.animating)? {
         let mut next = Some(first);
         // Absorb a burst: apply everything already waiting, then draw once.
         while let Some(ev) = next {
             if ev == Event::Dump {
                 terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
-                app.dirty = false;
                 on_dump(terminal, app);
-            } else {
-                apply(terminal, app, ev).map_err(err)?;
-                if app.opening.is_some() {
-                    // A scene switch: its "opening…" line is drawn before the load blocks.
-                    terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
-                    app.open_pending();
+            } else if let Some(effect) = apply(terminal, app, ev).map_err(err)? {
+                match effect {
+                    Effect::Quit => return Ok(()),
+                    Effect::Export { path, force } => export(app, &path, force),
+                    Effect::OpenScene(n) => open_scene(terminal, app, events, n)?,
                 }
-            }
-            if app.quit {
-                return Ok(());
             }
             next = events.pending()?;
         }
-        if app.dirty {
-            terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
-            app.dirty = false;
-        }
+        terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
     }
     Ok(())
+}
+
+/// Carries out an effect in place, as for a script (a scene opens synchronously); false for
+/// [`Effect::Quit`]. For tests and callers that drive `update` themselves.
+pub fn perform(app: &mut App, effect: Effect) -> bool {
+    match effect {
+        Effect::Quit => return false,
+        Effect::Export { path, force } => export(app, &path, force),
+        Effect::OpenScene(n) => {
+            let (name, opts) = crate::app::scenes::request(app, n);
+            match scene::open(&name, &opts, &Progress::new()) {
+                Ok((world, _)) => app.install_scene(world, n),
+                Err(e) => {
+                    app.input.message =
+                        Some(crate::app::Message { text: format!(":scene {n}: {e}"), error: true })
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Writes the walkthrough shown to `path`, and says so in the status line.
+fn export(app: &mut App, path: &str, force: bool) {
+    let fmt = app.number_format();
+    let result = crate::walkthrough::export::export_to_file(app.world.scene(), &app.query, fmt, path, force);
+    let (text, error) = match result {
+        Ok(m) => (m, false),
+        Err(e) => (e, true),
+    };
+    app.input.message = Some(crate::app::Message { text, error });
+}
+
+/// Opens scene `n` of the file and starts the viewer over on it; a failure or a cancel
+/// leaves the scene shown as it was, with a message.
+fn open_scene<B, S>(terminal: &mut Terminal<B>, app: &mut App, events: &mut S, n: usize) -> io::Result<()>
+where
+    B: Backend + Resizable,
+    S: EventSource,
+    B::Error: std::error::Error + Send + Sync + 'static,
+{
+    let (name, opts) = crate::app::scenes::request(app, n);
+    let count = app.world.scene().document.scenes.len();
+    let opened = open_beside(terminal, events, &name, &opts, |terminal, phase, fraction| {
+        let pct = if fraction > 0.0 { format!(" {:.0} %", fraction * 100.0) } else { String::new() };
+        app.input.message = Some(crate::app::Message {
+            text: format!("opening scene {n} of {count}: {phase}{pct}… (q, Esc or Ctrl-C cancels)"),
+            error: false,
+        });
+        terminal.draw(|f| crate::ui::draw(f, app)).map(|_| ()).map_err(io::Error::other)
+    })?;
+    // Resizes that came meanwhile: the terminal has them, the app learns them now.
+    if let Ok(size) = terminal.size()
+        && (size.width, size.height) != app.view.size
+    {
+        update(app, Action::Resize(size.width, size.height));
+    }
+    let (text, error) = match opened {
+        Some(Ok((world, _))) => {
+            app.install_scene(world, n);
+            return Ok(());
+        }
+        Some(Err(e)) => (format!(":scene {n}: {e}"), true),
+        None => (
+            format!(
+                "opening scene {n} cancelled: still showing scene {}",
+                app.world.scene().document.scene.unwrap_or(0)
+            ),
+            false,
+        ),
+    };
+    app.input.message = Some(crate::app::Message { text, error });
+    Ok(())
+}
+
+/// How often the progress is drawn while a scene opens beside the loop.
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
+
+/// Opens `name`: in place when the events are not live (scripts); otherwise on a thread of
+/// its own, calling `show(terminal, phase, fraction)` as it goes, until it is done or a
+/// cancel key comes (`None`: cancelled — the open stops at its next check; its result is
+/// dropped). Resizes that arrive meanwhile resize the terminal.
+pub fn open_beside<B, S>(
+    terminal: &mut Terminal<B>,
+    events: &mut S,
+    name: &str,
+    opts: &LoadOptions,
+    mut show: impl FnMut(&mut Terminal<B>, &str, f64) -> io::Result<()>,
+) -> io::Result<Option<crate::Result<(World, Timings)>>>
+where
+    B: Backend + Resizable,
+    S: EventSource,
+    B::Error: std::error::Error + Send + Sync + 'static,
+{
+    let progress = Progress::new();
+    if !events.live() {
+        return Ok(Some(scene::open(name, opts, &progress)));
+    }
+    let (tx, rx) = std::sync::mpsc::channel();
+    let (name, opts, p) = (name.to_string(), *opts, progress.clone());
+    std::thread::Builder::new().name("open".into()).spawn(move || {
+        let _ = tx.send(scene::open(&name, &opts, &p));
+    })?;
+    loop {
+        let (phase, fraction) = progress.read();
+        show(terminal, &phase, fraction)?;
+        match rx.try_recv() {
+            Ok(Err(Error::Cancelled)) => return Ok(None),
+            Ok(result) => return Ok(Some(result)),
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                return Err(io::Error::other("the open stopped without a result"));
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => {}
+        }
+        match events.wait(PROGRESS_EVERY)? {
+            Some(Event::Key(k)) if is_cancel(&k) => {
+                progress.cancel();
+                return Ok(None);
+            }
+            Some(Event::Resize(w, h)) => {
+                terminal.backend_mut().set_size(w, h);
+                terminal.autoresize().map_err(io::Error::other)?;
+            }
+            _ => {}
+        }
+    }
+}
+
+/// `q`, Esc and Ctrl-C stop an open.
+fn is_cancel(k: &Key) -> bool {
+    matches!(k.code, KeyCode::Esc)
+        || (k.code == KeyCode::Char('q') && !k.mods.ctrl && !k.mods.alt)
+        || (k.code == KeyCode::Char('c') && k.mods.ctrl)
 }

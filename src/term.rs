@@ -19,7 +19,7 @@ use crate::driver::{self, Event, EventSource};
 use crate::error::{Error, Result};
 use crate::input::{Key, KeyCode, Mods};
 use crate::render::ColorMode;
-use crate::scene::LoadOptions;
+use crate::scene::{LoadOptions, World};
 
 /// Set once the terminal is in raw mode, so that the signal thread knows to restore it.
 static ACTIVE: AtomicBool = AtomicBool::new(false);
@@ -132,6 +132,23 @@ impl EventSource for TerminalEvents {
         }
     }
 
+    fn live(&self) -> bool {
+        true
+    }
+
+    fn wait(&mut self, timeout: Duration) -> io::Result<Option<Event>> {
+        let until = Instant::now() + timeout;
+        loop {
+            let left = until.saturating_duration_since(Instant::now());
+            if !event::poll(left)? {
+                return Ok(None);
+            }
+            if let Some(ev) = Self::convert(event::read()?) {
+                return Ok(Some(ev));
+            }
+        }
+    }
+
     fn pending(&mut self) -> io::Result<Option<Event>> {
         // Not zero: crossterm's poll(2) source then returns without looking at the events it
         // has already parsed, and a burst would be drawn key by key. A millisecond returns at
@@ -188,14 +205,14 @@ pub fn detect_color() -> ColorMode {
     ColorMode::detect(colorterm.as_deref(), term.as_deref(), no_color)
 }
 
-/// Opens the scene (progress on stderr when it is slow) and runs the viewer until quit.
+/// Takes the terminal, opens the scene (its progress on screen; `q`, Esc or Ctrl-C cancel and
+/// leave) and runs the viewer until quit.
 pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
     if !io::stdout().is_terminal() || !io::stdin().is_terminal() {
         return Err(Error::Usage(
             "the viewer needs a terminal; use `trisect script` for headless frames or `trisect cast` for numbers".into(),
         ));
     }
-    let (world, _) = crate::scene::open(name, load_opts, &crate::scene::Progress::new())?;
     crate::fsx::on_signal(restore);
     // A panic restores the terminal before the message is printed.
     let previous = std::panic::take_hook();
@@ -207,19 +224,38 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
     watch_hangup().map_err(|e| Error::io("terminal", e))?;
     let mut terminal = ratatui::try_init().map_err(|e| Error::io("terminal", e))?;
     ACTIVE.store(true, Ordering::SeqCst);
+    let mut events = TerminalEvents { last_tick: Instant::now() };
+    let mut opened: Option<Result<World>> = None;
     let result = (|| -> io::Result<()> {
         execute!(io::stdout(), EnableMouseCapture)?;
+        let shown = crate::safe::safe(name).to_string();
+        let world =
+            match driver::open_beside(&mut terminal, &mut events, name, load_opts, |t, phase, fraction| {
+                t.draw(|f| crate::ui::draw_opening(f, &shown, phase, fraction))
+                    .map(|_| ())
+                    .map_err(io::Error::other)
+            })? {
+                None => return Ok(()), // cancelled: leave quietly
+                Some(Err(e)) => {
+                    opened = Some(Err(e));
+                    return Ok(());
+                }
+                Some(Ok((world, _))) => world,
+            };
         let size = terminal.size()?;
-        let opts = AppOptions { size: (size.width, size.height), color: detect_color(), clock: true };
+        let opts = AppOptions {
+            size: (size.width, size.height),
+            color: detect_color(),
+            clock: true,
+            load: *load_opts,
+        };
         let mut app = App::new(world, opts);
-        app.load_options = *load_opts;
         if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
             // A hidden trigger for the terminal-restore tests, after a first frame (which
             // hides the cursor) as a panic in the loop would be.
             terminal.draw(|f| crate::ui::draw(f, &app))?;
             panic!("debug panic requested by TRISECT_DEBUG_PANIC");
         }
-        let mut events = TerminalEvents { last_tick: Instant::now() };
         driver::run(&mut terminal, &mut app, &mut events, |_, _| {})
     })();
     restore();
@@ -228,5 +264,9 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
         // and print that this failed too.
         std::mem::forget(terminal);
     }
-    result.map_err(|e| Error::io("terminal", e))
+    result.map_err(|e| Error::io("terminal", e))?;
+    match opened {
+        Some(Err(e)) => Err(e),
+        _ => Ok(()),
+    }
 }

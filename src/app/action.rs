@@ -3,6 +3,9 @@
 
 use glam::DVec3;
 
+use crate::render::{CellMode, ColorMode};
+use crate::scene::TriangleOrigin;
+
 /// A direction along one of the world axes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Axis {
@@ -31,6 +34,31 @@ pub enum CamDir {
     Back,
 }
 
+/// On/off settings, which a command sets (or toggles) by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// Assignment rules (true = t ≥ 0 ignored).
+    AssignmentRules,
+    /// The animation.
+    Animation,
+    /// Coarse steps.
+    Coarse,
+    /// The grid.
+    Grid,
+    /// The panel.
+    Panel,
+    /// View along the ray.
+    ViewAlongRay,
+    /// The walkthrough.
+    Walkthrough,
+    /// Exact fractions in the walkthrough.
+    Fractions,
+    /// The scene panel (node tree).
+    ScenePanel,
+    /// Cramer's rule instead of elimination in the walkthrough.
+    Cramer,
+}
+
 /// Everything the viewer can do.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
@@ -57,6 +85,8 @@ pub enum Action {
     FocusStep(i64),
     /// Focus triangle N (global index) and keep it while the ray moves.
     FocusTriangle(usize),
+    /// Focus the triangle with this origin (node/mesh/primitive/local) and keep it.
+    FocusByOrigin(TriangleOrigin),
     /// Follow the closest hit again (the default focus).
     FollowHit,
     /// Ignore (or again require) t ≥ 0, as the assignment did.
@@ -81,6 +111,14 @@ pub enum Action {
     CycleRenderMode,
     /// Cycle true colour → 256 → 16 → monochrome.
     CycleColorMode,
+    /// Render with this cell mode.
+    SetCellMode(CellMode),
+    /// Render with this colour depth.
+    SetColorMode(ColorMode),
+    /// Turn a setting on (`Some(true)`), off, or over (`None`).
+    Set(Setting, Option<bool>),
+    /// Write the walkthrough shown to a file (`.md` or `.tex`; `force` overwrites).
+    Export { path: String, force: bool },
     /// Show or hide the ground grid.
     ToggleGrid,
     /// Show or hide the system panel.

@@ -1,51 +1,12 @@
-//! The `:` command line: text → actions, with clear errors. Every setting reachable by a key
-//! is reachable here too, with exact values.
+//! The `:` command line: text → typed actions, with clear errors. Every setting reachable by
+//! a key is reachable here too, with exact values; names (colour depths, cell modes) are the
+//! ones their types parse, the same as on the command line.
 
 use glam::DVec3;
 
-use super::action::Action;
-
-/// What a command asks for.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Command {
-    /// Apply these actions in order.
-    Actions(Vec<Action>),
-    /// Focus a triangle by origin (node/mesh/primitive/local), resolved against the scene.
-    TriangleByOrigin([usize; 4]),
-    /// Set a boolean setting (None = toggle).
-    Set(Setting, Option<bool>),
-    /// Select a render mode or colour depth by name.
-    Mode(String),
-    /// Select a colour depth by name.
-    Color(String),
-    /// Export the walkthrough to a file (`!` = overwrite).
-    Export { path: String, force: bool },
-}
-
-/// On/off settings.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Setting {
-    /// Assignment rules (true = t ≥ 0 ignored).
-    AssignmentRules,
-    /// The animation.
-    Animation,
-    /// Coarse steps.
-    Coarse,
-    /// The grid.
-    Grid,
-    /// The panel.
-    Panel,
-    /// View along the ray.
-    ViewAlongRay,
-    /// The walkthrough.
-    Walkthrough,
-    /// Exact fractions in the walkthrough.
-    Fractions,
-    /// The scene panel (node tree).
-    ScenePanel,
-    /// Cramer's rule instead of elimination in the walkthrough.
-    Cramer,
-}
+use super::action::{Action, Setting};
+use crate::render::{CellMode, ColorMode};
+use crate::scene::TriangleOrigin;
 
 fn vec3(s: &str, what: &str) -> Result<DVec3, String> {
     crate::geom::parse_vec3(s, what)
@@ -73,8 +34,8 @@ fn on_off(arg: Option<&str>, what: &str) -> Result<Option<bool>, String> {
     }
 }
 
-/// Parses one command line (without the leading ':').
-pub fn parse(line: &str) -> Result<Command, String> {
+/// Parses one command line (without the leading ':') into the actions it asks for, in order.
+pub fn parse(line: &str) -> Result<Vec<Action>, String> {
     let line = line.trim();
     let (name, rest) = match line.split_once(char::is_whitespace) {
         Some((n, r)) => (n, r.trim()),
@@ -87,7 +48,8 @@ pub fn parse(line: &str) -> Result<Command, String> {
             _ => Err(format!(":{what} takes one argument, e.g. {}", example(what))),
         }
     };
-    let act = |a: Action| Ok(Command::Actions(vec![a]));
+    let act = |a: Action| Ok(vec![a]);
+    let set = |s: Setting, v: Option<bool>| Ok(vec![Action::Set(s, v)]);
     match name {
         "" => Err("empty command: type :help for the list".into()),
         "q" | "quit" | "q!" => act(Action::Quit),
@@ -95,10 +57,9 @@ pub fn parse(line: &str) -> Result<Command, String> {
         "ray" => match args.as_slice() {
             ["camera" | "cam"] => act(Action::RayFromCamera(None)),
             ["camera" | "cam", n] => act(Action::RayFromCamera(Some(index(n, "ray camera")?))),
-            [o, d] => Ok(Command::Actions(vec![Action::SetRay {
-                origin: vec3(o, ":ray origin")?,
-                dir: vec3(d, ":ray direction")?,
-            }])),
+            [o, d] => {
+                act(Action::SetRay { origin: vec3(o, ":ray origin")?, dir: vec3(d, ":ray direction")? })
+            }
             _ => Err(format!(":ray takes an origin and a direction, e.g. {}", example("ray"))),
         },
         "origin" | "o" => act(Action::SetOrigin(vec3(one("origin")?, ":origin")?)),
@@ -111,7 +72,12 @@ pub fn parse(line: &str) -> Result<Command, String> {
                 let parts: Vec<&str> = a.split('/').collect();
                 let nums: Result<Vec<usize>, _> = parts.iter().map(|p| p.trim().parse::<usize>()).collect();
                 match nums {
-                    Ok(n) if n.len() == 4 => Ok(Command::TriangleByOrigin([n[0], n[1], n[2], n[3]])),
+                    Ok(n) if n.len() == 4 => act(Action::FocusByOrigin(TriangleOrigin {
+                        node: n[0],
+                        mesh: n[1],
+                        primitive: n[2],
+                        local: n[3],
+                    })),
                     _ => Err(format!(":tri {a}: expected node/mesh/primitive/local, four whole numbers")),
                 }
             } else {
@@ -153,7 +119,7 @@ pub fn parse(line: &str) -> Result<Command, String> {
             _ => Err(":frame takes nothing (the whole scene) or node [N]".into()),
         },
         "view" => match args.as_slice() {
-            ["ray"] => Ok(Command::Set(Setting::ViewAlongRay, Some(true))),
+            ["ray"] => set(Setting::ViewAlongRay, Some(true)),
             ["free"] => act(Action::ViewFree),
             ["next"] => act(Action::CycleCamera),
             ["camera" | "cam"] => act(Action::ViewCamera(None)),
@@ -169,7 +135,7 @@ pub fn parse(line: &str) -> Result<Command, String> {
         },
         "tree" | "nodes" => match args.as_slice() {
             ["keys" | "select"] => act(Action::ToggleNodeKeys),
-            _ => Ok(Command::Set(Setting::ScenePanel, on_off(args.first().copied(), "tree")?)),
+            _ => set(Setting::ScenePanel, on_off(args.first().copied(), "tree")?),
         },
         "node" => match args.as_slice() {
             ["hit"] => act(Action::SelectHitNode),
@@ -202,38 +168,42 @@ pub fn parse(line: &str) -> Result<Command, String> {
         "reset" => match args.as_slice() {
             [] | ["ray"] => act(Action::ResetRay),
             ["camera" | "cam"] => act(Action::ResetCamera),
-            ["all"] => Ok(Command::Actions(vec![Action::ResetRay, Action::ResetCamera])),
+            ["all"] => Ok(vec![Action::ResetRay, Action::ResetCamera]),
             _ => Err(":reset takes ray, camera or all".into()),
         },
         "rules" => match args.as_slice() {
-            ["assignment"] => Ok(Command::Set(Setting::AssignmentRules, Some(true))),
-            ["standard"] => Ok(Command::Set(Setting::AssignmentRules, Some(false))),
-            [] => Ok(Command::Set(Setting::AssignmentRules, None)),
+            ["assignment"] => set(Setting::AssignmentRules, Some(true)),
+            ["standard"] => set(Setting::AssignmentRules, Some(false)),
+            [] => set(Setting::AssignmentRules, None),
             _ => Err(":rules takes assignment or standard".into()),
         },
-        "anim" => Ok(Command::Set(Setting::Animation, on_off(args.first().copied(), "anim")?)),
+        "anim" => set(Setting::Animation, on_off(args.first().copied(), "anim")?),
         "tick" => {
             let n = one("tick")?;
             let n: u32 = n.parse().map_err(|_| format!(":tick {n}: expected a whole number of ticks"))?;
             act(Action::Tick(n.min(crate::input::MAX_TICKS)))
         }
         "step" => match args.as_slice() {
-            ["fine"] => Ok(Command::Set(Setting::Coarse, Some(false))),
-            ["coarse"] => Ok(Command::Set(Setting::Coarse, Some(true))),
+            ["fine"] => set(Setting::Coarse, Some(false)),
+            ["coarse"] => set(Setting::Coarse, Some(true)),
             _ => Err(":step takes fine or coarse".into()),
         },
-        "mode" => Ok(Command::Mode(one("mode")?.to_string())),
-        "color" | "colour" => Ok(Command::Color(one("color")?.to_string())),
-        "grid" => Ok(Command::Set(Setting::Grid, on_off(args.first().copied(), "grid")?)),
-        "panel" => Ok(Command::Set(Setting::Panel, on_off(args.first().copied(), "panel")?)),
-        "walk" | "walkthrough" => {
-            Ok(Command::Set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?))
+        "mode" => {
+            let m = one("mode")?;
+            act(Action::SetCellMode(m.parse::<CellMode>().map_err(|e| format!(":mode {e}"))?))
         }
-        "fractions" => Ok(Command::Set(Setting::Fractions, on_off(args.first().copied(), "fractions")?)),
+        "color" | "colour" => {
+            let c = one("color")?;
+            act(Action::SetColorMode(c.parse::<ColorMode>().map_err(|e| format!(":color {e}"))?))
+        }
+        "grid" => set(Setting::Grid, on_off(args.first().copied(), "grid")?),
+        "panel" => set(Setting::Panel, on_off(args.first().copied(), "panel")?),
+        "walk" | "walkthrough" => set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?),
+        "fractions" => set(Setting::Fractions, on_off(args.first().copied(), "fractions")?),
         "method" => match args.as_slice() {
-            ["cramer"] => Ok(Command::Set(Setting::Cramer, Some(true))),
-            ["elimination" | "gauss"] => Ok(Command::Set(Setting::Cramer, Some(false))),
-            [] => Ok(Command::Set(Setting::Cramer, None)),
+            ["cramer"] => set(Setting::Cramer, Some(true)),
+            ["elimination" | "gauss"] => set(Setting::Cramer, Some(false)),
+            [] => set(Setting::Cramer, None),
             _ => Err(":method takes elimination or cramer".into()),
         },
         "page" => match args.as_slice() {
@@ -263,7 +233,7 @@ pub fn parse(line: &str) -> Result<Command, String> {
             if path.is_empty() {
                 return Err(":export takes a file name, e.g. :export notes.md".into());
             }
-            Ok(Command::Export { path, force: name.ends_with('!') })
+            act(Action::Export { path, force: name.ends_with('!') })
         }
         other => Err(format!(":{other}: unknown command (type :help for the list)")),
     }
@@ -292,43 +262,60 @@ mod tests {
     fn commands_parse() {
         assert_eq!(
             parse("ray 0,-3,2 4,4,1").unwrap(),
-            Command::Actions(vec![Action::SetRay {
-                origin: DVec3::new(0.0, -3.0, 2.0),
-                dir: DVec3::new(4.0, 4.0, 1.0)
-            }])
+            vec![Action::SetRay { origin: DVec3::new(0.0, -3.0, 2.0), dir: DVec3::new(4.0, 4.0, 1.0) }]
         );
-        assert_eq!(parse("tri 17").unwrap(), Command::Actions(vec![Action::FocusTriangle(17)]));
-        assert_eq!(parse("tri 1/0/0/5").unwrap(), Command::TriangleByOrigin([1, 0, 0, 5]));
-        assert_eq!(parse("tri next").unwrap(), Command::Actions(vec![Action::FocusInMesh(1)]));
-        assert_eq!(parse("tri prev").unwrap(), Command::Actions(vec![Action::FocusInMesh(-1)]));
-        assert_eq!(parse("ray camera 1").unwrap(), Command::Actions(vec![Action::RayFromCamera(Some(1))]));
-        assert_eq!(parse("view camera 0").unwrap(), Command::Actions(vec![Action::ViewCamera(Some(0))]));
-        assert_eq!(parse("view free").unwrap(), Command::Actions(vec![Action::ViewFree]));
-        assert_eq!(parse("view next").unwrap(), Command::Actions(vec![Action::CycleCamera]));
-        assert_eq!(parse("scene 1").unwrap(), Command::Actions(vec![Action::SwitchScene(1)]));
-        assert_eq!(parse("scene next").unwrap(), Command::Actions(vec![Action::CycleScene(1)]));
+        assert_eq!(parse("tri 17").unwrap(), vec![Action::FocusTriangle(17)]);
+        assert_eq!(
+            parse("tri 1/0/0/5").unwrap(),
+            vec![Action::FocusByOrigin(TriangleOrigin { node: 1, mesh: 0, primitive: 0, local: 5 })]
+        );
+        assert_eq!(parse("tri next").unwrap(), vec![Action::FocusInMesh(1)]);
+        assert_eq!(parse("tri prev").unwrap(), vec![Action::FocusInMesh(-1)]);
+        assert_eq!(parse("ray camera 1").unwrap(), vec![Action::RayFromCamera(Some(1))]);
+        assert_eq!(parse("view camera 0").unwrap(), vec![Action::ViewCamera(Some(0))]);
+        assert_eq!(parse("view free").unwrap(), vec![Action::ViewFree]);
+        assert_eq!(parse("view next").unwrap(), vec![Action::CycleCamera]);
+        assert_eq!(parse("scene 1").unwrap(), vec![Action::SwitchScene(1)]);
+        assert_eq!(parse("scene next").unwrap(), vec![Action::CycleScene(1)]);
         assert_eq!(
             parse("find node Not Shiny Parent").unwrap(),
-            Command::Actions(vec![Action::FindNode("Not Shiny Parent".into())])
+            vec![Action::FindNode("Not Shiny Parent".into())]
         );
-        assert_eq!(parse("hide 3").unwrap(), Command::Actions(vec![Action::SetHidden(Some(3), true)]));
-        assert_eq!(parse("hide").unwrap(), Command::Actions(vec![Action::SetHidden(None, true)]));
-        assert_eq!(parse("show all").unwrap(), Command::Actions(vec![Action::ShowAll]));
-        assert_eq!(parse("isolate 2").unwrap(), Command::Actions(vec![Action::Isolate(Some(2))]));
-        assert_eq!(parse("frame node 4").unwrap(), Command::Actions(vec![Action::FrameNode(Some(4))]));
-        assert_eq!(parse("expand all").unwrap(), Command::Actions(vec![Action::ExpandAll(None, true)]));
-        assert_eq!(parse("collapse").unwrap(), Command::Actions(vec![Action::ExpandSelected(false)]));
-        assert_eq!(parse("tree off").unwrap(), Command::Set(Setting::ScenePanel, Some(false)));
-        assert_eq!(parse("node 7").unwrap(), Command::Actions(vec![Action::SelectNode(7)]));
-        assert_eq!(parse("rules assignment").unwrap(), Command::Set(Setting::AssignmentRules, Some(true)));
+        assert_eq!(parse("hide 3").unwrap(), vec![Action::SetHidden(Some(3), true)]);
+        assert_eq!(parse("hide").unwrap(), vec![Action::SetHidden(None, true)]);
+        assert_eq!(parse("show all").unwrap(), vec![Action::ShowAll]);
+        assert_eq!(parse("isolate 2").unwrap(), vec![Action::Isolate(Some(2))]);
+        assert_eq!(parse("frame node 4").unwrap(), vec![Action::FrameNode(Some(4))]);
+        assert_eq!(parse("expand all").unwrap(), vec![Action::ExpandAll(None, true)]);
+        assert_eq!(parse("collapse").unwrap(), vec![Action::ExpandSelected(false)]);
+        assert_eq!(parse("tree off").unwrap(), vec![Action::Set(Setting::ScenePanel, Some(false))]);
+        assert_eq!(parse("node 7").unwrap(), vec![Action::SelectNode(7)]);
+        assert_eq!(
+            parse("rules assignment").unwrap(),
+            vec![Action::Set(Setting::AssignmentRules, Some(true))]
+        );
         assert_eq!(
             parse("cam 0,0,10 0,0,0 60").unwrap(),
-            Command::Actions(vec![Action::SetCamera {
-                eye: DVec3::new(0.0, 0.0, 10.0),
-                target: DVec3::ZERO,
-                fov: Some(60.0)
-            }])
+            vec![Action::SetCamera { eye: DVec3::new(0.0, 0.0, 10.0), target: DVec3::ZERO, fov: Some(60.0) }]
         );
+    }
+
+    /// The names of colour depths and cell modes are their types', so `:color none` and
+    /// `--color none` agree (#13).
+    #[test]
+    fn names_are_the_types_own() {
+        assert_eq!(parse("color none").unwrap(), vec![Action::SetColorMode(ColorMode::Mono)]);
+        assert_eq!(parse("color 256").unwrap(), vec![Action::SetColorMode(ColorMode::Ansi256)]);
+        assert_eq!(parse("mode half-block").unwrap(), vec![Action::SetCellMode(CellMode::HalfBlock)]);
+        assert_eq!(parse("mode ASCII").unwrap(), vec![Action::SetCellMode(CellMode::Ascii)]);
+        assert!(parse("color sepia").unwrap_err().contains("expected truecolor, 256, 16 or mono"));
+        assert!(parse("mode sixel").unwrap_err().contains("expected halfblock, braille or ascii"));
+        for name in ["truecolor", "24bit", "256", "16", "mono", "none"] {
+            let ours = name.parse::<ColorMode>().unwrap();
+            let clap = <ColorMode as clap::ValueEnum>::from_str(name, true).unwrap();
+            assert_eq!(ours, clap, "{name}");
+            assert_eq!(ours.to_string().parse::<ColorMode>().unwrap(), ours, "{name} round-trips");
+        }
     }
 
     #[test]
@@ -341,7 +328,7 @@ mod tests {
         assert!(parse("dir 1,2").unwrap_err().contains("expected three numbers"));
         assert!(parse("cam 1,1,1 1,1,1").unwrap_err().contains("must differ"));
         assert!(parse("tri x").is_err());
-        assert_eq!(parse("precision 6").unwrap(), Command::Actions(vec![Action::SetPrecision(6)]));
+        assert_eq!(parse("precision 6").unwrap(), vec![Action::SetPrecision(6)]);
         assert!(parse("precision 18").unwrap_err().contains("from 0 to 17"));
         assert_eq!(parse("precision").unwrap_err(), ":precision takes one argument, e.g. :precision 6");
         assert_eq!(parse("scene x").unwrap_err(), ":scene x: expected a whole number");

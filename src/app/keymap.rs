@@ -182,15 +182,15 @@ pub fn lookup(key: &Key, walk: bool) -> Option<Action> {
 
 /// The action a key triggers in the app's current mode.
 pub fn action_for(app: &super::App, key: &Key) -> Option<Action> {
-    match &app.mode {
-        super::Mode::Command(_) => command_line(key),
+    match app.input.mode {
+        super::Mode::Command => command_line(key),
         super::Mode::Help => help(key),
         super::Mode::Normal if app.nav.keys => nodes()
             .iter()
             .find(|b| b.key == *key)
             .map(|b| b.action.clone())
-            .or_else(|| lookup(key, app.walkthrough.is_some())),
-        super::Mode::Normal => lookup(key, app.walkthrough.is_some()),
+            .or_else(|| lookup(key, app.walk.is_some())),
+        super::Mode::Normal => lookup(key, app.walk.is_some()),
     }
 }
 

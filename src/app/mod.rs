@@ -1,14 +1,28 @@
-//! The viewer's state. `update(&mut App, Action)` computes everything — the hit, the system,
-//! the steps, the framebuffer and its cells — and `ui::draw(&App)` only draws.
+//! The viewer's state, in owned parts: the world, the query (the ray and what it hits: a
+//! [`CastReport`], as `cast` reports it), how it is aimed, how it is seen, the keyboard's
+//! state, the scene panel, the walkthrough and the cached render. `update(&mut App, Action)`
+//! changes it and recomputes what depends on the change; `ui::draw(&App)` only draws; what
+//! is not a change of state comes back as an [`Effect`] for the driver.
 
 pub mod action;
+mod aim;
+mod cache;
+pub mod camera;
+pub mod cameras;
 pub mod command;
+pub mod effect;
 pub mod keymap;
 pub mod layout;
+pub mod line_edit;
 pub mod nav;
+pub mod scenes;
 mod update;
 
-pub use action::Action;
+pub use action::{Action, Setting};
+pub use cache::Cache;
+pub use camera::frame_camera;
+pub use effect::Effect;
+pub use line_edit::LineEdit;
 pub use nav::Nav;
 pub use update::update;
 
@@ -16,9 +30,9 @@ use std::time::Duration;
 
 use glam::DVec3;
 
-use crate::geom::Rules;
-use crate::geom::{Camera, Ray, Solution};
-use crate::render::{CellGrid, CellMode, ColorMode, Framebuffer, Grid, View};
+use crate::geom::{Camera, Ray, Rules};
+use crate::render::{CellMode, ColorMode, Grid};
+use crate::report::CastReport;
 use crate::scene::{Hit, LoadOptions, Scene, World, builtin};
 use crate::walkthrough::Walkthrough;
 
@@ -37,23 +51,14 @@ pub enum Focus {
 }
 
 /// What the keyboard is talking to.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
     /// The viewer.
     Normal,
-    /// The `:` command line.
-    Command(LineEdit),
+    /// The `:` command line (its text is [`Input::line`]).
+    Command,
     /// The help screen.
     Help,
-}
-
-/// The command line's text and cursor (in characters).
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct LineEdit {
-    /// The text typed after ':'.
-    pub text: String,
-    /// Cursor position in characters, 0..=len.
-    pub cursor: usize,
 }
 
 /// A status-line message.
@@ -76,93 +81,116 @@ pub struct GltfView {
     pub cam: Camera,
 }
 
-/// The viewer's state.
-pub struct App {
-    /// The scene shown, with its BVH.
-    pub world: World,
-    /// The scene is the built-in assignment scene.
+/// Which camera the viewport looks through.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ViewMode {
+    /// The free camera ([`View::camera`]).
+    Free,
+    /// From r along d.
+    AlongRay,
+    /// One of the file's cameras.
+    Gltf(GltfView),
+}
+
+/// How the scene was opened (switching scenes opens the file again with another `scene`).
+#[derive(Debug, Clone, Copy)]
+pub struct Opened {
+    /// The options it was loaded with.
+    pub options: LoadOptions,
+    /// It is the built-in assignment scene (its camera, ray, grid and animation).
     pub assignment: bool,
-    /// How the scene was loaded (switching scenes reloads it with another `scene`).
-    pub load_options: LoadOptions,
-    /// The scene panel (node tree) and the hidden nodes.
-    pub nav: Nav,
-    /// Looking through a glTF camera instead of the free one.
-    pub gltf_view: Option<GltfView>,
-    /// The ray r + t·d.
-    pub ray: Ray,
-    /// Where `ResetRay` puts it.
-    pub ray_home: Ray,
-    /// Assignment rules (t ≥ 0 ignored).
-    pub rules: Rules,
-    /// The closest hit.
-    pub hit: Option<Hit>,
+}
+
+/// How the ray is aimed and which triangle is followed.
+#[derive(Debug, Clone)]
+pub struct Aim {
+    /// Where `ResetRay` puts the ray.
+    pub home: Ray,
     /// How the focus is chosen.
-    pub focus_mode: Focus,
-    /// The triangle shown in the panel.
-    pub focus: Option<usize>,
-    /// The focus triangle's system, solved with steps.
-    pub solution: Option<Solution>,
-    /// Triangles along the ray (t ≥ 0, or the whole line under assignment rules), by t.
+    pub focus: Focus,
+    /// The triangles along the ray, by t (filled by `Tab`).
     pub along: Vec<Hit>,
     /// Coarse steps (10° / 10% of the scene) instead of fine (1° / 1%).
     pub coarse: bool,
-    /// The scene's size, for movement steps.
-    pub scale: f64,
     /// The animation runs.
     pub animating: bool,
-    /// Ticks elapsed since start (animation clock).
+    /// Ticks elapsed since start (the animation clock).
     pub ticks: u64,
+    /// How long the last hit query and solve took.
+    pub query_time: Option<Duration>,
+}
+
+/// How the scene is seen.
+#[derive(Debug, Clone)]
+pub struct View {
+    /// Which camera the viewport uses.
+    pub mode: ViewMode,
     /// The free camera.
     pub camera: Camera,
     /// Where `ResetCamera` puts it.
-    pub camera_home: Camera,
-    /// Look from r along d instead.
-    pub view_along_ray: bool,
+    pub home: Camera,
     /// The ground grid.
     pub grid: Option<Grid>,
     /// Show the grid.
     pub show_grid: bool,
-    /// Terminal size (columns, rows).
-    pub size: (u16, u16),
     /// Cell encoding.
-    pub cell_mode: CellMode,
+    pub cells: CellMode,
     /// Colour depth.
     pub color: ColorMode,
     /// Show the system panel.
-    pub show_panel: bool,
-    /// Keyboard mode.
-    pub mode: Mode,
-    /// Help scroll offset.
-    pub help_scroll: usize,
-    /// Command history, oldest first.
-    pub history: Vec<String>,
-    /// Position while browsing history.
-    pub history_pos: Option<usize>,
-    /// Status-line message.
-    pub message: Option<Message>,
+    pub panel: bool,
+    /// Terminal size (columns, rows).
+    pub size: (u16, u16),
+    /// The scene's size, for movement steps.
+    pub scale: f64,
     /// Show timings (false in scripts, whose output must not depend on the clock).
     pub clock: bool,
-    /// How long the last hit query + solve took.
-    pub query_time: Option<Duration>,
+}
+
+impl View {
+    /// The glTF camera looked through, if any.
+    pub fn gltf(&self) -> Option<GltfView> {
+        match self.mode {
+            ViewMode::Gltf(g) => Some(g),
+            _ => None,
+        }
+    }
+}
+
+/// The keyboard's state: its mode, the command line, the help's scroll, the status message.
+#[derive(Debug, Clone)]
+pub struct Input {
+    /// Keyboard mode.
+    pub mode: Mode,
+    /// The command line and its history.
+    pub line: LineEdit,
+    /// Help scroll offset.
+    pub help_scroll: usize,
+    /// Status-line message.
+    pub message: Option<Message>,
+}
+
+/// The viewer's state.
+pub struct App {
+    /// The scene shown, with its BVH.
+    pub world: World,
+    /// How it was opened.
+    pub opened: Opened,
+    /// The ray, the rules, the closest hit, the focus triangle and its system: what `cast`
+    /// would report.
+    pub query: CastReport,
+    /// How the ray is aimed.
+    pub aim: Aim,
+    /// How the scene is seen.
+    pub view: View,
+    /// The keyboard's state.
+    pub input: Input,
+    /// The scene panel (node tree) and the hidden nodes.
+    pub nav: Nav,
     /// The walkthrough, when open.
-    pub walkthrough: Option<Walkthrough>,
-    /// The cached scene render and the view it was made for.
-    pub framebuffer: Option<(View, Framebuffer)>,
-    /// The grid the cached render was made with.
-    pub framebuffer_grid: Option<Grid>,
-    /// The hidden-triangle mask generation the cached render was made with.
-    pub framebuffer_mask: u64,
-    /// The viewport as cells (scene + overlay), ready to draw.
-    pub cells: CellGrid,
-    /// Leave the loop.
-    pub quit: bool,
-    /// Something changed since the last draw.
-    pub dirty: bool,
-    /// Scene switches wait in `opening` for the loop to draw the "opening…" line first
-    /// (set by the loop; without it a switch loads at once, inside `update`).
-    pub defer_opening: bool,
-    /// A scene of the file waiting to be opened by [`App::open_pending`].
-    pub opening: Option<usize>,
+    pub walk: Option<Walkthrough>,
+    /// The viewport as drawn.
+    pub cache: Cache,
 }
 
 /// Options for a new viewer.
@@ -174,134 +202,109 @@ pub struct AppOptions {
     pub color: ColorMode,
     /// Show timings.
     pub clock: bool,
+    /// How the world was loaded (a scene switch loads the file again with these).
+    pub load: LoadOptions,
+}
+
+impl AppOptions {
+    /// A viewer of `size` in true colour, without timings (as scripts run it).
+    pub fn sized(size: (u16, u16)) -> AppOptions {
+        AppOptions { size, color: ColorMode::TrueColor, clock: false, load: LoadOptions::default() }
+    }
 }
 
 impl App {
+    /// A viewer on `world`; the built-in assignment scene (SPEC §4) starts with the
+    /// assignment's camera, ray, grid and animation, a file framed.
+    pub fn new(world: World, opts: AppOptions) -> App {
+        let assignment = builtin::is_assignment(&world.scene().name);
+        let (ray, camera, grid, scale) = initial_view(&world, assignment);
+        let nav = Nav::new(world.scene());
+        let cells = if opts.color == ColorMode::Mono { CellMode::Ascii } else { CellMode::HalfBlock };
+        let focus = (world.scene().len() == 1).then_some(0);
+        let mut app = App {
+            world,
+            opened: Opened { options: opts.load, assignment },
+            query: CastReport {
+                ray,
+                rules: Rules::default(),
+                closest: None,
+                focus,
+                solution: None,
+                hidden: false,
+            },
+            aim: Aim {
+                home: ray,
+                focus: Focus::Follow,
+                along: Vec::new(),
+                coarse: false,
+                animating: assignment,
+                ticks: 0,
+                query_time: None,
+            },
+            view: View {
+                mode: ViewMode::Free,
+                camera,
+                home: camera,
+                grid,
+                show_grid: true,
+                cells,
+                color: opts.color,
+                panel: true,
+                size: opts.size,
+                scale,
+                clock: opts.clock,
+            },
+            input: Input { mode: Mode::Normal, line: LineEdit::default(), help_scroll: 0, message: None },
+            nav,
+            walk: None,
+            cache: Cache::default(),
+        };
+        update::refresh(&mut app, update::Change::QUERY);
+        app
+    }
+
     /// The scene shown.
     pub fn scene(&self) -> &Scene {
         self.world.scene()
     }
 
-    /// Opens the scene a switch left waiting (see `defer_opening`), if any.
-    pub fn open_pending(&mut self) {
-        if let Some(n) = self.opening.take() {
-            nav::open_scene(self, n);
-            self.dirty = true;
-        }
-    }
-
-    /// A viewer on `scene`; `assignment` selects the assignment's camera, ray, grid and
-    /// animation (SPEC §4), otherwise everything is framed on the scene.
-    pub fn new(world: World, opts: AppOptions) -> App {
-        let assignment = builtin::is_assignment(&world.scene().name);
-        let (ray, camera, grid, scale) = initial_view(&world, assignment);
-        let nav = Nav::new(world.scene());
-        let cell_mode = if opts.color == ColorMode::Mono { CellMode::Ascii } else { CellMode::HalfBlock };
-        let mut app = App {
-            world,
-            assignment,
-            load_options: LoadOptions::default(),
-            nav,
-            gltf_view: None,
-            ray,
-            ray_home: ray,
-            rules: Rules::default(),
-            hit: None,
-            focus_mode: Focus::Follow,
-            focus: None,
-            solution: None,
-            along: Vec::new(),
-            coarse: false,
-            scale,
-            animating: assignment,
-            ticks: 0,
-            camera,
-            camera_home: camera,
-            view_along_ray: false,
-            grid,
-            show_grid: true,
-            size: opts.size,
-            cell_mode,
-            color: opts.color,
-            show_panel: true,
-            mode: Mode::Normal,
-            help_scroll: 0,
-            history: Vec::new(),
-            history_pos: None,
-            message: None,
-            clock: opts.clock,
-            query_time: None,
-            walkthrough: None,
-            framebuffer: None,
-            framebuffer_grid: None,
-            framebuffer_mask: 0,
-            cells: CellGrid { cols: 0, rows: 0, cells: Vec::new() },
-            quit: false,
-            dirty: true,
-            defer_opening: false,
-            opening: None,
-        };
-        if app.world.scene().len() == 1 {
-            app.focus = Some(0);
-        }
-        update::recompute(&mut app);
-        app
-    }
-
     /// Where things go on screen now.
     pub fn areas(&self) -> layout::Areas {
-        layout::layout_with(self.size.0, self.size.1, self.show_panel, self.nav.show)
+        layout::layout_with(self.view.size.0, self.view.size.1, self.view.panel, self.nav.show)
     }
 
     /// The camera the viewport uses now (the free camera, from r along d, or a glTF camera).
     pub fn view_camera(&self) -> Camera {
-        if self.view_along_ray {
-            let dir = self.ray.dir.normalize();
-            let mut cam =
-                Camera::perspective(self.ray.origin, self.ray.origin + dir * self.scale.max(1e-30), 60.0);
-            // Keep "up" sensible when d is vertical.
-            if dir.cross(DVec3::Y).length_squared() < 1e-12 {
-                cam.up = DVec3::NEG_Z;
-            }
-            cam
-        } else if let Some(g) = &self.gltf_view {
-            g.cam
-        } else {
-            self.camera
+        match self.view.mode {
+            ViewMode::Free => self.view.camera,
+            ViewMode::AlongRay => camera::along_ray(self),
+            ViewMode::Gltf(g) => g.cam,
         }
     }
 
     /// Step for turning d, in degrees.
     pub fn angle_step(&self) -> f64 {
-        if self.coarse { 10.0 } else { 1.0 }
+        if self.aim.coarse { 10.0 } else { 1.0 }
     }
 
     /// Step for moving r, in scene units: a round number near 1% (fine) or 10% (coarse) of the
     /// scene's size, so that coordinates stay readable.
     pub fn move_step(&self) -> f64 {
-        nice(self.scale * if self.coarse { 0.1 } else { 0.01 })
+        nice(self.view.scale * if self.aim.coarse { 0.1 } else { 0.01 })
     }
 
-    /// The focus solution is a hit under the current rules.
+    /// The focus triangle is hit under the current rules (and not hidden).
     pub fn is_hit(&self) -> bool {
-        !self.focus_hidden() && self.solution.as_ref().is_some_and(|s| s.hit(self.rules.assignment))
+        self.query.hit()
     }
 
-    /// What `cast` would report for the current ray and focus (for JSON dumps and exports).
-    pub fn report(&self) -> crate::report::CastReport {
-        crate::report::CastReport {
-            ray: self.ray,
-            rules: self.rules,
-            closest: self.hit,
-            focus: self.focus,
-            solution: self.solution.clone(),
-            hidden: self.focus_hidden(),
-        }
-    }
-
-    /// The focus triangle belongs to a hidden node: the ray passes through it.
-    pub fn focus_hidden(&self) -> bool {
-        self.focus.is_some_and(|f| self.nav.mask.as_ref().is_some_and(|m| m.contains(f)))
+    /// How the walkthrough shows numbers (for exports of what is on screen).
+    pub fn number_format(&self) -> crate::walkthrough::text::NumFmt {
+        self.walk
+            .as_ref()
+            .map(|w| crate::walkthrough::text::NumFmt { exact: w.exact, decimals: w.precision })
+            .unwrap_or_default()
     }
 }
 
@@ -386,15 +389,6 @@ fn nearest_centroid(scene: &Scene, p: DVec3) -> Option<DVec3> {
     (0..scene.len())
         .map(|i| scene.triangle(i).centroid())
         .min_by(|a, b| a.distance_squared(p).total_cmp(&b.distance_squared(p)))
-}
-
-/// A perspective camera looking at `center` from direction `from`, far enough that a sphere
-/// of diameter `diag` fits the vertical field of view.
-pub fn frame_camera(center: DVec3, diag: f64, from: DVec3, fov_degrees: f64) -> Camera {
-    let radius = diag * 0.5;
-    let half = (fov_degrees.to_radians() * 0.5).min(1.5);
-    let dist = (radius / half.sin()).max(1e-30) * 1.05;
-    Camera::perspective(center + from.normalize() * dist, center, fov_degrees)
 }
 
 #[cfg(test)]

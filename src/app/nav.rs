@@ -1,17 +1,14 @@
 //! Scene navigation: the scene panel's tree state (expansion, selection, scrolling), hidden
-//! nodes, switching scenes, looking through glTF cameras and finding nodes and triangles.
-//! `update` calls these for the navigation actions; `ui::tree` draws [`Nav`].
+//! nodes, and finding nodes and triangles. `update` hands it the navigation actions;
+//! `ui::tree` draws [`Nav`].
 
 use glam::DVec3;
 
+use super::camera::frame_camera;
 use super::layout::PanelStyle;
-use super::update::{error, info};
-use super::{App, Focus, frame_camera, initial_view};
-use crate::geom::camera::Projection;
-use crate::geom::{Camera, Ray};
-use crate::scene::{
-    self, Bounds, CameraPose, CameraProjection, Hit, LoadOptions, NodeTree, Scene, TriangleMask, World,
-};
+use super::update::{Change, error, info};
+use super::{Action, App, Focus, ViewMode};
+use crate::scene::{Bounds, Hit, NodeTree, Scene, TriangleMask};
 
 /// Trees with at most this many nodes open fully expanded; larger ones show their roots'
 /// children, and the hit node's ancestors open as the ray finds it.
@@ -132,11 +129,41 @@ pub fn inner_height(height: u16, style: PanelStyle) -> usize {
     }
 }
 
+/// Applies a navigation action.
+pub(super) fn apply(app: &mut App, action: Action) -> Change {
+    let change = match action {
+        Action::ToggleScenePanel | Action::ToggleNodeKeys | Action::FrameNode(_) | Action::FindNode(_) => {
+            Change::VIEW
+        }
+        Action::SetHidden(..) | Action::ToggleHidden | Action::Isolate(_) | Action::ShowAll => Change::QUERY,
+        _ => Change::NONE,
+    };
+    match action {
+        Action::ToggleScenePanel => toggle_panel(app),
+        Action::ToggleNodeKeys => toggle_keys(app),
+        Action::SelectStep(step) => select_step(app, step),
+        Action::SelectEdge(end) => select_edge(app, end),
+        Action::SelectNode(n) => select(app, n),
+        Action::SelectHitNode => select_hit(app),
+        Action::ExpandSelected(open) => expand(app, open),
+        Action::ToggleExpand => toggle_expand(app),
+        Action::ExpandAll(node, open) => expand_all(app, node, open),
+        Action::FrameNode(node) => frame_node(app, node),
+        Action::FindNode(name) => find_node(app, &name),
+        Action::SetHidden(node, hide) => set_hidden(app, node, hide, false),
+        Action::ToggleHidden => set_hidden(app, None, true, true),
+        Action::Isolate(node) => isolate(app, node),
+        Action::ShowAll => show_all(app),
+        other => unreachable!("not a navigation action: {other:?}"),
+    }
+    change
+}
+
 /// After the hit changed: the hit node is highlighted, its ancestors and itself opened, and
 /// (unless the panel has the keys) it becomes the selection; the list scrolls to what matters.
 pub(super) fn after_hit(app: &mut App) {
     let nav = &mut app.nav;
-    nav.hit_node = app.hit.map(|h| app.world.scene().origin(h.triangle).node);
+    nav.hit_node = app.query.closest.map(|h| app.world.scene().origin(h.triangle).node);
     if nav.hit_node != nav.auto_opened {
         nav.auto_opened = nav.hit_node;
         if let Some(n) = nav.hit_node {
@@ -150,11 +177,10 @@ pub(super) fn after_hit(app: &mut App) {
             }
         }
     }
-    follow(app);
 }
 
 /// Scrolls the list so that the selection (or, without one, the hit node) is in view.
-fn follow(app: &mut App) {
+pub(super) fn follow(app: &mut App) {
     let Some((rect, style)) = app.areas().tree else { return };
     let (rows, _) = list_rows(inner_height(rect.height, style));
     let nav = &mut app.nav;
@@ -211,7 +237,7 @@ fn label(app: &App, node: usize) -> String {
 }
 
 /// Shows or hides the scene panel.
-pub(super) fn toggle_panel(app: &mut App) {
+fn toggle_panel(app: &mut App) {
     app.nav.show = !app.nav.show;
     if !app.nav.show {
         app.nav.keys = false;
@@ -219,7 +245,7 @@ pub(super) fn toggle_panel(app: &mut App) {
 }
 
 /// Gives the keys to the scene panel (opening it) or back to the viewer.
-pub(super) fn toggle_keys(app: &mut App) {
+fn toggle_keys(app: &mut App) {
     if app.nav.show {
         app.nav.keys = !app.nav.keys;
     } else {
@@ -232,7 +258,7 @@ pub(super) fn toggle_keys(app: &mut App) {
 }
 
 /// Moves the selection by `step` rows (clamped to the list).
-pub(super) fn select_step(app: &mut App, step: i64) {
+fn select_step(app: &mut App, step: i64) {
     let nav = &mut app.nav;
     if nav.rows.is_empty() {
         return;
@@ -243,13 +269,13 @@ pub(super) fn select_step(app: &mut App, step: i64) {
 }
 
 /// Selects the first (false) or last (true) row.
-pub(super) fn select_edge(app: &mut App, end: bool) {
+fn select_edge(app: &mut App, end: bool) {
     let nav = &mut app.nav;
     nav.selected = if end { nav.rows.last() } else { nav.rows.first() }.copied();
 }
 
 /// Selects `node` (opening its ancestors so it is listed).
-pub(super) fn select(app: &mut App, node: usize) {
+fn select(app: &mut App, node: usize) {
     let Some(n) = target(app, Some(node), ":node") else { return };
     app.nav.reveal(n);
     app.nav.selected = Some(n);
@@ -257,7 +283,7 @@ pub(super) fn select(app: &mut App, node: usize) {
 }
 
 /// Selects the hit triangle's node.
-pub(super) fn select_hit(app: &mut App) {
+fn select_hit(app: &mut App) {
     match app.nav.hit_node {
         Some(n) => select(app, n),
         None => error(app, "the ray hits no visible triangle"),
@@ -266,7 +292,7 @@ pub(super) fn select_hit(app: &mut App) {
 
 /// Expands (true) or collapses the selected node; collapsing a node that is closed (or
 /// has no children) selects its parent, expanding an open one selects its first child.
-pub(super) fn expand(app: &mut App, open: bool) {
+fn expand(app: &mut App, open: bool) {
     let Some(n) = app.nav.selected else { return };
     let nav = &mut app.nav;
     if open {
@@ -288,7 +314,7 @@ pub(super) fn expand(app: &mut App, open: bool) {
 }
 
 /// Opens or closes the selected node's children.
-pub(super) fn toggle_expand(app: &mut App) {
+fn toggle_expand(app: &mut App) {
     let Some(n) = app.nav.selected else { return };
     if app.nav.has_children(n) {
         app.nav.expanded[n] = !app.nav.expanded[n];
@@ -297,7 +323,7 @@ pub(super) fn toggle_expand(app: &mut App) {
 }
 
 /// Opens or closes every node (`node` None) or one node's children.
-pub(super) fn expand_all(app: &mut App, node: Option<usize>, open: bool) {
+fn expand_all(app: &mut App, node: Option<usize>, open: bool) {
     match node {
         None => {
             app.nav.expanded.iter_mut().for_each(|e| *e = open);
@@ -319,7 +345,7 @@ pub(super) fn expand_all(app: &mut App, node: Option<usize>, open: bool) {
 }
 
 /// Hides (or shows) `node` and every node below it.
-pub(super) fn set_hidden(app: &mut App, node: Option<usize>, hide: bool, toggle: bool) {
+fn set_hidden(app: &mut App, node: Option<usize>, hide: bool, toggle: bool) {
     let what = if hide { ":hide" } else { ":show" };
     let Some(n) = target(app, node, what) else { return };
     let hide = if toggle { !app.nav.hidden[n] } else { hide };
@@ -339,7 +365,7 @@ pub(super) fn set_hidden(app: &mut App, node: Option<usize>, hide: bool, toggle:
 }
 
 /// Hides every node except `node` and those below it.
-pub(super) fn isolate(app: &mut App, node: Option<usize>) {
+fn isolate(app: &mut App, node: Option<usize>) {
     let Some(n) = target(app, node, ":isolate") else { return };
     let mut others = 0;
     for &i in &app.nav.tree.order {
@@ -352,7 +378,7 @@ pub(super) fn isolate(app: &mut App, node: Option<usize>) {
 }
 
 /// Shows every node.
-pub(super) fn show_all(app: &mut App) {
+fn show_all(app: &mut App) {
     app.nav.hidden.iter_mut().for_each(|h| *h = false);
     remask(app);
     info(app, "every node shown");
@@ -374,28 +400,27 @@ fn subtree_bounds(app: &App, node: usize) -> Option<Bounds> {
 
 /// Frames `node` (or the selection) and everything below it in the viewport, keeping the
 /// direction the camera looks from.
-pub(super) fn frame_node(app: &mut App, node: Option<usize>) {
+fn frame_node(app: &mut App, node: Option<usize>) {
     let Some(n) = target(app, node, ":frame node") else { return };
     let (center, diag) = match subtree_bounds(app, n) {
         Some(b) => (b.center(), b.diagonal()),
         None => (app.world.scene().document.nodes[n].world.w_axis.truncate(), 0.0),
     };
-    let diag = if diag > 0.0 { diag } else { app.scale * 0.1 };
+    let diag = if diag > 0.0 { diag } else { app.view.scale * 0.1 };
     let cam = app.view_camera();
     let from = cam.eye - cam.target;
     let from = if from.length() > 0.0 { from } else { DVec3::new(0.35, 0.3, 1.0) };
     let mut framed = frame_camera(center, diag, from, 45.0);
     framed.up = cam.up;
-    app.view_along_ray = false;
-    app.gltf_view = None;
-    app.camera = framed;
+    app.view.mode = ViewMode::Free;
+    app.view.camera = framed;
     info(app, &format!("framed {}", label(app, n)));
 }
 
 /// `:find node NAME`: the first node of the scene shown (walk order) named exactly `name`,
 /// else the first whose name contains it (ignoring case); it is selected and framed and
 /// the scene panel opens.
-pub(super) fn find_node(app: &mut App, name: &str) {
+fn find_node(app: &mut App, name: &str) {
     let nodes = &app.world.scene().document.nodes;
     let named = |n: &usize| nodes[*n].name.as_deref();
     let exact: Vec<usize> = app.nav.tree.order.iter().copied().filter(|n| named(n) == Some(name)).collect();
@@ -426,7 +451,7 @@ pub(super) fn find_node(app: &mut App, name: &str) {
 /// Focuses the next (or previous) triangle of the focus triangle's mesh instance (the
 /// node's primitives), wrapping around within it.
 pub(super) fn focus_in_mesh(app: &mut App, step: i64) {
-    let Some(f) = app.focus else {
+    let Some(f) = app.query.focus else {
         error(app, "no focus triangle: aim at the scene or pick one with :tri N");
         return;
     };
@@ -437,221 +462,14 @@ pub(super) fn focus_in_mesh(app: &mut App, step: i64) {
     }
     let len = r.len() as i64;
     let next = r.start + ((f - r.start) as i64 + step).rem_euclid(len) as usize;
-    app.focus_mode = Focus::Pinned(next);
+    app.aim.focus = Focus::Pinned(next);
     info(app, &format!("triangle {} of {len} in {}'s mesh", next - r.start + 1, label(app, node)));
-}
-
-/// Reloads the file showing scene `n`, with a new BVH; the viewer starts over on it (focus,
-/// hidden nodes and panel selection reset, the view framed), keeping display settings. Under
-/// the loop (`defer_opening`) the load waits for the loop to draw "opening scene n…" first.
-pub(super) fn switch_scene(app: &mut App, n: usize) {
-    let count = app.world.scene().document.scenes.len();
-    if n >= count {
-        let have = if count == 0 { "no scenes".to_string() } else { format!("scenes 0..{}", count - 1) };
-        error(app, &format!(":scene {n}: the file has {have}"));
-        return;
-    }
-    if app.defer_opening {
-        app.opening = Some(n);
-        info(app, &format!("opening scene {n} of {count}…"));
-        return;
-    }
-    open_scene(app, n);
-}
-
-/// Loads scene `n` of the file (checked to exist) with a new BVH and puts it in place.
-pub(super) fn open_scene(app: &mut App, n: usize) {
-    let count = app.world.scene().document.scenes.len();
-    let opts = LoadOptions { scene: Some(n), ..app.load_options };
-    match scene::open(&app.world.scene().name, &opts, &scene::Progress::new()) {
-        Ok((world, _)) => {
-            app.load_options = opts;
-            install_scene(app, world);
-            let name = app.world.scene().document.scenes[n]
-                .name
-                .as_deref()
-                .map(|s| format!(" \"{}\"", crate::safe::safe(s)))
-                .unwrap_or_default();
-            info(app, &format!("scene {n}{name} of {count}: {} triangles", app.world.scene().len()));
-        }
-        Err(e) => error(app, &format!(":scene {n}: {e}")),
-    }
-}
-
-/// The next (or previous) scene of the file, wrapping around.
-pub(super) fn cycle_scene(app: &mut App, step: i32) {
-    let count = app.world.scene().document.scenes.len() as i64;
-    if count < 2 {
-        error(app, if count == 0 { "the file defines no scenes" } else { "the file has only one scene" });
-        return;
-    }
-    let cur = app.world.scene().document.scene.unwrap_or(0) as i64;
-    switch_scene(app, (cur + step as i64).rem_euclid(count) as usize);
-}
-
-/// Puts a freshly loaded scene in place of the current one.
-fn install_scene(app: &mut App, world: World) {
-    let (ray, camera, grid, scale) = initial_view(&world, app.assignment);
-    let show = app.nav.show;
-    app.nav = Nav::new(world.scene());
-    app.nav.show = show;
-    app.focus = (world.scene().len() == 1).then_some(0);
-    app.world = world;
-    app.ray = ray;
-    app.ray_home = ray;
-    app.camera = camera;
-    app.camera_home = camera;
-    app.grid = grid;
-    app.scale = scale;
-    app.focus_mode = Focus::Follow;
-    app.hit = None;
-    app.solution = None;
-    app.along.clear();
-    app.view_along_ray = false;
-    app.gltf_view = None;
-    app.framebuffer = None;
-}
-
-/// A glTF camera as the viewer's camera: at the node, looking down its −Z with its +Y up,
-/// the file's field of view (or `ymag`); the aspect comes from the viewport. The orbit
-/// target is what the camera looks at (or the scene's depth along its view).
-pub fn gltf_camera(app: &App, pose: &CameraPose) -> Camera {
-    let depth = app.world.scene().bounds.map(|b| (b.center() - pose.eye).dot(pose.forward)).unwrap_or(0.0);
-    let dist = match app.world.first_hit_f32(pose.eye, pose.forward, app.nav.mask.as_ref()) {
-        Some((_, s)) if s > 0.0 => s,
-        _ if depth > 0.0 => depth,
-        _ => app.scale.max(1e-30),
-    };
-    let projection = match pose.projection {
-        CameraProjection::Perspective { yfov, .. } => Projection::Perspective { yfov },
-        CameraProjection::Orthographic { ymag, .. } => Projection::Orthographic { ymag },
-    };
-    Camera { eye: pose.eye, target: pose.eye + pose.forward * dist, up: pose.up, projection }
-}
-
-fn projection_text(p: &CameraProjection) -> String {
-    match p {
-        CameraProjection::Perspective { yfov, .. } => {
-            format!("perspective {:.1}°", yfov.to_degrees())
-        }
-        CameraProjection::Orthographic { ymag, .. } => {
-            format!("orthographic ymag {}", crate::fmt::short(*ymag))
-        }
-    }
-}
-
-/// The file's cameras in one line (for `:view camera` without a number).
-fn camera_list(app: &App) -> String {
-    let d = &app.world.scene().document;
-    if d.cameras.is_empty() {
-        return "the file has no cameras (the free camera is framed on the scene)".into();
-    }
-    let items: Vec<String> = d
-        .cameras
-        .iter()
-        .enumerate()
-        .map(|(i, c)| match c.nodes.first() {
-            Some(n) => format!("{i} {} on node {n}", projection_text(&c.projection)),
-            None => format!("{i} {} (on no node)", projection_text(&c.projection)),
-        })
-        .collect();
-    format!("cameras: {}", items.join("; "))
-}
-
-fn pose(app: &mut App, camera: Option<usize>, what: &str) -> Option<CameraPose> {
-    let Some(n) = camera else {
-        let list = camera_list(app);
-        info(app, &list);
-        return None;
-    };
-    match scene::camera_pose(&app.world.scene().document, n) {
-        Ok(p) => Some(p),
-        Err(e) => {
-            error(app, &format!("{what}: {e}"));
-            None
-        }
-    }
-}
-
-fn also_on(p: &CameraPose) -> String {
-    match p.other_nodes {
-        0 => String::new(),
-        k => format!("; it is on {} nodes, the first in scene order is used", k + 1),
-    }
-}
-
-/// Looks through glTF camera `camera` (`None`: lists the cameras).
-pub(super) fn view_camera(app: &mut App, camera: Option<usize>) {
-    let Some(p) = pose(app, camera, ":view camera") else { return };
-    let cam = gltf_camera(app, &p);
-    app.view_along_ray = false;
-    app.gltf_view = Some(super::GltfView { camera: p.camera, node: p.node, cam });
-    info(
-        app,
-        &format!(
-            "looking through camera {} on node {} ({}){}",
-            p.camera,
-            p.node,
-            projection_text(&p.projection),
-            also_on(&p)
-        ),
-    );
-}
-
-/// Looks through the next glTF camera, and after the last one through the free camera.
-pub(super) fn cycle_camera(app: &mut App) {
-    let count = app.world.scene().document.cameras.len();
-    if count == 0 {
-        error(app, "the file has no cameras");
-        return;
-    }
-    let next = app.gltf_view.map_or(0, |g| g.camera + 1);
-    if next < count {
-        view_camera(app, Some(next));
-    } else {
-        view_free(app);
-    }
-}
-
-/// Back to the free camera.
-pub(super) fn view_free(app: &mut App) {
-    app.view_along_ray = false;
-    app.gltf_view = None;
-    info(app, "free camera");
-}
-
-/// Puts r at glTF camera `camera` and d along its view (−Z), keeping |d|.
-pub(super) fn ray_from_camera(app: &mut App, camera: Option<usize>) {
-    let Some(p) = pose(app, camera, ":ray camera") else { return };
-    let dir = p.forward * app.ray.dir.length();
-    match Ray::new(p.eye, dir) {
-        Ok(r) => {
-            app.ray = r;
-            info(
-                app,
-                &format!(
-                    "r at camera {} (node {}), d along its view, |d| kept{}",
-                    p.camera,
-                    p.node,
-                    also_on(&p)
-                ),
-            );
-        }
-        Err(e) => error(app, &format!(":ray camera: {e}")),
-    }
-}
-
-/// Leaves the glTF camera for the free camera, which continues from where it was.
-pub(super) fn leave_gltf_view(app: &mut App) {
-    if let Some(g) = app.gltf_view.take() {
-        app.camera = g.cam;
-    }
 }
 
 /// The nearest hidden triangle in front of the visible hit — the closest hit over all
 /// triangles, when it is a hidden one — for the panel and the status line.
 pub(super) fn through_hidden(app: &App) -> Option<Hit> {
     let mask = app.nav.mask.as_ref()?;
-    let all = app.world.closest_hit(&app.ray, app.rules, None)?;
+    let all = app.world.closest_hit(&app.query.ray, app.query.rules, None)?;
     mask.contains(all.triangle).then_some(all)
 }

@@ -86,9 +86,8 @@ pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
 pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
     let (mut world, _) = crate::scene::open(from, opts, &Progress::new())?;
     world.rename(run.scene.clone());
-    let app_opts = AppOptions { size: run.size, color: run.color, clock: false };
+    let app_opts = AppOptions { size: run.size, color: run.color, clock: false, load: *opts };
     let mut app = App::new(world, app_opts);
-    app.load_options = *opts;
     let mut terminal = Terminal::new(TestBackend::new(run.size.0, run.size.1))
         .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
     let mut frames: Vec<String> = Vec::new();
@@ -110,8 +109,7 @@ pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<St
 
 /// The state at a dump: `cast --format json`'s object plus the camera and the view.
 pub fn state_json(app: &App) -> serde_json::Value {
-    let report = app.report();
-    let mut v = report.to_json(app.world.scene());
+    let mut v = app.query.to_json(app.world.scene());
     let cam = app.view_camera();
     let fov = match cam.projection {
         crate::geom::camera::Projection::Perspective { yfov } => crate::fmt::json_num(yfov.to_degrees()),
@@ -121,7 +119,7 @@ pub fn state_json(app: &App) -> serde_json::Value {
         "eye": crate::fmt::json_vec(cam.eye),
         "target": crate::fmt::json_vec(cam.target),
         "fov": fov,
-        "view_along_ray": app.view_along_ray,
+        "view_along_ray": app.view.mode == crate::app::ViewMode::AlongRay,
     });
     v["scene"] = serde_json::json!({
         "name": app.world.scene().name,
@@ -137,11 +135,11 @@ pub fn state_json(app: &App) -> serde_json::Value {
         "hidden": (0..nav.hidden.len()).filter(|n| nav.hidden[*n]).collect::<Vec<_>>(),
         "through_hidden": nav.through_hidden.map(|h| app.world.scene().origin(h.triangle).node),
     });
-    v["camera"]["gltf_camera"] = serde_json::json!(app.gltf_view.map(|g| g.camera));
-    v["size"] = serde_json::json!([app.size.0, app.size.1]);
-    v["animating"] = serde_json::json!(app.animating);
-    v["ticks"] = serde_json::json!(app.ticks);
-    v["walkthrough"] = match &app.walkthrough {
+    v["camera"]["gltf_camera"] = serde_json::json!(app.view.gltf().map(|g| g.camera));
+    v["size"] = serde_json::json!([app.view.size.0, app.view.size.1]);
+    v["animating"] = serde_json::json!(app.aim.animating);
+    v["ticks"] = serde_json::json!(app.aim.ticks);
+    v["walkthrough"] = match &app.walk {
         Some(w) => {
             serde_json::json!({"step": w.index + 1, "steps": w.pages.len(), "title": w.page().map(|p| p.title.clone())})
         }

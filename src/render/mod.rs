@@ -336,7 +336,7 @@ pub struct Cell {
 ///
 /// Invariant: `cells.len() == cols · rows`; `cols = ⌈width / px⌉`, `rows = ⌈height / py⌉` for
 /// the mode's `(px, py)` pixels per cell (pixels past the framebuffer count as background).
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct CellGrid {
     /// Cells per row.
     pub cols: usize,

@@ -22,8 +22,8 @@ use theme::Theme;
 /// Draws the whole screen.
 pub fn draw(frame: &mut Frame, app: &App) {
     let area = frame.area();
-    let th = Theme::for_mode(app.color);
-    let areas = layout_with(area.width, area.height, app.show_panel, app.nav.show);
+    let th = Theme::for_mode(app.view.color);
+    let areas = layout_with(area.width, area.height, app.view.panel, app.nav.show);
     Viewport(app).render(areas.viewport, frame.buffer_mut());
     if let Some((rect, style)) = areas.panel {
         draw_panel(frame, app, &th, rect, style);
@@ -32,9 +32,26 @@ pub fn draw(frame: &mut Frame, app: &App) {
         draw_tree(frame, app, &th, rect, style);
     }
     draw_status(frame, app, &th, areas.status);
-    if app.mode == Mode::Help {
+    if app.input.mode == Mode::Help {
         draw_help(frame, app, &th, area);
     }
+}
+
+/// The screen while a scene opens, before the viewer has it: what is opened, the phase and
+/// how far it is, and how to cancel.
+pub fn draw_opening(frame: &mut Frame, name: &str, phase: &str, fraction: f64) {
+    let area = frame.area();
+    let th = Theme::for_mode(crate::render::ColorMode::Mono);
+    let pct = if fraction > 0.0 { format!(" {:.0} %", fraction * 100.0) } else { String::new() };
+    let lines = vec![
+        Line::from(Span::styled(format!("opening {name}"), th.text)),
+        Line::from(Span::raw(format!("{phase}{pct}…"))),
+        Line::from(Span::styled("q, Esc or Ctrl-C cancels", th.dim)),
+    ];
+    let y = area.y + area.height.saturating_sub(lines.len() as u16) / 2;
+    let rect = Rect { y, height: (lines.len() as u16).min(area.height), ..area };
+    Clear.render(area, frame.buffer_mut());
+    Paragraph::new(lines).alignment(ratatui::layout::Alignment::Center).render(rect, frame.buffer_mut());
 }
 
 /// The viewport: the cells `update` encoded.
@@ -42,7 +59,7 @@ struct Viewport<'a>(&'a App);
 
 impl Widget for Viewport<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let cells = &self.0.cells;
+        let cells = &self.0.cache.cells;
         for y in 0..area.height {
             for x in 0..area.width {
                 let Some(c) = cells.get(x as usize, y as usize) else { continue };
@@ -62,12 +79,12 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
     let inner = block.inner(rect);
     frame.render_widget(block, rect);
     let inner = Rect { x: inner.x + 1, width: inner.width.saturating_sub(1), ..inner };
-    let lines = match &app.walkthrough {
+    let lines = match &app.walk {
         Some(w) => walk::lines(w, th, inner.width),
         None => panel::lines(app, th, inner.width, style),
     };
-    let scroll = app.walkthrough.as_ref().map(|w| w.scroll).unwrap_or(0);
-    if style == PanelStyle::Below && app.walkthrough.is_none() {
+    let scroll = app.walk.as_ref().map(|w| w.scroll).unwrap_or(0);
+    if style == PanelStyle::Below && app.walk.is_none() {
         // Two columns: the triangle and its system left, the solution and verdict right.
         let half = inner.width / 2;
         let split = lines
@@ -110,9 +127,9 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
     let hit = app.is_hit();
     let mut spans = vec![
         Span::styled(" r ", th.key),
-        Span::raw(vec(app.ray.origin)),
+        Span::raw(vec(app.query.ray.origin)),
         Span::styled("  d ", th.key),
-        Span::raw(vec(app.ray.dir)),
+        Span::raw(vec(app.query.ray.dir)),
         Span::raw("  "),
         Span::styled(if hit { "HIT" } else { "MISS" }, if hit { th.good } else { th.bad }),
     ];
@@ -127,7 +144,7 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
             th.bad,
         ));
     }
-    match app.hit {
+    match app.query.closest {
         Some(h) => {
             let o = app.world.scene().origin(h.triangle);
             spans.push(Span::raw(format!(
@@ -142,18 +159,18 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
         }
         None => spans.push(Span::raw("  no hit")),
     }
-    if let Some(g) = app.gltf_view {
+    if let Some(g) = app.view.gltf() {
         spans.push(Span::styled(format!("  camera {}", g.camera), th.key));
     }
     spans.push(Span::raw(format!("  {} tris", app.world.scene().len())));
-    if app.rules.assignment {
+    if app.query.rules.assignment {
         spans.push(Span::styled("  assignment rules", th.key));
     }
-    if app.animating {
+    if app.aim.animating {
         spans.push(Span::styled("  ▶ anim", th.key));
     }
-    if app.clock
-        && let Some(t) = app.query_time
+    if app.view.clock
+        && let Some(t) = app.aim.query_time
     {
         spans.push(Span::raw(format!("  {:.2} ms", t.as_secs_f64() * 1e3)));
     }
@@ -162,8 +179,9 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
         return;
     }
     let second = Rect { y: rect.y + 1, height: 1, ..rect };
-    let line = match (&app.mode, &app.message) {
-        (Mode::Command(l), _) => {
+    let line = match (&app.input.mode, &app.input.message) {
+        (Mode::Command, _) => {
+            let l = &app.input.line;
             let (before, after): (String, String) = {
                 let chars: Vec<char> = l.text.chars().collect();
                 (chars[..l.cursor].iter().collect(), chars[l.cursor..].iter().collect())
@@ -202,7 +220,7 @@ fn hints(app: &App, th: &Theme) -> Line<'static> {
             ("Esc", "back"),
             ("?", "help"),
         ]
-    } else if app.walkthrough.is_some() {
+    } else if app.walk.is_some() {
         &[
             ("Space", "next"),
             ("Bksp", "back"),
@@ -293,7 +311,7 @@ fn draw_help(frame: &mut Frame, app: &App, th: &Theme, area: Rect) {
     frame.render_widget(Clear, rect);
     let lines = help_lines(th);
     let max_scroll = lines.len().saturating_sub(h.saturating_sub(2) as usize);
-    let scroll = app.help_scroll.min(max_scroll);
+    let scroll = app.input.help_scroll.min(max_scroll);
     let block = Block::default()
         .borders(Borders::ALL)
         .border_style(th.dim)

@@ -37,7 +37,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
     let mut out: Vec<Line<'static>> = Vec::new();
     let text = |s: String| Span::styled(s, th.text);
     let dim = |s: String| Span::styled(s, th.dim);
-    let Some(focus) = app.focus else {
+    let Some(focus) = app.query.focus else {
         out.push(Line::from(Span::styled("No triangle", th.heading)));
         out.push(Line::from(dim("The ray hits nothing and no triangle".into())));
         out.push(Line::from(dim("is focused. Aim at the scene, or".into())));
@@ -47,12 +47,12 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         return out;
     };
     let o = app.world.scene().origin(focus);
-    let pinned = matches!(app.focus_mode, crate::app::Focus::Pinned(_));
+    let pinned = matches!(app.aim.focus, crate::app::Focus::Pinned(_));
     let title = format!(
         "Triangle {focus}{}",
         if pinned {
             " (pinned)"
-        } else if app.hit.map(|h| h.triangle) == Some(focus) {
+        } else if app.query.closest.map(|h| h.triangle) == Some(focus) {
             ""
         } else {
             " (last focus)"
@@ -85,7 +85,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
     for (n, p) in [("a", tri.a), ("b", tri.b), ("c", tri.c)] {
         out.push(Line::from(vec![Span::styled(format!("{n} "), th.key), text(v3(p))]));
     }
-    let Some(s) = &app.solution else { return out };
+    let Some(s) = &app.query.solution else { return out };
     if !compact {
         out.push(Line::default());
         out.push(Line::from(dim("A = [a−b | a−c | d]   b = a − r".into())));
@@ -123,10 +123,10 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         out.push(Line::from(vec![
             Span::styled("α ", th.key),
             text(pad(&f(1.0 - x[0] - x[1]), 8)),
-            dim(format!("t·|d| {}", f(x[2] * app.ray.dir.length()))),
+            dim(format!("t·|d| {}", f(x[2] * app.query.ray.dir.length()))),
         ]));
     }
-    let rules = app.rules.assignment;
+    let rules = app.query.rules.assignment;
     let conds = [("β ≥ 0", c.beta), ("γ ≥ 0", c.gamma), ("β + γ ≤ 1", c.sum), ("t ≥ 0", c.t)];
     if compact {
         let mut spans = Vec::new();
@@ -160,7 +160,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
             out.push(Line::from(spans));
         }
     }
-    let hidden = app.focus_hidden();
+    let hidden = app.query.hidden;
     let hit = c.hit(rules) && !hidden;
     out.push(Line::default());
     let st = if hit { th.good } else { th.bad };
@@ -173,14 +173,14 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         ),
         Some(fail) => format!("{}: {}", fail.inequality(), fail.meaning()),
         None if rules && !c.t.holds => "inside, but t < 0: behind the origin (a real ray misses)".to_string(),
-        None => format!("at {}", v3(app.ray.at(x[2]))),
+        None => format!("at {}", v3(app.query.ray.at(x[2]))),
     };
     for l in wrap(&explain, width as usize) {
         out.push(Line::from(Span::styled(l, if hit { th.text } else { th.bad })));
     }
     if c.first_failure(rules).is_some_and(|f| f != Failure::T) || !hit {
         let label = if hit { "point " } else { "plane point " };
-        out.push(Line::from(vec![dim(label.into()), text(v3(app.ray.at(x[2])))]));
+        out.push(Line::from(vec![dim(label.into()), text(v3(app.query.ray.at(x[2])))]));
     }
     if let Some(r) = s.residual {
         out.push(Line::from(vec![dim("residual ‖Ax−b‖ ".into()), text(crate::fmt::short(r))]));

@@ -82,7 +82,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, height: usize) -> Vec<Line<'stat
         Span::styled(format!("ray through hidden node {n}{}", quoted(d.nodes[n].name.as_deref())), th.bad)
     } else if hidden > 0 {
         Span::styled(format!("{hidden} hidden: not hit by the ray, not drawn"), th.key)
-    } else if let Some(g) = app.gltf_view {
+    } else if let Some(g) = app.view.gltf() {
         Span::styled(format!("looking through camera {} on node {}", g.camera, g.node), th.dim)
     } else {
         Span::raw("")

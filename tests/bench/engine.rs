@@ -15,7 +15,7 @@ use trisect::app::{App, AppOptions, update};
 use trisect::generate::{self, Container, GenKind};
 use trisect::geom::Rules;
 use trisect::geom::{Ray, system};
-use trisect::render::{self, CellMode, ColorMode, View};
+use trisect::render::{self, CellMode, View};
 use trisect::scene::bvh::BuildQuality;
 use trisect::scene::{self, Scene, World};
 
@@ -165,7 +165,7 @@ fn render_frame_200x60() -> usize {
 fn app_200x60() -> App {
     let (w, _) = scene::open(&ico_path().display().to_string(), &Default::default(), &scene::Progress::new())
         .expect("open");
-    App::new(w, AppOptions { size: (200, 60), color: ColorMode::TrueColor, clock: false })
+    App::new(w, AppOptions::sized((200, 60)))
 }
 
 /// Open to first frame: load, BVH build (with the vertex renumbering), the first render and
@@ -175,7 +175,7 @@ fn open_to_first_frame_200x60() -> usize {
     let app = app_200x60();
     let mut term = Terminal::new(TestBackend::new(200, 60)).expect("terminal");
     term.draw(|f| trisect::ui::draw(f, &app)).expect("draw");
-    app.cells.cells.len()
+    app.cache.cells.cells.len()
 }
 
 /// An aiming keypress: closest hit + system + overlay + encode + draw, at 200×60; fresh,

@@ -7,36 +7,39 @@ use ratatui::buffer::Buffer;
 use ratatui::style::Color;
 use trisect::app::action::{Action, Axis};
 use trisect::app::{App, AppOptions, Focus, Mode, update};
-use trisect::render::{CellMode, ColorMode};
+use trisect::render::CellMode;
 use trisect::scene::{self, World};
 
 fn assignment(size: (u16, u16)) -> App {
     let s = scene::load("@assignment", &Default::default()).unwrap();
     let bvh = World::new(s.clone());
-    App::new(bvh, AppOptions { size, color: ColorMode::TrueColor, clock: false })
+    App::new(bvh, AppOptions::sized(size))
 }
 
+/// Runs a command as the driver would: its effect (a scene switch, an export) carried out.
 fn run(app: &mut App, cmd: &str) {
-    update(app, Action::Run(cmd.to_string()));
+    if let Some(effect) = update(app, Action::Run(cmd.to_string())) {
+        trisect::driver::perform(app, effect);
+    }
 }
 
 fn x(app: &App) -> [f64; 3] {
-    app.solution.as_ref().unwrap().x.unwrap()
+    app.query.solution.as_ref().unwrap().x.unwrap()
 }
 
 #[test]
 fn the_assignment_starts_as_specified() {
     let app = assignment((100, 30));
-    assert_eq!(app.ray.origin, DVec3::new(0.0, -3.0, 2.0));
-    assert_eq!(app.ray.dir, DVec3::new(4.0, 4.0, 1.0));
-    assert_eq!(app.camera.eye, DVec3::new(0.0, 0.0, 10.0));
-    assert!(app.animating, "the animation starts on for the built-in scene");
-    assert_eq!(app.focus, Some(0));
-    let s = app.solution.as_ref().unwrap();
+    assert_eq!(app.query.ray.origin, DVec3::new(0.0, -3.0, 2.0));
+    assert_eq!(app.query.ray.dir, DVec3::new(4.0, 4.0, 1.0));
+    assert_eq!(app.view.camera.eye, DVec3::new(0.0, 0.0, 10.0));
+    assert!(app.aim.animating, "the animation starts on for the built-in scene");
+    assert_eq!(app.query.focus, Some(0));
+    let s = app.query.solution.as_ref().unwrap();
     assert_eq!(s.system.a, [[-4.0, -2.0, 4.0], [0.0, -4.0, 4.0], [0.0, 0.0, 1.0]]);
     assert_eq!(s.system.b, [-2.0, 1.0, -1.0]);
     assert_eq!(x(&app), [0.125, -1.25, -1.0]);
-    assert!(!app.is_hit() && app.hit.is_none());
+    assert!(!app.is_hit() && app.query.closest.is_none());
 }
 
 #[test]
@@ -45,15 +48,15 @@ fn commands_set_the_ray_exactly_and_errors_are_shown() {
     run(&mut app, "ray 0,0,5 0,0,-1");
     assert_eq!(x(&app), [0.25, 0.5, 4.0]);
     assert!(app.is_hit());
-    assert_eq!(app.hit.unwrap().triangle, 0);
+    assert_eq!(app.query.closest.unwrap().triangle, 0);
     run(&mut app, "dir 1,2");
-    let m = app.message.clone().unwrap();
+    let m = app.input.message.clone().unwrap();
     assert!(m.error && m.text.contains("expected three numbers"), "{m:?}");
-    assert_eq!(app.ray.dir, DVec3::new(0.0, 0.0, -1.0), "a bad command changes nothing");
+    assert_eq!(app.query.ray.dir, DVec3::new(0.0, 0.0, -1.0), "a bad command changes nothing");
     run(&mut app, "origin 1,0,3");
-    assert_eq!(app.ray.origin, DVec3::new(1.0, 0.0, 3.0));
+    assert_eq!(app.query.ray.origin, DVec3::new(1.0, 0.0, 3.0));
     run(&mut app, "dir 0,0,0");
-    assert!(app.message.as_ref().unwrap().text.contains("zero"));
+    assert!(app.input.message.as_ref().unwrap().text.contains("zero"));
 }
 
 #[test]
@@ -64,53 +67,53 @@ fn the_command_line_edits_and_remembers() {
         update(&mut app, Action::CommandInsert(c));
     }
     update(&mut app, Action::CommandSubmit);
-    assert_eq!(app.mode, Mode::Normal);
-    assert_eq!(app.focus_mode, Focus::Pinned(0));
+    assert_eq!(app.input.mode, Mode::Normal);
+    assert_eq!(app.aim.focus, Focus::Pinned(0));
     update(&mut app, Action::OpenCommand);
     update(&mut app, Action::CommandHistory(-1));
-    match &app.mode {
-        Mode::Command(l) => assert_eq!((l.text.as_str(), l.cursor), ("tri 0", 5)),
+    match &app.input.mode {
+        Mode::Command => assert_eq!((app.input.line.text.as_str(), app.input.line.cursor), ("tri 0", 5)),
         m => panic!("{m:?}"),
     }
     update(&mut app, Action::CommandCancel);
-    assert_eq!(app.mode, Mode::Normal);
+    assert_eq!(app.input.mode, Mode::Normal);
     run(&mut app, "tri 9");
-    assert!(app.message.as_ref().unwrap().error, "triangle 9 does not exist");
+    assert!(app.input.message.as_ref().unwrap().error, "triangle 9 does not exist");
 }
 
 #[test]
 fn turning_keeps_the_length_of_d() {
     let mut app = assignment((100, 30));
-    let len = app.ray.dir.length();
+    let len = app.query.ray.dir.length();
     for _ in 0..7 {
         update(&mut app, Action::Yaw(1.0));
         update(&mut app, Action::Pitch(-1.0));
     }
-    assert_close!(app.ray.dir.length(), len, rel = 1e-12, "{} vs {len}", app.ray.dir.length());
+    assert_close!(app.query.ray.dir.length(), len, rel = 1e-12, "{} vs {len}", app.query.ray.dir.length());
     // 36 coarse turns make a full circle.
     update(&mut app, Action::ResetRay);
     update(&mut app, Action::ToggleStep);
     for _ in 0..36 {
         update(&mut app, Action::Yaw(1.0));
     }
-    assert!((app.ray.dir - DVec3::new(4.0, 4.0, 1.0)).length() < 1e-12, "{:?}", app.ray.dir);
+    assert!((app.query.ray.dir - DVec3::new(4.0, 4.0, 1.0)).length() < 1e-12, "{:?}", app.query.ray.dir);
     // Pitch stops short of vertical instead of flipping over.
     for _ in 0..40 {
         update(&mut app, Action::Pitch(1.0));
     }
-    assert!(app.ray.dir.y > 0.0 && app.ray.dir.x.hypot(app.ray.dir.z) > 0.0);
+    assert!(app.query.ray.dir.y > 0.0 && app.query.ray.dir.x.hypot(app.query.ray.dir.z) > 0.0);
 }
 
 #[test]
 fn moving_r_uses_round_steps() {
     let mut app = assignment((100, 30));
     update(&mut app, Action::MoveWorld(Axis::X, 1.0));
-    assert_eq!(app.ray.origin, DVec3::new(0.05, -3.0, 2.0));
+    assert_eq!(app.query.ray.origin, DVec3::new(0.05, -3.0, 2.0));
     update(&mut app, Action::ToggleStep);
     update(&mut app, Action::MoveWorld(Axis::Z, -1.0));
-    assert_eq!(app.ray.origin, DVec3::new(0.05, -3.0, 1.5));
+    assert_eq!(app.query.ray.origin, DVec3::new(0.05, -3.0, 1.5));
     update(&mut app, Action::ResetRay);
-    assert_eq!(app.ray, app.ray_home);
+    assert_eq!(app.query.ray, app.aim.home);
 }
 
 #[test]
@@ -123,7 +126,7 @@ fn aiming_at_the_centroid_hits_it() {
     assert_close!(g, 1.0 / 3.0, rel = 1e-12, "β {b} γ {g} t {t}");
     assert!(t > 0.0, "{b} {g} {t}");
     assert!(app.is_hit());
-    assert_close!(app.ray.dir.length(), DVec3::new(4.0, 4.0, 1.0).length(), rel = 1e-12, "|d| is kept");
+    assert_close!(app.query.ray.dir.length(), DVec3::new(4.0, 4.0, 1.0).length(), rel = 1e-12, "|d| is kept");
 }
 
 #[test]
@@ -133,22 +136,22 @@ fn the_last_focus_stays_when_the_ray_misses_and_pins_hold() {
     trisect::generate::write(&s, &path, trisect::generate::Container::GltfEmbedded).unwrap();
     let scene = scene::load_path(&path, &Default::default()).unwrap();
     let bvh = World::new(scene.clone());
-    let mut app = App::new(bvh, AppOptions { size: (100, 30), color: ColorMode::TrueColor, clock: false });
+    let mut app = App::new(bvh, AppOptions::sized((100, 30)));
     run(&mut app, "ray 0.8,0.8,1 0,0,-1");
-    assert_eq!(app.focus, Some(1));
+    assert_eq!(app.query.focus, Some(1));
     run(&mut app, "ray 5,5,1 0,0,-1");
-    assert_eq!(app.hit, None);
-    assert_eq!(app.focus, Some(1), "the last focus stays on a miss");
+    assert_eq!(app.query.closest, None);
+    assert_eq!(app.query.focus, Some(1), "the last focus stays on a miss");
     update(&mut app, Action::FocusTriangle(0));
     run(&mut app, "ray 0.8,0.8,1 0,0,-1");
-    assert_eq!(app.focus, Some(0), "a pinned focus stays while the ray moves");
+    assert_eq!(app.query.focus, Some(0), "a pinned focus stays while the ray moves");
     update(&mut app, Action::FollowHit);
-    assert_eq!(app.focus, Some(1));
+    assert_eq!(app.query.focus, Some(1));
     update(&mut app, Action::FocusStep(1));
-    assert_eq!(app.focus, Some(0), "stepping wraps around");
+    assert_eq!(app.query.focus, Some(0), "stepping wraps around");
     run(&mut app, "ray 0.5,0.5,1 0,0,-1");
     update(&mut app, Action::FollowHit);
-    assert_eq!(app.focus, Some(0), "a ray through the shared edge goes to the lower index");
+    assert_eq!(app.query.focus, Some(0), "a ray through the shared edge goes to the lower index");
     let _ = std::fs::remove_file(path);
 }
 
@@ -160,7 +163,7 @@ fn assignment_rules_accept_a_triangle_behind_the_origin() {
     assert_eq!(x(&app)[2], -6.0);
     update(&mut app, Action::ToggleAssignmentRules);
     assert!(app.is_hit(), "t ≥ 0 ignored");
-    assert_eq!(app.hit.unwrap().t, -6.0);
+    assert_eq!(app.query.closest.unwrap().t, -6.0);
     run(&mut app, "rules standard");
     assert!(!app.is_hit());
 }
@@ -169,48 +172,48 @@ fn assignment_rules_accept_a_triangle_behind_the_origin() {
 fn the_animation_turns_d_about_y_at_90_degrees_per_second() {
     let mut app = assignment((100, 30));
     update(&mut app, Action::Tick(30));
-    let d = app.ray.dir;
+    let d = app.query.ray.dir;
     // 90° about +y maps (x, y, z) to (z, y, −x).
     assert!((d - DVec3::new(1.0, 4.0, -4.0)).length() < 1e-12, "{d:?}");
-    assert_eq!(app.ticks, 30);
+    assert_eq!(app.aim.ticks, 30);
     update(&mut app, Action::ToggleAnimation);
     update(&mut app, Action::Tick(30));
-    assert_eq!(app.ray.dir, d, "ticks do nothing while stopped");
+    assert_eq!(app.query.ray.dir, d, "ticks do nothing while stopped");
 }
 
 #[test]
 fn camera_actions_move_the_camera_and_reset_restores_it() {
     let mut app = assignment((100, 30));
-    let home = app.camera;
+    let home = app.view.camera;
     update(&mut app, Action::Orbit(15.0, 0.0));
-    assert_ne!(app.camera.eye, home.eye);
-    assert_close!(app.camera.distance(), home.distance(), rel = 1e-12, "orbiting keeps the distance");
+    assert_ne!(app.view.camera.eye, home.eye);
+    assert_close!(app.view.camera.distance(), home.distance(), rel = 1e-12, "orbiting keeps the distance");
     update(&mut app, Action::Zoom(2.0));
-    assert_close!(app.camera.distance(), home.distance() / 2.0, rel = 1e-12);
+    assert_close!(app.view.camera.distance(), home.distance() / 2.0, rel = 1e-12);
     update(&mut app, Action::Pan(0.1, 0.0));
-    assert_ne!(app.camera.target, home.target);
+    assert_ne!(app.view.camera.target, home.target);
     update(&mut app, Action::ResetCamera);
-    assert_eq!(app.camera, home);
+    assert_eq!(app.view.camera, home);
     update(&mut app, Action::ToggleViewAlongRay);
-    assert_eq!(app.view_camera().eye, app.ray.origin);
+    assert_eq!(app.view_camera().eye, app.query.ray.origin);
     run(&mut app, "cam 0,0,20 0,0,0 30");
-    assert_eq!(app.camera.eye, DVec3::new(0.0, 0.0, 20.0));
-    assert!(!app.view_along_ray);
+    assert_eq!(app.view.camera.eye, DVec3::new(0.0, 0.0, 20.0));
+    assert_eq!(app.view.mode, trisect::app::ViewMode::Free);
 }
 
 #[test]
 fn the_viewport_follows_size_and_mode() {
     let mut app = assignment((100, 30));
-    let w = app.cells.cols;
+    let w = app.cache.cells.cols;
     update(&mut app, Action::Resize(160, 48));
-    assert!(app.cells.cols > w, "{} vs {w}", app.cells.cols);
+    assert!(app.cache.cells.cols > w, "{} vs {w}", app.cache.cells.cols);
     update(&mut app, Action::CycleRenderMode);
-    assert_eq!(app.cell_mode, CellMode::Braille);
-    let (view, fb) = app.framebuffer.as_ref().unwrap();
-    assert_eq!(fb.width, app.cells.cols * 2);
-    assert_eq!(view.height, app.cells.rows * 4);
+    assert_eq!(app.view.cells, CellMode::Braille);
+    let (view, fb) = app.cache.framebuffer.as_ref().unwrap();
+    assert_eq!(fb.width, app.cache.cells.cols * 2);
+    assert_eq!(view.height, app.cache.cells.rows * 4);
     update(&mut app, Action::TogglePanel);
-    assert_eq!(app.cells.cols, 160, "without the panel the viewport takes the width");
+    assert_eq!(app.cache.cells.cols, 160, "without the panel the viewport takes the width");
 }
 
 #[test]
@@ -218,14 +221,14 @@ fn a_click_on_the_triangle_aims_the_ray_there() {
     let mut app = assignment((100, 30));
     run(&mut app, "origin 0,0,5");
     // The triangle is at the centre of the viewport.
-    let cols = app.cells.cols as u16;
-    let rows = app.cells.rows as u16;
+    let cols = app.cache.cells.cols as u16;
+    let rows = app.cache.cells.rows as u16;
     update(&mut app, Action::AimThroughCell(cols / 2, rows / 2));
-    assert!(app.is_hit(), "ray {:?}", app.ray);
+    assert!(app.is_hit(), "ray {:?}", app.query.ray);
 }
 
 fn draw(app: &App) -> Buffer {
-    let mut t = Terminal::new(TestBackend::new(app.size.0, app.size.1)).unwrap();
+    let mut t = Terminal::new(TestBackend::new(app.view.size.0, app.view.size.1)).unwrap();
     t.draw(|f| trisect::ui::draw(f, app)).unwrap();
     t.backend().buffer().clone()
 }
@@ -324,7 +327,7 @@ fn walkthrough_and_along_ray_keys_have_commands() {
     update(&mut by_key, Action::ToggleMethod);
     run(&mut by_cmd, "method cramer");
     run(&mut by_cmd, "method cramer"); // setting, not toggling
-    let w = |a: &App| a.walkthrough.as_ref().map(|w| (w.cramer, w.index));
+    let w = |a: &App| a.walk.as_ref().map(|w| (w.cramer, w.index));
     assert_eq!(w(&by_key), w(&by_cmd));
     assert_eq!(w(&by_cmd).map(|w| w.0), Some(true));
     update(&mut by_key, Action::WalkJump(true));
@@ -339,26 +342,21 @@ fn walkthrough_and_along_ray_keys_have_commands() {
     run(&mut by_cmd, "method elimination");
     assert_eq!(w(&by_cmd).map(|w| w.0), Some(false));
     run(&mut by_cmd, "page sideways");
-    assert!(by_cmd.message.as_ref().is_some_and(|m| m.error && m.text.contains(":page takes")));
+    assert!(by_cmd.input.message.as_ref().is_some_and(|m| m.error && m.text.contains(":page takes")));
     // Along the ray (a cube seen through two faces): Tab and :along next agree.
     let cube = scene::load("scenes/cube.glb", &Default::default()).unwrap();
-    let new = |s: &scene::Scene| {
-        App::new(
-            World::new(s.clone()),
-            AppOptions { size: (100, 30), color: ColorMode::TrueColor, clock: false },
-        )
-    };
+    let new = |s: &scene::Scene| App::new(World::new(s.clone()), AppOptions::sized((100, 30)));
     let (mut a, mut b) = (new(&cube), new(&cube));
     for app in [&mut a, &mut b] {
         run(app, "ray 0.1,0.2,5 0,0,-1");
     }
-    let first = a.focus;
+    let first = a.query.focus;
     update(&mut a, Action::CycleAlongRay(1));
     run(&mut b, "along next");
-    assert_eq!(a.focus, b.focus);
-    assert_ne!(a.focus, first, "the next triangle along the ray is another one");
+    assert_eq!(a.query.focus, b.query.focus);
+    assert_ne!(a.query.focus, first, "the next triangle along the ray is another one");
     run(&mut b, "along prev");
-    assert_eq!(b.focus, first);
+    assert_eq!(b.query.focus, first);
 }
 
 /// Aiming redraws only the overlay: the scene's render is kept (the same buffer) while the
@@ -367,7 +365,8 @@ fn walkthrough_and_along_ray_keys_have_commands() {
 fn aiming_keeps_the_scene_render_and_the_camera_renews_it() {
     let mut app = assignment((120, 40));
     update(&mut app, Action::ToggleAnimation);
-    let render = |a: &App| a.framebuffer.as_ref().map(|(_, fb)| fb.tri.as_ptr() as usize).expect("rendered");
+    let render =
+        |a: &App| a.cache.framebuffer.as_ref().map(|(_, fb)| fb.tri.as_ptr() as usize).expect("rendered");
     let first = render(&app);
     update(&mut app, Action::Yaw(1.0));
     update(&mut app, Action::Pitch(1.0));

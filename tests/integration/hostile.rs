@@ -621,3 +621,45 @@ fn interrupted_writes_leave_no_temporary_files() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An open asks its `Progress` whether to go on all through the work (between phases, per
+/// primitive instance, per clustering pass), and a cancel from another thread stops it with
+/// `Error::Cancelled`; a cancel before it starts stops it at once (#19).
+#[test]
+fn opens_check_for_a_cancel_all_along_and_stop() {
+    use trisect::scene::{self, LoadOptions, Progress};
+    let dir = scratch("cancel");
+    let nodes: Vec<Value> =
+        (0..2000).map(|k| json!({"mesh": 0, "translation": [k as f64, 0.0, 0.0]})).collect();
+    let mut v = evil_gltf("plain");
+    v["nodes"] = json!(nodes);
+    v["scenes"] = json!([{"nodes": (0..2000).collect::<Vec<_>>()}]);
+    let path = dir.join("many.gltf");
+    write(&path, &v);
+    let name = path.display().to_string();
+    let p = Progress::new();
+    let (world, _) = scene::open(&name, &LoadOptions::default(), &p).unwrap();
+    assert_eq!(world.scene().len(), 2000);
+    assert!(p.checks() >= 2000, "only {} checks for 2,000 instances", p.checks());
+    let early = Progress::new();
+    early.cancel();
+    assert!(matches!(scene::open(&name, &LoadOptions::default(), &early), Err(trisect::Error::Cancelled)));
+    // Cancelled from another thread while it runs: a big icosphere (its build takes a while).
+    let big = dir.join("big.glb");
+    let g =
+        trisect::generate::generate(&trisect::generate::GenKind::Icosphere { subdivisions: 7, radius: 1.0 })
+            .unwrap();
+    trisect::generate::write(&g, &big, trisect::generate::Container::Glb).unwrap();
+    let p = Progress::new();
+    let q = p.clone();
+    let canceller = std::thread::spawn(move || {
+        while q.checks() < 3 {
+            std::thread::yield_now();
+        }
+        q.cancel();
+    });
+    let r = scene::open(&big.display().to_string(), &LoadOptions::default(), &p);
+    canceller.join().unwrap();
+    assert!(matches!(r, Err(trisect::Error::Cancelled)), "{:?}", r.map(|(w, _)| w.scene().len()));
+    let _ = std::fs::remove_dir_all(&dir);
+}

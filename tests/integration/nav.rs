@@ -22,29 +22,32 @@ use trisect::scene::{self, LoadOptions, Scene, World};
 
 fn app_for(scene: Scene, size: (u16, u16)) -> App {
     let bvh = World::new(scene.clone());
-    App::new(bvh, AppOptions { size, color: ColorMode::TrueColor, clock: false })
+    App::new(bvh, AppOptions::sized(size))
 }
 
 fn corpus(path: &str, size: (u16, u16)) -> Option<App> {
     sample(path).map(|s| app_for(s, size))
 }
 
+/// Runs a command as the driver would: its effect (a scene switch, an export) carried out.
 fn run(app: &mut App, cmd: &str) {
-    update(app, Action::Run(cmd.to_string()));
+    if let Some(effect) = update(app, Action::Run(cmd.to_string())) {
+        trisect::driver::perform(app, effect);
+    }
 }
 
 fn message(app: &App) -> String {
-    app.message.as_ref().map(|m| m.text.clone()).unwrap_or_default()
+    app.input.message.as_ref().map(|m| m.text.clone()).unwrap_or_default()
 }
 
 fn assert_no_error(app: &App, what: &str) {
-    if let Some(m) = &app.message {
+    if let Some(m) = &app.input.message {
         assert!(!m.error, "{what}: {}", m.text);
     }
 }
 
 fn hit_node(app: &App) -> Option<usize> {
-    app.hit.map(|h| app.scene().origin(h.triangle).node)
+    app.query.closest.map(|h| app.scene().origin(h.triangle).node)
 }
 
 const NEG: &str = "NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb";
@@ -58,7 +61,7 @@ const SKELETONS: &str = "RecursiveSkeletons/glTF-Binary/RecursiveSkeletons.glb";
 fn aim_at_not_shiny(app: &mut App) {
     let centre = scene_bounds_of(app, 5);
     run(app, &format!("ray {},{},5 0,0,-1", centre.x, centre.y));
-    assert_eq!(hit_node(app), Some(5), "the ray should hit NotShiny1 first: {:?}", app.hit);
+    assert_eq!(hit_node(app), Some(5), "the ray should hit NotShiny1 first: {:?}", app.query.closest);
 }
 
 fn scene_bounds_of(app: &App, node: usize) -> DVec3 {
@@ -78,11 +81,11 @@ fn scene_bounds_of(app: &App, node: usize) -> DVec3 {
 fn hiding_a_node_lets_the_ray_through_and_showing_it_restores_the_hit() {
     let Some(mut app) = corpus(NEG, (100, 30)) else { return };
     aim_at_not_shiny(&mut app);
-    let before = app.hit.unwrap();
+    let before = app.query.closest.unwrap();
     run(&mut app, "hide 5");
     assert_no_error(&app, ":hide 5");
     assert!(app.nav.hidden[5] && app.nav.hidden_count() == 1);
-    let after = app.hit.expect("the background is behind the sphere");
+    let after = app.query.closest.expect("the background is behind the sphere");
     assert_ne!(hit_node(&app), Some(5));
     assert!(after.t > before.t, "the new hit lies behind the hidden one: {after:?} vs {before:?}");
     assert_eq!(app.nav.through_hidden.map(|h| h.triangle), Some(before.triangle), "the panel says so");
@@ -90,12 +93,12 @@ fn hiding_a_node_lets_the_ray_through_and_showing_it_restores_the_hit() {
     // The viewport no longer draws the hidden node's triangles (and draws what they hid).
     let in_node = |app: &App| {
         let r = app.nav.tree.triangles[5].clone();
-        app.framebuffer.as_ref().unwrap().1.tri.iter().filter(|t| r.contains(&(**t as usize))).count()
+        app.cache.framebuffer.as_ref().unwrap().1.tri.iter().filter(|t| r.contains(&(**t as usize))).count()
     };
     assert_eq!(in_node(&app), 0, "hidden triangles are not drawn");
     run(&mut app, "show 5");
     assert!(in_node(&app) > 0, "shown again, they are drawn again");
-    assert_eq!(app.hit, Some(before));
+    assert_eq!(app.query.closest, Some(before));
     assert_eq!(app.nav.through_hidden, None);
     assert!(app.nav.mask.is_none(), "nothing hidden: no mask at all");
 }
@@ -122,8 +125,8 @@ fn hiding_a_parent_hides_the_nodes_below_it_and_isolate_hides_all_others() {
         update(&mut app, Action::SetRay { origin: o, dir: d });
         let ray = Ray::new(o, d).unwrap();
         let slow = brute_force(app.scene(), &ray, Rules::default(), app.nav.mask.as_ref());
-        assert_eq!(app.hit.map(|h| h.triangle), slow.map(|h| h.triangle), "ray {ray:?}");
-        assert!(app.hit.is_none_or(|h| app.scene().origin(h.triangle).node == 1));
+        assert_eq!(app.query.closest.map(|h| h.triangle), slow.map(|h| h.triangle), "ray {ray:?}");
+        assert!(app.query.closest.is_none_or(|h| app.scene().origin(h.triangle).node == 1));
     }
     update(&mut app, Action::ShowAll);
     assert_eq!(app.nav.hidden_count(), 0);
@@ -137,12 +140,12 @@ fn the_selection_keys_hide_isolate_and_frame() {
     assert!(app.nav.show && app.nav.keys);
     assert_eq!(app.nav.selected, Some(5), "the selection starts at the hit node");
     // Keys now go to the panel: ↓ selects the next row instead of tilting d.
-    let d = app.ray.dir;
+    let d = app.query.ray.dir;
     let down =
         trisect::app::keymap::action_for(&app, &trisect::input::Key::plain(trisect::input::KeyCode::Down));
     assert_eq!(down, Some(Action::SelectStep(1)));
     update(&mut app, down.unwrap());
-    assert_eq!(app.ray.dir, d);
+    assert_eq!(app.query.ray.dir, d);
     assert_eq!(app.nav.selected, Some(6));
     update(&mut app, Action::SelectStep(-1));
     update(&mut app, Action::ToggleHidden);
@@ -161,7 +164,7 @@ fn the_selection_keys_hide_isolate_and_frame() {
     update(&mut app, Action::ToggleExpand);
     assert!(app.nav.row_of(5).is_some());
     update(&mut app, Action::FrameNode(None));
-    let target = app.camera.target;
+    let target = app.view.camera.target;
     let b = subtree_bounds(&app, 7);
     assert_close!(target, b, rel = 5e-10, "framed on the parent's subtree: {target:?} vs {b:?}");
     update(&mut app, Action::ToggleNodeKeys);
@@ -189,13 +192,13 @@ fn find_node_selects_and_frames_it() {
     assert_no_error(&app, ":find node");
     assert!(app.nav.show, "the panel opens");
     assert_eq!(app.nav.selected, Some(6));
-    assert_close!(app.camera.target, subtree_bounds(&app, 6), rel = 5e-10);
+    assert_close!(app.view.camera.target, subtree_bounds(&app, 6), rel = 5e-10);
     // Part of a name, any case: the first match in scene order.
     run(&mut app, "find node shiny");
     assert_eq!(app.nav.selected, Some(7), "\"Not Shiny Parent\" comes first: {}", message(&app));
     assert!(message(&app).contains("first of"), "{}", message(&app));
     run(&mut app, "find node NoSuchNode");
-    assert!(app.message.as_ref().unwrap().error);
+    assert!(app.input.message.as_ref().unwrap().error);
     assert_eq!(app.nav.selected, Some(7), "a failed search changes nothing");
 }
 
@@ -205,17 +208,17 @@ fn next_and_previous_triangle_stay_in_the_focus_mesh() {
     let o = scene::TriangleOrigin { node: 5, mesh: 5, primitive: 0, local: 0 };
     run(&mut app, "tri 5/5/0/0");
     let first = app.scene().find(&o).unwrap();
-    assert_eq!(app.focus_mode, Focus::Pinned(first));
+    assert_eq!(app.aim.focus, Focus::Pinned(first));
     let range = app.nav.tree.triangles[5].clone();
     assert_eq!((range.start, range.len()), (first, 1280));
     update(&mut app, Action::FocusInMesh(1));
-    assert_eq!(app.focus, Some(first + 1));
+    assert_eq!(app.query.focus, Some(first + 1));
     update(&mut app, Action::FocusInMesh(-1));
     update(&mut app, Action::FocusInMesh(-1));
-    assert_eq!(app.focus, Some(range.end - 1), "wraps to the mesh's last triangle, not the scene's");
+    assert_eq!(app.query.focus, Some(range.end - 1), "wraps to the mesh's last triangle, not the scene's");
     assert_eq!(app.scene().origin(range.end - 1).node, 5);
     run(&mut app, "tri next");
-    assert_eq!(app.focus, Some(first), "and back to its first");
+    assert_eq!(app.query.focus, Some(first), "and back to its first");
     // The keys.
     let k = |c| trisect::app::keymap::lookup(&trisect::input::Key::char(c), false);
     assert_eq!(k('}'), Some(Action::FocusInMesh(1)));
@@ -227,24 +230,24 @@ fn tri_by_index_and_by_origin_and_aiming_at_the_centroid() {
     let Some(mut app) = corpus(SIMPLE, (100, 30)) else { return };
     // SimpleMeshes: one mesh on two nodes, the second moved +1 along x.
     run(&mut app, "tri 1");
-    assert_eq!(app.focus, Some(1));
+    assert_eq!(app.query.focus, Some(1));
     assert_eq!(app.scene().origin(1).node, 1);
     run(&mut app, "tri 0/0/0/0");
-    assert_eq!(app.focus, Some(0));
+    assert_eq!(app.query.focus, Some(0));
     run(&mut app, "tri 1/0/0/0");
-    assert_eq!(app.focus, Some(1));
+    assert_eq!(app.query.focus, Some(1));
     run(&mut app, "tri 1/0/0/1");
-    assert!(app.message.as_ref().unwrap().error, "no such triangle");
-    assert_eq!(app.focus, Some(1));
-    let len = app.ray.dir.length();
+    assert!(app.input.message.as_ref().unwrap().error, "no such triangle");
+    assert_eq!(app.query.focus, Some(1));
+    let len = app.query.ray.dir.length();
     run(&mut app, "aim");
-    assert_eq!(app.hit.map(|h| h.triangle), Some(1), "aiming at the centroid hits the focus");
-    let h = app.hit.unwrap();
+    assert_eq!(app.query.closest.map(|h| h.triangle), Some(1), "aiming at the centroid hits the focus");
+    let h = app.query.closest.unwrap();
     assert!((h.beta - 1.0 / 3.0).abs() < 1e-9 && (h.gamma - 1.0 / 3.0).abs() < 1e-9, "{h:?}");
-    assert!((app.ray.dir.length() - len).abs() < 1e-12 * len, "|d| is kept");
+    assert!((app.query.ray.dir.length() - len).abs() < 1e-12 * len, "|d| is kept");
     update(&mut app, Action::FocusTriangle(0));
     update(&mut app, Action::AimAtCentroid);
-    assert_eq!(app.hit.map(|h| h.triangle), Some(0));
+    assert_eq!(app.query.closest.map(|h| h.triangle), Some(0));
 }
 
 #[test]
@@ -266,23 +269,24 @@ fn switching_scenes_reloads_the_file_and_starts_over() {
         (0..2).all(|i| (square.origin(i).node, square.origin(i).mesh) == (1, 1)),
         "a different triangle set"
     );
-    assert_eq!(app.focus_mode, Focus::Follow, "the focus starts over");
-    assert_eq!(app.focus, Some(0), "a one-triangle scene focuses its triangle");
+    assert_eq!(app.aim.focus, Focus::Follow, "the focus starts over");
+    assert_eq!(app.query.focus, Some(0), "a one-triangle scene focuses its triangle");
     assert_eq!(app.nav.tree.order, vec![0]);
     assert_eq!(hit_node(&app), Some(0), "the new scene is framed and the starting ray hits it");
     // The BVH was rebuilt for the new triangles.
     let c = tri.centroid();
     run(&mut app, &format!("ray {},{},2 0,0,-1", c.x, c.y));
-    assert_eq!(app.hit.map(|h| h.triangle), Some(0));
+    assert_eq!(app.query.closest.map(|h| h.triangle), Some(0));
     // The key cycles back to scene 1.
     assert_eq!(
         trisect::app::keymap::lookup(&trisect::input::Key::char('S'), false),
         Some(Action::CycleScene(1))
     );
-    update(&mut app, Action::CycleScene(1));
+    let effect = update(&mut app, Action::CycleScene(1)).expect("a scene to open");
+    trisect::driver::perform(&mut app, effect);
     assert_eq!((app.scene().document.scene, app.scene().len()), (Some(1), 2));
     run(&mut app, "scene 2");
-    let m = app.message.clone().unwrap();
+    let m = app.input.message.clone().unwrap();
     assert!(m.error && m.text.contains("scenes 0..1"), "{m:?}");
     assert_eq!(app.scene().document.scene, Some(1));
 }
@@ -290,7 +294,7 @@ fn switching_scenes_reloads_the_file_and_starts_over() {
 #[test]
 fn looking_through_the_files_cameras() {
     let Some(mut app) = corpus(CAMERAS, (100, 30)) else { return };
-    let free = app.camera;
+    let free = app.view.camera;
     // Camera 0 is perspective (yfov 0.7) on node 1 at (0.5, 0.5, 3), looking down −z.
     run(&mut app, "view camera 0");
     assert_no_error(&app, ":view camera 0");
@@ -303,10 +307,10 @@ fn looking_through_the_files_cameras() {
         p => panic!("{p:?}"),
     }
     // What the camera sees: the ray through the viewport's centre hits the quad.
-    let (view, fb) = app.framebuffer.as_ref().unwrap();
+    let (view, fb) = app.cache.framebuffer.as_ref().unwrap();
     assert_eq!(view.camera, cam, "the viewport renders through it");
     let vp = app.areas().viewport;
-    let (px, py) = app.cell_mode.pixels_per_cell();
+    let (px, py) = app.view.cells.pixels_per_cell();
     let (w, h) = (vp.width as usize * px, vp.height as usize * py);
     assert_eq!((view.width, view.height), (w, h), "the aspect comes from the viewport");
     assert_ne!(fb.tri[(h / 2) * w + w / 2], trisect::render::NO_TRIANGLE);
@@ -317,13 +321,13 @@ fn looking_through_the_files_cameras() {
     assert_close!(cam.eye, DVec3::new(0.5, 0.5, 3.0), rel = 5e-10);
     // Orthographic: the quad (y from 0 to 0.707, the camera at y = 0.5, ymag 1) fills the
     // rows whose parallel rays meet it.
-    let (view, fb) = app.framebuffer.as_ref().unwrap();
+    let (view, fb) = app.cache.framebuffer.as_ref().unwrap();
     let covered =
         (0..view.height).filter(|y| fb.tri[y * view.width + view.width / 2] != trisect::render::NO_TRIANGLE);
     let rows = covered.count() as f64 / view.height as f64;
     assert!((rows - 0.7066 / 2.0).abs() < 0.05, "the quad covers {rows} of the height");
     run(&mut app, "view camera 2");
-    assert!(app.message.as_ref().unwrap().error);
+    assert!(app.input.message.as_ref().unwrap().error);
     run(&mut app, "view camera");
     assert!(
         message(&app).contains("0 perspective") && message(&app).contains("1 orthographic"),
@@ -335,36 +339,40 @@ fn looking_through_the_files_cameras() {
     // The key cycles through them and back to the free camera.
     for want in [Some(0), Some(1), None] {
         update(&mut app, Action::CycleCamera);
-        assert_eq!(app.gltf_view.map(|g| g.camera), want);
+        assert_eq!(app.view.gltf().map(|g| g.camera), want);
     }
     // Orbiting from a glTF camera continues from it.
     run(&mut app, "view camera 0");
     update(&mut app, Action::Orbit(15.0, 0.0));
-    assert!(app.gltf_view.is_none());
+    assert!(app.view.gltf().is_none());
     // Its orbit centre is where it looks at the quad (y = 0.5 on the tilted quad: z ≈ −0.5).
-    assert!((app.camera.target - DVec3::new(0.5, 0.5, -0.50068)).length() < 1e-3, "{:?}", app.camera);
+    assert!(
+        (app.view.camera.target - DVec3::new(0.5, 0.5, -0.50068)).length() < 1e-3,
+        "{:?}",
+        app.view.camera
+    );
 }
 
 #[test]
 fn the_ray_from_a_camera_starts_at_it_and_looks_along_its_view() {
     let Some(mut app) = corpus(CAMERAS, (100, 30)) else { return };
-    let len = app.ray.dir.length();
+    let len = app.query.ray.dir.length();
     run(&mut app, "ray camera 1");
     assert_no_error(&app, ":ray camera 1");
-    assert_close!(app.ray.origin, DVec3::new(0.5, 0.5, 3.0), rel = 5e-10, "{:?}", app.ray.origin);
-    assert_close!(app.ray.dir, DVec3::NEG_Z * len, rel = 5e-10, "{:?}", app.ray.dir);
-    let h = app.hit.expect("the camera looks at the quad");
+    assert_close!(app.query.ray.origin, DVec3::new(0.5, 0.5, 3.0), rel = 5e-10, "{:?}", app.query.ray.origin);
+    assert_close!(app.query.ray.dir, DVec3::NEG_Z * len, rel = 5e-10, "{:?}", app.query.ray.dir);
+    let h = app.query.closest.expect("the camera looks at the quad");
     assert!(h.t > 0.0);
     run(&mut app, "ray camera 5");
-    assert!(app.message.as_ref().unwrap().error);
+    assert!(app.input.message.as_ref().unwrap().error);
 }
 
 #[test]
 fn a_file_without_cameras_keeps_the_framed_default() {
     let Some(mut app) = corpus(SIMPLE, (100, 30)) else { return };
-    let home = app.camera;
+    let home = app.view.camera;
     run(&mut app, "view camera 0");
-    assert!(app.message.as_ref().unwrap().error);
+    assert!(app.input.message.as_ref().unwrap().error);
     assert_eq!(app.view_camera(), home);
     update(&mut app, Action::CycleCamera);
     assert_eq!(app.view_camera(), home);
@@ -472,7 +480,7 @@ fn a_ten_thousand_deep_chain_neither_hangs_nor_overflows() {
 }
 
 fn draw(app: &App) -> Buffer {
-    let mut t = Terminal::new(TestBackend::new(app.size.0, app.size.1)).unwrap();
+    let mut t = Terminal::new(TestBackend::new(app.view.size.0, app.view.size.1)).unwrap();
     t.draw(|f| trisect::ui::draw(f, app)).unwrap();
     t.backend().buffer().clone()
 }
@@ -613,7 +621,7 @@ fn inspect_json_has_what_the_panel_shows() {
             let fwd: Vec<f64> =
                 jc["forward"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
             assert_close!(DVec3::from_slice(&fwd), cam.basis().forward, rel = 5e-10, "{path}: camera {c}");
-            assert_eq!(jc["node"].as_u64().map(|v| v as usize), app.gltf_view.map(|g| g.node));
+            assert_eq!(jc["node"].as_u64().map(|v| v as usize), app.view.gltf().map(|g| g.node));
         }
     }
 }
@@ -625,13 +633,13 @@ fn inspect_json_has_what_the_panel_shows() {
 fn a_hidden_focus_triangle_is_not_a_hit() {
     let Some(mut app) = corpus(CAMERAS, (120, 40)) else { return };
     assert!(app.is_hit(), "the camera sample's start ray hits");
-    let focus = app.focus.expect("a focus");
+    let focus = app.query.focus.expect("a focus");
     let node = app.scene().origin(focus).node;
     run(&mut app, &format!("hide {node}"));
     assert_no_error(&app, ":hide");
-    assert_eq!(app.focus, Some(focus), "the focus stays");
-    assert!(app.focus_hidden() && !app.is_hit());
-    assert!(app.solution.as_ref().unwrap().hit(false), "its system alone still says hit");
+    assert_eq!(app.query.focus, Some(focus), "the focus stays");
+    assert!(app.query.hidden && !app.is_hit());
+    assert!(app.query.solution.as_ref().unwrap().hit(false), "its system alone still says hit");
     let text = trisect::headless::frames::buffer_text(&draw(&app));
     assert!(text.contains(&format!("node {node} is hidden: the ray passes through")), "{text}");
     let status = text.lines().rev().nth(1).unwrap_or_default();
@@ -641,27 +649,28 @@ fn a_hidden_focus_triangle_is_not_a_hit() {
     assert!(j["verdict"].as_str().unwrap().contains("hidden"), "{}", j["verdict"]);
     // Shown again, it is the hit again.
     run(&mut app, "show all");
-    assert!(!app.focus_hidden() && app.is_hit());
+    assert!(!app.query.hidden && app.is_hit());
     assert_eq!(trisect::headless::state_json(&app)["hit"].as_bool(), Some(true));
 }
 
-/// Under the loop a scene switch first draws "opening scene n of m…" (the load then blocks
-/// with that line on screen), and only then loads; a script's next frame shows the new scene
-/// exactly as a switch inside `update` does.
+/// A scene switch is an effect: `update` says "opening scene n of m…" and asks the driver to
+/// open it (a load that may take seconds and be cancelled); the scene shown stays until the
+/// new one is installed. A script's next frame shows the new scene.
 #[test]
 fn a_scene_switch_shows_that_it_is_opening_before_it_loads() {
     let Some(mut app) = corpus(SCENES, (100, 30)) else { return };
-    app.defer_opening = true;
-    run(&mut app, "scene 0");
-    assert_eq!(app.opening, Some(0));
+    let effect = trisect::app::update(&mut app, Action::Run("scene 0".into()));
+    assert_eq!(effect, Some(trisect::app::Effect::OpenScene(0)));
     assert_eq!(app.scene().document.scene, Some(1), "not loaded yet");
     assert!(message(&app).contains("opening scene 0 of 2"), "{}", message(&app));
     let mut terminal = Terminal::new(TestBackend::new(100, 30)).unwrap();
     terminal.draw(|f| trisect::ui::draw(f, &app)).unwrap();
     let screen = trisect::headless::frames::buffer_text(terminal.backend().buffer());
     assert!(screen.contains("opening scene 0 of 2"), "{screen}");
-    app.open_pending();
-    assert_eq!((app.opening, app.scene().document.scene, app.scene().len()), (None, Some(0), 1));
+    let (name, opts) = trisect::app::scenes::request(&app, 0);
+    let (world, _) = scene::open(&name, &opts, &scene::Progress::new()).unwrap();
+    app.install_scene(world, 0);
+    assert_eq!((app.scene().document.scene, app.scene().len()), (Some(0), 1));
     assert!(message(&app).starts_with("scene 0"), "{}", message(&app));
 
     // Through the loop, as a script runs it: the dump after the command shows scene 0.
@@ -676,4 +685,50 @@ fn a_scene_switch_shows_that_it_is_opening_before_it_loads() {
     let out = trisect::headless::run(&script, &LoadOptions::default()).unwrap();
     let state: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(state["scene"]["triangles"], 1, "{out}");
+}
+
+/// Every way of opening a scene gives the same `World`: after `:scene N` the BVH has the
+/// vertices renumbered for locality exactly as the first open did (a switch once rebuilt it
+/// without, and aiming got slower) (#13).
+#[test]
+fn a_scene_switch_keeps_the_bvh_localized() {
+    use base64::Engine as _;
+    use serde_json::json;
+    let g =
+        trisect::generate::generate(&trisect::generate::GenKind::Icosphere { subdivisions: 3, radius: 1.0 })
+            .unwrap();
+    let m = &g.meshes[0];
+    let mut bin: Vec<u8> = m.positions.iter().flat_map(|p| p.iter().flat_map(|c| c.to_le_bytes())).collect();
+    let pos_len = bin.len();
+    bin.extend(m.indices.iter().flat_map(|i| i.to_le_bytes()));
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    let doc = json!({"asset": {"version": "2.0"}, "scene": 1,
+        "scenes": [{"nodes": [0]}, {"nodes": [1]}],
+        "nodes": [{"mesh": 0}, {"mesh": 0, "scale": [2.0, 2.0, 2.0]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": m.positions.len(), "type": "VEC3"},
+            {"bufferView": 1, "componentType": 5125, "count": m.indices.len(), "type": "SCALAR"}],
+        "bufferViews": [{"buffer": 0, "byteLength": pos_len}, {"buffer": 0, "byteOffset": pos_len, "byteLength": bin.len() - pos_len}],
+        "buffers": [{"byteLength": bin.len(), "uri": uri}]});
+    let path = std::env::temp_dir().join(format!("trisect-switch-{}.gltf", std::process::id()));
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+    let name = path.display().to_string();
+    let (world, _) = scene::open(&name, &LoadOptions::default(), &scene::Progress::new()).unwrap();
+    let mut app = App::new(world, AppOptions::sized((100, 30)));
+    run(&mut app, "scene 0");
+    assert_eq!(app.scene().document.scene, Some(0));
+    let opts = LoadOptions { scene: Some(0), ..Default::default() };
+    let raw = scene::load(&name, &opts).unwrap();
+    let fresh = World::new(raw.clone());
+    assert_ne!(fresh.scene().triangles, raw.triangles, "the renumbering moves something here");
+    assert_eq!(app.scene().triangles, fresh.scene().triangles, "the same renumbering as a fresh open");
+    assert_eq!(app.scene().vertices, fresh.scene().vertices);
+    for i in 0..raw.len() {
+        assert_eq!(app.scene().triangle(i), raw.triangle(i));
+    }
+    let _ = std::fs::remove_file(&path);
 }

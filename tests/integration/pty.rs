@@ -248,10 +248,15 @@ impl Pty {
     /// With `controlling` false the pty is only the viewer's stdin and stdout: closing it
     /// sends no SIGHUP, and only the failing reads can end the process.
     fn spawn_with(size: (u16, u16), env: &[(&str, &str)], controlling: bool) -> Pty {
+        Pty::spawn_args(size, env, controlling, &[scene()])
+    }
+
+    /// The viewer with these arguments.
+    fn spawn_args(size: (u16, u16), env: &[(&str, &str)], controlling: bool, args: &[String]) -> Pty {
         let (master, slave) = open_pty(size);
         assert!(cooked(&termios(slave.as_raw_fd())), "a new pty starts cooked");
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
-        cmd.arg(scene())
+        cmd.args(args)
             .stdin(Stdio::from(slave.try_clone().unwrap()))
             .stdout(Stdio::from(slave.try_clone().unwrap()))
             .stderr(Stdio::piped())
@@ -335,6 +340,21 @@ impl Pty {
             }
             if let Ok(Some(st)) = self.child.try_wait() {
                 panic!("{what}: the viewer exited ({st}) before drawing the expected frame");
+            }
+        }
+    }
+
+    /// Pumps until some row of the screen contains `text`; the time it took.
+    fn wait_for_text(&mut self, text: &str, what: &str) -> Duration {
+        let start = Instant::now();
+        loop {
+            self.pump(Duration::from_millis(5));
+            let rows = self.screen.text(self.size.1 as usize, self.size.0 as usize);
+            if rows.iter().any(|r| r.contains(text)) {
+                return start.elapsed();
+            }
+            if start.elapsed() > BOUND {
+                panic!("{what}: '{text}' never appeared\n{}", rows.join("\n"));
             }
         }
     }
@@ -593,4 +613,86 @@ fn idle_sends_nothing_and_a_nudge_a_few_kib() {
     assert_eq!(code, 0, "{}", p.stderr());
     // Start, three keys and about 3 s of idling: far below a spinning loop's second.
     assert!(cpu < Duration::from_millis(1500), "the viewer used {cpu:?} of CPU");
+}
+
+/// A file whose scene 0 is one small icosphere and whose scene 1 instances it 125 times
+/// (2.5 million triangles, whose BVH takes a while), in a scratch folder; and the options
+/// that open scene 1 (its size must be allowed explicitly).
+fn slow_scene_file() -> String {
+    use serde_json::json;
+    let dir = std::env::temp_dir().join(format!("trisect-pty-slow-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("slow.gltf");
+    if path.is_file() {
+        return path.display().to_string();
+    }
+    let g =
+        trisect::generate::generate(&trisect::generate::GenKind::Icosphere { subdivisions: 5, radius: 1.0 })
+            .unwrap();
+    let m = &g.meshes[0];
+    let mut bin: Vec<u8> = m.positions.iter().flat_map(|p| p.iter().flat_map(|c| c.to_le_bytes())).collect();
+    let pos_len = bin.len();
+    bin.extend(m.indices.iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.join("slow.bin"), &bin).unwrap();
+    let many: Vec<serde_json::Value> =
+        (0..125).map(|k| json!({"mesh": 0, "translation": [(k % 5) as f64 * 3.0, (k / 5 % 5) as f64 * 3.0, (k / 25) as f64 * 3.0]})).collect();
+    let mut nodes = vec![json!({"mesh": 0})];
+    nodes.extend(many);
+    let doc = json!({"asset": {"version": "2.0"}, "scene": 0,
+        "scenes": [{"nodes": [0]}, {"nodes": (1..=125).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": m.positions.len(), "type": "VEC3"},
+            {"bufferView": 1, "componentType": 5125, "count": m.indices.len(), "type": "SCALAR"}],
+        "bufferViews": [{"buffer": 0, "byteLength": pos_len}, {"buffer": 0, "byteOffset": pos_len, "byteLength": bin.len() - pos_len}],
+        "buffers": [{"byteLength": bin.len(), "uri": "slow.bin"}]});
+    let tmp = dir.join(format!("slow.gltf.{:?}", std::thread::current().id()));
+    std::fs::write(&tmp, serde_json::to_vec(&doc).unwrap()).unwrap();
+    std::fs::rename(&tmp, &path).unwrap();
+    path.display().to_string()
+}
+
+/// Opening a slow scene at start shows its progress, and `q` (or Esc, or Ctrl-C) leaves at
+/// once, the terminal restored: the viewer never waits for work it was told to drop (#19).
+#[test]
+fn a_slow_open_at_start_is_cancelled_by_a_key() {
+    let file = slow_scene_file();
+    for key in [&b"q"[..], b"\x1b", b"\x03"] {
+        let args = [file.clone(), "--scene".into(), "1".into(), "--max-triangles".into(), "3000000".into()];
+        let mut p = Pty::spawn_args((100, 30), &[], true, &args);
+        p.wait_for_text("cancels", "the opening screen");
+        let start = Instant::now();
+        p.write(key);
+        let (code, _) = p.wait_exit(BOUND, "cancel at start");
+        let took = start.elapsed();
+        eprintln!("cancel at start with {key:?}: exited in {took:?}");
+        assert_eq!(code, 0, "{}", p.stderr());
+        assert!(took < Duration::from_secs(1), "cancelling took {took:?}");
+        p.assert_restored("cancel at start");
+    }
+}
+
+/// A slow scene switch (`S`) shows its progress in the status line; `q` cancels it at once
+/// and the viewer goes on with the scene it had; a second `q` quits (#19).
+#[test]
+fn a_slow_scene_switch_is_cancelled_and_the_viewer_goes_on() {
+    let file = slow_scene_file();
+    let args = [file, "--max-triangles".into(), "3000000".into()];
+    let mut p = Pty::spawn_args((120, 30), &[], true, &args);
+    p.wait_for_text("20480 tris", "scene 0");
+    p.write(b"S");
+    p.wait_for_text("opening scene 1 of 2", "the switch's progress");
+    p.wait_for_text(" %… (q", "the phase and how far it is");
+    let start = Instant::now();
+    p.write(b"q");
+    let took = p.wait_for_text("cancelled", "the cancel");
+    eprintln!("scene switch cancelled in {took:?} (from the key: {:?})", start.elapsed());
+    assert!(start.elapsed() < Duration::from_secs(1), "cancelling took {:?}", start.elapsed());
+    let rows = p.screen.text(30, 120);
+    assert!(rows.iter().any(|r| r.contains("20480 tris")), "still scene 0:\n{}", rows.join("\n"));
+    p.write(b"q");
+    let (code, _) = p.wait_exit(BOUND, "quit after the cancel");
+    assert_eq!(code, 0);
+    p.assert_restored("quit after a cancelled switch");
 }

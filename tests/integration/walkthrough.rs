@@ -802,15 +802,18 @@ fn the_cli_writes_the_walkthrough() {
 fn app() -> App {
     let s = assignment_scene();
     let bvh = World::new(s.clone());
-    App::new(bvh, AppOptions { size: (100, 30), color: ColorMode::TrueColor, clock: false })
+    App::new(bvh, AppOptions::sized((100, 30)))
 }
 
+/// Runs a command as the driver would: its effect (a scene switch, an export) carried out.
 fn run(app: &mut App, cmd: &str) {
-    update(app, Action::Run(cmd.to_string()));
+    if let Some(effect) = update(app, Action::Run(cmd.to_string())) {
+        trisect::driver::perform(app, effect);
+    }
 }
 
 fn message(app: &App) -> (bool, String) {
-    let m = app.message.clone().expect("a message");
+    let m = app.input.message.clone().expect("a message");
     (m.error, m.text)
 }
 
@@ -847,12 +850,12 @@ fn export_from_the_tui_is_atomic_and_refuses_to_overwrite() {
     assert_eq!(std::fs::read_to_string(&file).unwrap(), first);
     // With `!` it is replaced, now in decimals as the walkthrough shows them.
     run(&mut app, &format!("export! {}", file.display()));
-    assert!(!message(&app).0, "{:?}", app.message);
+    assert!(!message(&app).0, "{:?}", app.input.message);
     let second = std::fs::read_to_string(&file).unwrap();
     assert!(second.contains("-1.25") && !second.contains("-5/4"), "{second}");
     // LaTeX too; other names are refused.
     run(&mut app, &format!("export {}", dir.join("notes.tex").display()));
-    assert!(!message(&app).0, "{:?}", app.message);
+    assert!(!message(&app).0, "{:?}", app.input.message);
     assert!(std::fs::read_to_string(dir.join("notes.tex")).unwrap().starts_with("\\documentclass{article}"));
     run(&mut app, &format!("export {}", dir.join("notes.txt").display()));
     assert!(message(&app).1.ends_with("the name must end in .md or .tex"));
@@ -872,7 +875,7 @@ fn precision_is_set_by_key_and_command() {
     update(&mut app, Action::ToggleWalkthrough);
     run(&mut app, "origin 0,0,5");
     update(&mut app, Action::AimAtCentroid);
-    let w = |app: &App| -> Walkthrough { app.walkthrough.clone().unwrap() };
+    let w = |app: &App| -> Walkthrough { app.walk.clone().unwrap() };
     assert!(!w(&app).exact_available, "an aimed direction is not a short decimal");
     update(&mut app, Action::WalkJump(true));
     let beta = |app: &App| eqs(w(app).page().unwrap())[0].clone();

@@ -91,6 +91,7 @@ impl Bvh {
         let start = std::time::Instant::now();
         let (entries, dups, degenerate) = entries(scene, &frame, &aabb_of);
         progress.check()?;
+        progress.fraction(0.25);
         let leaves: Vec<Aabb> =
             entries.par_iter().with_min_len(4096).map(|&id| aabb_of(&scene.triangles[id as usize])).collect();
         let mut stats = BuildStats { degenerate, duplicates: dups.members.len(), ..Default::default() };
@@ -119,6 +120,7 @@ impl Bvh {
             };
             drop(leaves);
             progress.check()?;
+            progress.fraction(0.75);
             let n = bvh2.primitive_indices.len();
             // Room for a node per four triangles, more than a collapsed tree usually needs
             // (one per nine on the icosphere); the vector grows if a tree needs more.
@@ -128,6 +130,7 @@ impl Bvh {
         };
         stats.core = start.elapsed();
         progress.check()?;
+        progress.fraction(0.9);
         // Traversal hands us slots; everything a candidate needs is stored by slot, so a leaf's
         // triangles are read from consecutive memory.
         let order = tree.order;

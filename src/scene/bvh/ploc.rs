@@ -92,6 +92,8 @@ pub fn build(leaves: &[Aabb], prims: Vec<u32>, progress: &Progress) -> Result<(B
     let mut right: Vec<bool> = Vec::with_capacity(n);
     while current.len() > 1 {
         progress.check()?;
+        // The clustering's share of the build: a quarter to three quarters.
+        progress.fraction(0.25 + 0.5 * (1.0 - current.len() as f64 / n as f64));
         let count = current.len();
         stats.passes += 1;
         stats.work += count;

@@ -1,0 +1,14 @@
+//! What `update` asks the driver to do — the work that is not a change of state: leaving,
+//! opening a scene (a load that can take seconds, and be cancelled), writing a file.
+
+/// An effect of an action, carried out by the driver (the Elm pattern: `update` changes
+/// state and returns what is to be done; the driver does it).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Effect {
+    /// Leave the viewer.
+    Quit,
+    /// Open scene N of the file and start the viewer over on it.
+    OpenScene(usize),
+    /// Write the walkthrough shown to `path` (`.md` or `.tex`); `force` overwrites.
+    Export { path: String, force: bool },
+}
