@@ -5,6 +5,7 @@
 //! `A = [a−b | a−c | d]`, `b = a − r`, solved for `x = [β, γ, t]`.
 
 pub mod camera;
+pub mod mt;
 pub mod parse;
 pub mod system;
 

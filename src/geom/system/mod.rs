@@ -6,9 +6,16 @@
 //! a [`Status`], never a NaN. Whether a system is singular is judged relative to the scale of
 //! each column, so the verdict does not change when the scene is scaled by 1e-20 or 1e20.
 
-use glam::DVec3;
+mod bounds;
+mod conditions;
 
 use super::{Ray, Triangle};
+pub use bounds::condition_number;
+use bounds::{
+    classify_singular, condition_estimate, forward_error_bound, inverse_scaled, placeable_without_bounds,
+    relative_det_scaled,
+};
+pub use conditions::{Condition, Conditions, Failure};
 
 /// Unit roundoff of f64.
 const EPS: f64 = f64::EPSILON / 2.0;
@@ -179,147 +186,6 @@ impl Singularity {
             Singularity::RayInPlane => {
                 "the ray lies in the triangle's plane: no single intersection point exists"
             }
-        }
-    }
-}
-
-/// One of the four conditions of the inside test.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Condition {
-    /// The value tested (β, γ, β+γ or t).
-    pub value: f64,
-    /// Whether the condition holds, counting values within `tolerance` of the bound as on it.
-    pub holds: bool,
-    /// The rounding tolerance used: the forward error bound of the computed value.
-    pub tolerance: f64,
-}
-
-impl Condition {
-    fn at_least(value: f64, bound: f64, tolerance: f64) -> Condition {
-        Condition { value, holds: value >= bound - tolerance, tolerance }
-    }
-
-    fn at_most(value: f64, bound: f64, tolerance: f64) -> Condition {
-        Condition { value, holds: value <= bound + tolerance, tolerance }
-    }
-
-    /// The condition holds only thanks to the rounding tolerance (the value is on the wrong
-    /// side of the bound by less than the error bound).
-    pub fn holds_by_tolerance(&self, bound: f64, lower: bool) -> bool {
-        self.holds && if lower { self.value < bound } else { self.value > bound }
-    }
-}
-
-/// β ≥ 0, γ ≥ 0, β + γ ≤ 1 and t ≥ 0, each with its value.
-///
-/// The comparisons are inclusive (edges and vertices count as hits) and allow for the
-/// computed values' rounding error, bounded componentwise to first order by
-/// `32u·(|A⁻¹|(|A||x̂| + |b|))`. That tolerance is what keeps a ray through an edge shared by
-/// two triangles from slipping between them.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Conditions {
-    /// β ≥ 0: the point is on c's side of edge ca… precisely, not outside edge ca.
-    pub beta: Condition,
-    /// γ ≥ 0: not outside edge ab.
-    pub gamma: Condition,
-    /// β + γ ≤ 1: not outside edge bc.
-    pub sum: Condition,
-    /// t ≥ 0: the point is not behind the ray's origin.
-    pub t: Condition,
-}
-
-impl Conditions {
-    /// The three barycentric conditions (the assignment's test).
-    pub fn inside(&self) -> bool {
-        self.beta.holds && self.gamma.holds && self.sum.holds
-    }
-
-    /// Hit: inside, and t ≥ 0 unless `assignment_rules` (which ignore t, as the assignment
-    /// did).
-    pub fn hit(&self, assignment_rules: bool) -> bool {
-        self.inside() && (assignment_rules || self.t.holds)
-    }
-
-    /// The rounding error bound of β or γ exceeds [`PLACEABLE_BOUND`]: the system cannot
-    /// place the point, and the three barycentric conditions fail.
-    pub fn unplaceable(&self) -> bool {
-        // Tolerances are never NaN (a non-finite bound is stored as infinity).
-        self.placement_error() > PLACEABLE_BOUND
-    }
-
-    /// The larger rounding error bound of β and γ: how precisely the point is placed on the
-    /// triangle (in units of the triangle).
-    pub fn placement_error(&self) -> f64 {
-        self.beta.tolerance.max(self.gamma.tolerance)
-    }
-
-    /// The first condition that fails, in the order β, γ, β+γ, t (t skipped under assignment
-    /// rules); an unplaceable point before all.
-    pub fn first_failure(&self, assignment_rules: bool) -> Option<Failure> {
-        if self.unplaceable() {
-            Some(Failure::Unplaceable)
-        } else if !self.beta.holds {
-            Some(Failure::Beta)
-        } else if !self.gamma.holds {
-            Some(Failure::Gamma)
-        } else if !self.sum.holds {
-            Some(Failure::Sum)
-        } else if !assignment_rules && !self.t.holds {
-            Some(Failure::T)
-        } else {
-            None
-        }
-    }
-}
-
-/// Which condition failed, with its geometric meaning.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Failure {
-    /// β < 0.
-    Beta,
-    /// γ < 0.
-    Gamma,
-    /// β + γ > 1.
-    Sum,
-    /// t < 0.
-    T,
-    /// The rounding error bound of β or γ exceeds [`PLACEABLE_BOUND`].
-    Unplaceable,
-}
-
-impl Failure {
-    /// The failed inequality, e.g. `γ < 0`.
-    pub fn inequality(self) -> &'static str {
-        match self {
-            Failure::Beta => "β < 0",
-            Failure::Gamma => "γ < 0",
-            Failure::Sum => "β + γ > 1",
-            Failure::T => "t < 0",
-            Failure::Unplaceable => "error bound of β, γ > 0.001",
-        }
-    }
-
-    /// What it means geometrically.
-    pub fn meaning(self) -> &'static str {
-        match self {
-            Failure::Beta => "the ray passes outside edge ca",
-            Failure::Gamma => "the ray passes outside edge ab",
-            Failure::Sum => "the ray passes outside edge bc",
-            Failure::T => "the triangle is behind the ray's origin",
-            Failure::Unplaceable => {
-                "f64 cannot place the point on the triangle (a − r lost the digits that would)"
-            }
-        }
-    }
-
-    /// A stable key for JSON.
-    pub fn key(self) -> &'static str {
-        match self {
-            Failure::Beta => "beta",
-            Failure::Gamma => "gamma",
-            Failure::Sum => "sum",
-            Failure::T => "t",
-            Failure::Unplaceable => "unplaceable",
         }
     }
 }
@@ -560,160 +426,10 @@ pub fn verdict(tri: &Triangle, ray: &Ray) -> Option<Verdict> {
     Some(Verdict { x, inside: c.inside(), t_holds: c.t.holds })
 }
 
-/// A cheap sufficient test that the error bounds of β and γ are within [`PLACEABLE_BOUND`],
-/// so that the exact bounds need not be computed. With S = A·D⁻¹ (unit columns), every
-/// entry of S⁻¹ is a cofactor (at most 2) over det S, so the bound of [`forward_error_bound`]
-/// is at most `32u·6·max(w)/(|det S|·‖col_j‖)`; half the limit leaves room for the
-/// rounding of this estimate. Far or grazing rays fail it and take the exact bounds.
-#[inline]
-fn placeable_without_bounds(sys: &System, x: &[f64; 3], det: f64, col_norms: &[f64; 3]) -> bool {
-    let det_rel = (det / col_norms[0] / col_norms[1] / col_norms[2]).abs();
-    let w = magnitudes(sys, x).into_iter().fold(0.0, f64::max);
-    let edge = col_norms[0].min(col_norms[1]);
-    // Written so that NaN or an overflow fails the test.
-    TOLERANCE_FACTOR * 6.0 * w <= 0.5 * PLACEABLE_BOUND * det_rel * edge
-}
-
-/// w = |A||x̂| + |b|, row by row: the magnitudes the rounding of A·x = b is relative to, in
-/// the units of b.
-fn magnitudes(sys: &System, x: &[f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|i| {
-        sys.a[i][0].abs() * x[0].abs()
-            + sys.a[i][1].abs() * x[1].abs()
-            + sys.a[i][2].abs() * x[2].abs()
-            + sys.b[i].abs()
-    })
-}
-
-/// The relative determinant computed on the column-normalised matrix, for scales whose
-/// product over- or underflows.
-fn relative_det_scaled(sys: &System, col_norms: &[f64; 3]) -> f64 {
-    if col_norms.iter().any(|n| *n == 0.0 || !n.is_finite()) {
-        return 0.0;
-    }
-    let mut m = sys.a;
-    for row in m.iter_mut() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v /= col_norms[j];
-        }
-    }
-    det3(&m).abs().min(1.0)
-}
-
-/// The inverse of A with unit-norm columns, `(A·D⁻¹)⁻¹` where D = diag(‖c_j‖), by the
-/// adjugate. Working with unit columns keeps every entry within f64 range.
-fn inverse_scaled(sys: &System, col_norms: &[f64; 3]) -> [[f64; 3]; 3] {
-    let mut m = sys.a;
-    for row in m.iter_mut() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v /= col_norms[j];
-        }
-    }
-    let det = det3(&m);
-    let mut inv = [[0.0; 3]; 3];
-    for (i, inv_row) in inv.iter_mut().enumerate() {
-        for (j, v) in inv_row.iter_mut().enumerate() {
-            // inv[i][j] = cofactor(j, i) / det
-            let (r0, r1) = others(j);
-            let (c0, c1) = others(i);
-            let minor = m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
-            let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
-            *v = sign * minor / det;
-        }
-    }
-    inv
-}
-
-fn others(k: usize) -> (usize, usize) {
-    match k {
-        0 => (1, 2),
-        1 => (0, 2),
-        _ => (0, 1),
-    }
-}
-
-/// κ∞ of A with its columns scaled to unit length, for any system: what
-/// [`Solution::condition`] holds for a solvable one, and for a singular one the estimate
-/// the walkthrough shows beside its stop (infinite when a column is zero or the scaled matrix
-/// is exactly singular).
-pub fn condition_number(sys: &System) -> f64 {
-    let col_norms = [norm3(sys.column(0)), norm3(sys.column(1)), norm3(sys.column(2))];
-    if col_norms.iter().any(|n| *n == 0.0 || !n.is_finite()) {
-        return f64::INFINITY;
-    }
-    let mut scaled = sys.a;
-    for row in scaled.iter_mut() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v /= col_norms[j];
-        }
-    }
-    if det3(&scaled) == 0.0 {
-        return f64::INFINITY;
-    }
-    condition_estimate(sys, &col_norms, &inverse_scaled(sys, &col_norms))
-}
-
-/// κ∞ of A·D⁻¹ (columns scaled to unit length).
-fn condition_estimate(sys: &System, col_norms: &[f64; 3], inv: &[[f64; 3]; 3]) -> f64 {
-    let norm_inf =
-        |m: &[[f64; 3]; 3]| m.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
-    let mut scaled = sys.a;
-    for row in scaled.iter_mut() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v /= col_norms[j];
-        }
-    }
-    let k = norm_inf(&scaled) * norm_inf(inv);
-    if k.is_finite() { k } else { f64::INFINITY }
-}
-
-/// First-order componentwise forward error bound of the computed x (Skeel):
-/// `|x − x̂| ≲ c·u·|A⁻¹|(|A||x̂| + |b|)`, evaluated with the column scaling folded in so that
-/// nothing overflows: with A = S·D (S unit columns), A⁻¹ = D⁻¹·S⁻¹.
-fn forward_error_bound(
-    sys: &System,
-    x: &[f64; 3],
-    col_norms: &[f64; 3],
-    inv_scaled: &[[f64; 3]; 3],
-) -> [f64; 3] {
-    let w = magnitudes(sys, x);
-    let mut bound = [0.0; 3];
-    for (j, bj) in bound.iter_mut().enumerate() {
-        let s: f64 = (0..3).map(|i| inv_scaled[j][i].abs() * w[i]).sum();
-        *bj = TOLERANCE_FACTOR * s / col_norms[j];
-        if !bj.is_finite() {
-            *bj = f64::INFINITY;
-        }
-    }
-    bound
-}
-
-/// Why a singular system is singular.
-fn classify_singular(sys: &System, col_norms: &[f64; 3]) -> Singularity {
-    let e1 = DVec3::from_array(sys.column(0));
-    let e2 = DVec3::from_array(sys.column(1));
-    if col_norms[0] == 0.0 || col_norms[1] == 0.0 {
-        return Singularity::DegenerateTriangle;
-    }
-    let u1 = e1 / col_norms[0];
-    let u2 = e2 / col_norms[1];
-    let n = u1.cross(u2);
-    if n.length() <= SINGULAR_PIVOT * 4.0 {
-        return Singularity::DegenerateTriangle;
-    }
-    // The triangle is fine, so d is (nearly) in the plane. Is r in the plane too?
-    let n = n.normalize();
-    let rhs = DVec3::from_array(sys.b);
-    let rhs_norm = norm3(sys.b);
-    if rhs_norm == 0.0 {
-        return Singularity::RayInPlane;
-    }
-    let off_plane = (rhs / rhs_norm).dot(n).abs();
-    if off_plane <= 1e-9 { Singularity::RayInPlane } else { Singularity::ParallelRay }
-}
-
 #[cfg(test)]
 mod tests {
+    use glam::DVec3;
+
     use super::*;
 
     fn assignment() -> (Triangle, Ray) {

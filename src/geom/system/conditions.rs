@@ -1,0 +1,145 @@
+//! The four conditions of the inside test (β ≥ 0, γ ≥ 0, β + γ ≤ 1, t ≥ 0), each with the
+//! rounding tolerance it was judged with, and the failure that decides a miss.
+
+use super::PLACEABLE_BOUND;
+
+/// One of the four conditions of the inside test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Condition {
+    /// The value tested (β, γ, β+γ or t).
+    pub value: f64,
+    /// Whether the condition holds, counting values within `tolerance` of the bound as on it.
+    pub holds: bool,
+    /// The rounding tolerance used: the forward error bound of the computed value.
+    pub tolerance: f64,
+}
+
+impl Condition {
+    pub(super) fn at_least(value: f64, bound: f64, tolerance: f64) -> Condition {
+        Condition { value, holds: value >= bound - tolerance, tolerance }
+    }
+
+    pub(super) fn at_most(value: f64, bound: f64, tolerance: f64) -> Condition {
+        Condition { value, holds: value <= bound + tolerance, tolerance }
+    }
+
+    /// The condition holds only thanks to the rounding tolerance (the value is on the wrong
+    /// side of the bound by less than the error bound).
+    pub fn holds_by_tolerance(&self, bound: f64, lower: bool) -> bool {
+        self.holds && if lower { self.value < bound } else { self.value > bound }
+    }
+}
+
+/// β ≥ 0, γ ≥ 0, β + γ ≤ 1 and t ≥ 0, each with its value.
+///
+/// The comparisons are inclusive (edges and vertices count as hits) and allow for the
+/// computed values' rounding error, bounded componentwise to first order by
+/// `32u·(|A⁻¹|(|A||x̂| + |b|))`. That tolerance is what keeps a ray through an edge shared by
+/// two triangles from slipping between them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditions {
+    /// β ≥ 0: the point is on c's side of edge ca… precisely, not outside edge ca.
+    pub beta: Condition,
+    /// γ ≥ 0: not outside edge ab.
+    pub gamma: Condition,
+    /// β + γ ≤ 1: not outside edge bc.
+    pub sum: Condition,
+    /// t ≥ 0: the point is not behind the ray's origin.
+    pub t: Condition,
+}
+
+impl Conditions {
+    /// The three barycentric conditions (the assignment's test).
+    pub fn inside(&self) -> bool {
+        self.beta.holds && self.gamma.holds && self.sum.holds
+    }
+
+    /// Hit: inside, and t ≥ 0 unless `assignment_rules` (which ignore t, as the assignment
+    /// did).
+    pub fn hit(&self, assignment_rules: bool) -> bool {
+        self.inside() && (assignment_rules || self.t.holds)
+    }
+
+    /// The rounding error bound of β or γ exceeds [`PLACEABLE_BOUND`]: the system cannot
+    /// place the point, and the three barycentric conditions fail.
+    pub fn unplaceable(&self) -> bool {
+        // Tolerances are never NaN (a non-finite bound is stored as infinity).
+        self.placement_error() > PLACEABLE_BOUND
+    }
+
+    /// The larger rounding error bound of β and γ: how precisely the point is placed on the
+    /// triangle (in units of the triangle).
+    pub fn placement_error(&self) -> f64 {
+        self.beta.tolerance.max(self.gamma.tolerance)
+    }
+
+    /// The first condition that fails, in the order β, γ, β+γ, t (t skipped under assignment
+    /// rules); an unplaceable point before all.
+    pub fn first_failure(&self, assignment_rules: bool) -> Option<Failure> {
+        if self.unplaceable() {
+            Some(Failure::Unplaceable)
+        } else if !self.beta.holds {
+            Some(Failure::Beta)
+        } else if !self.gamma.holds {
+            Some(Failure::Gamma)
+        } else if !self.sum.holds {
+            Some(Failure::Sum)
+        } else if !assignment_rules && !self.t.holds {
+            Some(Failure::T)
+        } else {
+            None
+        }
+    }
+}
+
+/// Which condition failed, with its geometric meaning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    /// β < 0.
+    Beta,
+    /// γ < 0.
+    Gamma,
+    /// β + γ > 1.
+    Sum,
+    /// t < 0.
+    T,
+    /// The rounding error bound of β or γ exceeds [`PLACEABLE_BOUND`].
+    Unplaceable,
+}
+
+impl Failure {
+    /// The failed inequality, e.g. `γ < 0`.
+    pub fn inequality(self) -> &'static str {
+        match self {
+            Failure::Beta => "β < 0",
+            Failure::Gamma => "γ < 0",
+            Failure::Sum => "β + γ > 1",
+            Failure::T => "t < 0",
+            Failure::Unplaceable => "error bound of β, γ > 0.001",
+        }
+    }
+
+    /// What it means geometrically.
+    pub fn meaning(self) -> &'static str {
+        match self {
+            Failure::Beta => "the ray passes outside edge ca",
+            Failure::Gamma => "the ray passes outside edge ab",
+            Failure::Sum => "the ray passes outside edge bc",
+            Failure::T => "the triangle is behind the ray's origin",
+            Failure::Unplaceable => {
+                "f64 cannot place the point on the triangle (a − r lost the digits that would)"
+            }
+        }
+    }
+
+    /// A stable key for JSON.
+    pub fn key(self) -> &'static str {
+        match self {
+            Failure::Beta => "beta",
+            Failure::Gamma => "gamma",
+            Failure::Sum => "sum",
+            Failure::T => "t",
+            Failure::Unplaceable => "unplaceable",
+        }
+    }
+}

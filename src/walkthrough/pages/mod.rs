@@ -1,0 +1,211 @@
+//! The pages themselves, each builder reading one [`Ctx`]: [`setup`] (the equation, the
+//! scalar equations, A column by column, b), [`elimination`] (each step, back substitution,
+//! why a singular system stops, the grazing warning) or [`cramer`], and [`verdict`] (the four
+//! conditions, the same hit in other conventions). Here: the exact replay and the shared
+//! pieces.
+
+mod cramer;
+mod elimination;
+mod setup;
+mod verdict;
+
+use glam::DVec3;
+
+use super::exact::{self, ExactSolve, Q};
+use super::text::{self, NumFmt};
+use super::{Block, Mark, Num, Page};
+use crate::geom::Rules;
+use crate::geom::{Ray, Solution, Status, System, Triangle};
+use cramer::cramer_pages;
+pub use cramer::{Cramer, cramer};
+use elimination::{elimination_pages, grazing_page};
+use setup::{column_pages, equation_page, rhs_page, scalar_page};
+pub use verdict::{Conventions, conventions};
+use verdict::{conditions_page, translator_page};
+
+const LABELS: [&str; 3] = ["R1", "R2", "R3"];
+/// Column labels of A in matrices.
+const COLS: [&str; 3] = ["a−b", "a−c", "d"];
+const VARS: [&str; 3] = ["β", "γ", "t"];
+const VARS_TEX: [&str; 3] = ["\\beta", "\\gamma", "t"];
+
+/// The exact inputs and the exact replay of the elimination.
+pub(super) struct Exact {
+    /// a, b, c, r, d.
+    inputs: [[Q; 3]; 5],
+    /// A.
+    a: [[Q; 3]; 3],
+    /// b = a − r.
+    b: [Q; 3],
+    /// The replay, operation for operation the same as the f64 steps.
+    solve: ExactSolve,
+}
+
+/// The exact replay when every input is a small exact number and it takes the same steps as
+/// the f64 elimination; otherwise why not.
+pub(super) fn exact_for(tri: &Triangle, ray: &Ray, s: &Solution) -> Result<Exact, String> {
+    let q3 = |v: DVec3| Some([Q::from_f64(v.x)?, Q::from_f64(v.y)?, Q::from_f64(v.z)?]);
+    let not_exact = || "the inputs are not all small exact numbers".to_string();
+    let too_large = || "the fractions grow too large to show".to_string();
+    let mut inputs = [[Q::ZERO; 3]; 5];
+    for (slot, v) in inputs.iter_mut().zip([tri.a, tri.b, tri.c, ray.origin, ray.dir]) {
+        *slot = q3(v).ok_or_else(not_exact)?;
+    }
+    let [a, b, c, r, d] = inputs;
+    let mut m = [[Q::ZERO; 3]; 3];
+    let mut rhs = [Q::ZERO; 3];
+    for i in 0..3 {
+        m[i] = [
+            a[i].checked_sub(b[i]).ok_or_else(too_large)?,
+            a[i].checked_sub(c[i]).ok_or_else(too_large)?,
+            d[i],
+        ];
+        rhs[i] = a[i].checked_sub(r[i]).ok_or_else(too_large)?;
+    }
+    let solve = exact::solve_q(&m, &rhs).ok_or_else(too_large)?;
+    if let Some(why) = exact::divergence(&s.steps, &solve) {
+        return Err(format!("the exact replay parts from the decimals: {why}"));
+    }
+    Ok(Exact { inputs, a: m, b: rhs, solve })
+}
+
+/// `[A | b]` at one moment: in f64, in fractions (when shown), and the row labels.
+type Snapshot = ([[f64; 4]; 3], Option<[[Q; 4]; 3]>, [usize; 3]);
+
+/// What every page builder needs.
+struct Ctx<'a> {
+    tri: &'a Triangle,
+    ray: &'a Ray,
+    s: &'a Solution,
+    rules: Rules,
+    ex: Option<&'a Exact>,
+    f: NumFmt,
+}
+
+impl Ctx<'_> {
+    fn sys(&self) -> &System {
+        &self.s.system
+    }
+
+    /// Entry (i, j) of A.
+    fn a(&self, i: usize, j: usize) -> Num {
+        Num::new(self.sys().a[i][j], self.ex.map(|e| e.a[i][j]))
+    }
+
+    /// Entry i of b.
+    fn b(&self, i: usize) -> Num {
+        Num::new(self.sys().b[i], self.ex.map(|e| e.b[i]))
+    }
+
+    /// Column j of A.
+    fn col(&self, j: usize) -> [Num; 3] {
+        [self.a(0, j), self.a(1, j), self.a(2, j)]
+    }
+
+    /// Input k: 0 = a, 1 = b, 2 = c, 3 = r, 4 = d.
+    fn input(&self, k: usize) -> [Num; 3] {
+        let v = [self.tri.a, self.tri.b, self.tri.c, self.ray.origin, self.ray.dir][k];
+        let q = self.ex.map(|e| e.inputs[k]);
+        [0, 1, 2].map(|i| Num::new(v[i], q.map(|q| q[i])))
+    }
+
+    fn n(&self, x: Num) -> String {
+        text::num(x, self.f)
+    }
+
+    fn t(&self, x: Num) -> String {
+        text::tex_num(x, self.f)
+    }
+
+    fn vec(&self, v: [Num; 3]) -> String {
+        text::vec3(v, self.f)
+    }
+
+    fn tex_col(&self, v: [Num; 3]) -> String {
+        text::tex_col(v, self.f)
+    }
+
+    /// `[A | b]` before any step.
+    fn initial(&self) -> ([[f64; 4]; 3], Option<[[Q; 4]; 3]>) {
+        let mut m = [[0.0; 4]; 3];
+        for i in 0..3 {
+            m[i][..3].copy_from_slice(&self.sys().a[i]);
+            m[i][3] = self.sys().b[i];
+        }
+        let q = self.ex.map(|e| {
+            let mut q = [[Q::ZERO; 4]; 3];
+            for i in 0..3 {
+                q[i][..3].copy_from_slice(&e.a[i]);
+                q[i][3] = e.b[i];
+            }
+            q
+        });
+        (m, q)
+    }
+
+    /// `[A | b]` after step k (before any step for `None`).
+    fn after(&self, k: Option<usize>) -> Snapshot {
+        match k {
+            None => {
+                let (m, q) = self.initial();
+                (m, q, [0, 1, 2])
+            }
+            Some(k) => {
+                let st = &self.s.steps[k];
+                (st.matrix, self.ex.map(|e| e.solve.matrices[k]), st.labels)
+            }
+        }
+    }
+}
+
+fn cell(m: &[[f64; 4]; 3], q: Option<[[Q; 4]; 3]>, i: usize, j: usize) -> Num {
+    Num::new(m[i][j], q.map(|q| q[i][j]))
+}
+
+fn aug_block(
+    m: &[[f64; 4]; 3],
+    q: Option<[[Q; 4]; 3]>,
+    labels: [usize; 3],
+    mark: impl Fn(usize, usize) -> Mark,
+) -> Block {
+    Block::Matrix {
+        cols: COLS.iter().chain(&["b"]).map(|s| s.to_string()).collect(),
+        rows: labels.iter().map(|l| LABELS[*l].to_string()).collect(),
+        cells: (0..3).map(|i| (0..4).map(|j| cell(m, q, i, j)).collect()).collect(),
+        marks: (0..3).map(|i| (0..4).map(|j| mark(i, j)).collect()).collect(),
+        augmented: true,
+    }
+}
+
+pub(super) fn build_pages(
+    tri: &Triangle,
+    ray: &Ray,
+    s: &Solution,
+    rules: Rules,
+    ex: Option<&Exact>,
+    f: NumFmt,
+    cramer: bool,
+) -> Vec<Page> {
+    let cx = Ctx { tri, ray, s, rules, ex, f };
+    let mut pages = vec![equation_page(&cx), scalar_page(&cx)];
+    column_pages(&cx, &mut pages);
+    pages.push(rhs_page(&cx));
+    if cramer {
+        cramer_pages(&cx, &mut pages);
+    } else {
+        elimination_pages(&cx, &mut pages);
+    }
+    if let Status::Grazing { digits_lost } = s.status {
+        pages.push(grazing_page(&cx, digits_lost));
+    }
+    if matches!(s.status, Status::Singular(_)) {
+        return pages;
+    }
+    if let Some(p) = conditions_page(&cx) {
+        pages.push(p);
+    }
+    if cramer && let Some(p) = translator_page(&cx) {
+        pages.push(p);
+    }
+    pages
+}
