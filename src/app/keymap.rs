@@ -1,5 +1,6 @@
 //! The keymap is data: one table maps keys to actions in each input mode, and the help screen
-//! is generated from the same table, so it can never disagree with what the keys do.
+//! and the status line's key hints are generated from the same table, so they can never
+//! disagree with what the keys do.
 
 use super::action::{Action, Axis, CamDir};
 use crate::input::{Key, KeyCode};
@@ -15,10 +16,87 @@ pub struct Binding {
     pub help: &'static str,
     /// The help section.
     pub group: &'static str,
+    /// Shown on the status line: (position, short label). Bindings with the same label are
+    /// shown as one hint, their keys together (`←→↑↓ aim`).
+    pub hint: Option<(u8, &'static str)>,
+}
+
+impl Binding {
+    /// Flags the binding for the status line, at `position` (left to right), as `label`.
+    fn hint(mut self, position: u8, label: &'static str) -> Binding {
+        self.hint = Some((position, label));
+        self
+    }
 }
 
 fn b(key: Key, action: Action, group: &'static str, help: &'static str) -> Binding {
-    Binding { key, action, help, group }
+    Binding { key, action, help, group, hint: None }
+}
+
+/// The status line's hints from `tables`: one (keys, label) per label, left to right. Keys
+/// of one label that are single glyphs with the same modifiers are written together (`hjkl`,
+/// `S-←→↑↓`), others joined by `/` (`Home/End`).
+pub fn hints(tables: &[&[Binding]]) -> Vec<(String, &'static str)> {
+    let mut flagged: Vec<(u8, &'static str, &Key)> =
+        tables.iter().flat_map(|t| t.iter()).filter_map(|b| b.hint.map(|(p, l)| (p, l, &b.key))).collect();
+    flagged.sort_by_key(|(p, _, _)| *p); // stable: keys keep their table order
+    let mut out: Vec<(&'static str, Vec<&Key>)> = Vec::new();
+    for (_, label, key) in flagged {
+        match out.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, keys)) => keys.push(key),
+            None => out.push((label, vec![key])),
+        }
+    }
+    out.into_iter().map(|(label, keys)| (keys_glyph(&keys), label)).collect()
+}
+
+/// The status line's hints in the app's state: the scene panel's keys, the walkthrough's, or
+/// the viewer's; help (`?`) is in every one.
+pub fn status_hints(node_keys: bool, walk: bool) -> Vec<(String, &'static str)> {
+    let normal = normal();
+    let table = match (node_keys, walk) {
+        (true, _) => nodes(),
+        (false, true) => walkthrough(),
+        (false, false) => return hints(&[&normal]),
+    };
+    let help: Vec<Binding> = normal.into_iter().filter(|b| b.action == Action::ToggleHelp).collect();
+    hints(&[&table, &help])
+}
+
+/// A key as the status line writes it: arrows as arrows, a few names shortened.
+fn glyph(code: KeyCode) -> String {
+    match code {
+        KeyCode::Left => "←".into(),
+        KeyCode::Right => "→".into(),
+        KeyCode::Up => "↑".into(),
+        KeyCode::Down => "↓".into(),
+        KeyCode::Backspace => "Bksp".into(),
+        KeyCode::PageUp => "PgUp".into(),
+        KeyCode::PageDown => "PgDn".into(),
+        code => {
+            let k = Key::plain(code).to_string();
+            k.strip_prefix('<').and_then(|k| k.strip_suffix('>')).map(str::to_string).unwrap_or(k)
+        }
+    }
+}
+
+fn keys_glyph(keys: &[&Key]) -> String {
+    let prefix = |k: &Key| {
+        let m = k.mods;
+        format!(
+            "{}{}{}",
+            if m.ctrl { "C-" } else { "" },
+            if m.alt { "A-" } else { "" },
+            if m.shift { "S-" } else { "" }
+        )
+    };
+    let glyphs: Vec<String> = keys.iter().map(|k| glyph(k.code)).collect();
+    let same_mods = keys.iter().all(|k| k.mods == keys[0].mods);
+    if same_mods && glyphs.iter().all(|g| g.chars().count() == 1) {
+        format!("{}{}", prefix(keys[0]), glyphs.concat())
+    } else {
+        keys.iter().zip(&glyphs).map(|(k, g)| format!("{}{g}", prefix(k))).collect::<Vec<_>>().join("/")
+    }
 }
 
 fn ch(c: char) -> Key {
@@ -34,14 +112,20 @@ pub fn normal() -> Vec<Binding> {
     use Action as A;
     use KeyCode as K;
     vec![
-        b(code(K::Left), A::Yaw(1.0), "Aim the ray", "turn d left / right (about the y axis), keeping |d|"),
-        b(code(K::Right), A::Yaw(-1.0), "Aim the ray", "turn d left / right (about the y axis), keeping |d|"),
-        b(code(K::Up), A::Pitch(1.0), "Aim the ray", "tilt d up / down, keeping |d|"),
-        b(code(K::Down), A::Pitch(-1.0), "Aim the ray", "tilt d up / down, keeping |d|"),
-        b(Key::shift(K::Left), A::MoveCamera(CamDir::Left), "Aim the ray", "move r left / right on screen"),
-        b(Key::shift(K::Right), A::MoveCamera(CamDir::Right), "Aim the ray", "move r left / right on screen"),
-        b(Key::shift(K::Up), A::MoveCamera(CamDir::Up), "Aim the ray", "move r up / down on screen"),
-        b(Key::shift(K::Down), A::MoveCamera(CamDir::Down), "Aim the ray", "move r up / down on screen"),
+        b(code(K::Left), A::Yaw(1.0), "Aim the ray", "turn d left / right (about the y axis), keeping |d|")
+            .hint(0, "aim"),
+        b(code(K::Right), A::Yaw(-1.0), "Aim the ray", "turn d left / right (about the y axis), keeping |d|")
+            .hint(0, "aim"),
+        b(code(K::Up), A::Pitch(1.0), "Aim the ray", "tilt d up / down, keeping |d|").hint(0, "aim"),
+        b(code(K::Down), A::Pitch(-1.0), "Aim the ray", "tilt d up / down, keeping |d|").hint(0, "aim"),
+        b(Key::shift(K::Left), A::MoveCamera(CamDir::Left), "Aim the ray", "move r left / right on screen")
+            .hint(1, "move r"),
+        b(Key::shift(K::Right), A::MoveCamera(CamDir::Right), "Aim the ray", "move r left / right on screen")
+            .hint(1, "move r"),
+        b(Key::shift(K::Up), A::MoveCamera(CamDir::Up), "Aim the ray", "move r up / down on screen")
+            .hint(1, "move r"),
+        b(Key::shift(K::Down), A::MoveCamera(CamDir::Down), "Aim the ray", "move r up / down on screen")
+            .hint(1, "move r"),
         b(code(K::PageUp), A::MoveCamera(CamDir::Forward), "Aim the ray", "move r into / out of the screen"),
         b(code(K::PageDown), A::MoveCamera(CamDir::Back), "Aim the ray", "move r into / out of the screen"),
         b(ch('x'), A::MoveWorld(Axis::X, 1.0), "Aim the ray", "move r along +x / −x"),
@@ -53,26 +137,28 @@ pub fn normal() -> Vec<Binding> {
         b(ch('f'), A::ToggleStep, "Aim the ray", "fine / coarse steps"),
         b(ch('r'), A::ResetRay, "Aim the ray", "reset the ray"),
         b(ch('c'), A::AimAtCentroid, "Aim the ray", "aim d at the focus triangle's centroid"),
-        b(ch('a'), A::ToggleAnimation, "Aim the ray", "animation on / off: d rotates about y at 90°/s"),
+        b(ch('a'), A::ToggleAnimation, "Aim the ray", "animation on / off: d rotates about y at 90°/s")
+            .hint(6, "anim"),
         b(ch('t'), A::ToggleAssignmentRules, "Aim the ray", "assignment rules on / off (t ≥ 0 ignored)"),
-        b(code(K::Tab), A::CycleAlongRay(1), "Focus", "next / previous triangle along the ray"),
+        b(code(K::Tab), A::CycleAlongRay(1), "Focus", "next / previous triangle along the ray")
+            .hint(4, "focus"),
         b(code(K::BackTab), A::CycleAlongRay(-1), "Focus", "next / previous triangle along the ray"),
         b(ch(']'), A::FocusStep(1), "Focus", "next / previous triangle by index"),
         b(ch('['), A::FocusStep(-1), "Focus", "next / previous triangle by index"),
         b(ch('g'), A::FollowHit, "Focus", "follow the closest hit again"),
         b(ch('}'), A::FocusInMesh(1), "Focus", "next / previous triangle of the focus mesh instance"),
         b(ch('{'), A::FocusInMesh(-1), "Focus", "next / previous triangle of the focus mesh instance"),
-        b(ch('h'), A::Orbit(-15.0, 0.0), "Camera", "orbit left / down / up / right"),
-        b(ch('j'), A::Orbit(0.0, -10.0), "Camera", "orbit left / down / up / right"),
-        b(ch('k'), A::Orbit(0.0, 10.0), "Camera", "orbit left / down / up / right"),
-        b(ch('l'), A::Orbit(15.0, 0.0), "Camera", "orbit left / down / up / right"),
+        b(ch('h'), A::Orbit(-15.0, 0.0), "Camera", "orbit left / down / up / right").hint(2, "orbit"),
+        b(ch('j'), A::Orbit(0.0, -10.0), "Camera", "orbit left / down / up / right").hint(2, "orbit"),
+        b(ch('k'), A::Orbit(0.0, 10.0), "Camera", "orbit left / down / up / right").hint(2, "orbit"),
+        b(ch('l'), A::Orbit(15.0, 0.0), "Camera", "orbit left / down / up / right").hint(2, "orbit"),
         b(ch('H'), A::Pan(-0.1, 0.0), "Camera", "pan left / down / up / right"),
         b(ch('J'), A::Pan(0.0, -0.1), "Camera", "pan left / down / up / right"),
         b(ch('K'), A::Pan(0.0, 0.1), "Camera", "pan left / down / up / right"),
         b(ch('L'), A::Pan(0.1, 0.0), "Camera", "pan left / down / up / right"),
-        b(ch('+'), A::Zoom(1.25), "Camera", "zoom in / out"),
+        b(ch('+'), A::Zoom(1.25), "Camera", "zoom in / out").hint(3, "zoom"),
         b(ch('='), A::Zoom(1.25), "Camera", "zoom in / out"),
-        b(ch('-'), A::Zoom(0.8), "Camera", "zoom in / out"),
+        b(ch('-'), A::Zoom(0.8), "Camera", "zoom in / out").hint(3, "zoom"),
         b(ch('F'), A::FrameAll, "Camera", "frame the whole scene"),
         b(ch('R'), A::ResetCamera, "Camera", "reset the camera"),
         b(ch('v'), A::ToggleViewAlongRay, "Camera", "view along the ray (from r looking along d)"),
@@ -85,14 +171,15 @@ pub fn normal() -> Vec<Binding> {
             "select nodes: the scene panel takes the keys (Esc gives them back)",
         ),
         b(ch('S'), A::CycleScene(1), "Scene", "next scene of the file"),
-        b(ch('w'), A::ToggleWalkthrough, "Walkthrough", "open / close the step-by-step walkthrough"),
+        b(ch('w'), A::ToggleWalkthrough, "Walkthrough", "open / close the step-by-step walkthrough")
+            .hint(5, "walk"),
         b(ch('m'), A::CycleRenderMode, "Display", "half-block / braille / ASCII"),
         b(ch('M'), A::CycleColorMode, "Display", "true colour / 256 / 16 colours / monochrome"),
         b(ch('G'), A::ToggleGrid, "Display", "ground grid on / off"),
         b(ch('p'), A::TogglePanel, "Display", "system panel on / off"),
-        b(ch('?'), A::ToggleHelp, "Display", "this help"),
-        b(ch(':'), A::OpenCommand, "Display", "command line (see Commands)"),
-        b(ch('q'), A::Quit, "Display", "quit"),
+        b(ch('?'), A::ToggleHelp, "Display", "this help").hint(8, "help"),
+        b(ch(':'), A::OpenCommand, "Display", "command line (see Commands)").hint(7, "cmd"),
+        b(ch('q'), A::Quit, "Display", "quit").hint(9, "quit"),
         b(code(K::Esc), A::Quit, "Display", "quit"),
         b(Key::ctrl(K::Char('c')), A::Quit, "Display", "quit"),
     ]
@@ -103,14 +190,14 @@ pub fn walkthrough() -> Vec<Binding> {
     use Action as A;
     use KeyCode as K;
     vec![
-        b(code(K::Char(' ')), A::WalkStep(1), "Walkthrough", "next / previous step"),
+        b(code(K::Char(' ')), A::WalkStep(1), "Walkthrough", "next / previous step").hint(0, "next"),
         b(ch('.'), A::WalkStep(1), "Walkthrough", "next / previous step"),
-        b(code(K::Backspace), A::WalkStep(-1), "Walkthrough", "next / previous step"),
+        b(code(K::Backspace), A::WalkStep(-1), "Walkthrough", "next / previous step").hint(1, "back"),
         b(ch(','), A::WalkStep(-1), "Walkthrough", "next / previous step"),
-        b(code(K::Home), A::WalkJump(false), "Walkthrough", "first / last step"),
-        b(code(K::End), A::WalkJump(true), "Walkthrough", "first / last step"),
-        b(ch('e'), A::ToggleFractions, "Walkthrough", "exact fractions / decimals"),
-        b(ch('C'), A::ToggleMethod, "Walkthrough", "Gaussian elimination / Cramer's rule"),
+        b(code(K::Home), A::WalkJump(false), "Walkthrough", "first / last step").hint(2, "ends"),
+        b(code(K::End), A::WalkJump(true), "Walkthrough", "first / last step").hint(2, "ends"),
+        b(ch('e'), A::ToggleFractions, "Walkthrough", "exact fractions / decimals").hint(3, "fractions"),
+        b(ch('C'), A::ToggleMethod, "Walkthrough", "Gaussian elimination / Cramer's rule").hint(4, "Cramer"),
         b(
             ch('P'),
             A::CyclePrecision,
@@ -119,7 +206,7 @@ pub fn walkthrough() -> Vec<Binding> {
         ),
         b(ch('}'), A::Scroll(3), "Walkthrough", "scroll a long page down / up"),
         b(ch('{'), A::Scroll(-3), "Walkthrough", "scroll a long page down / up"),
-        b(code(K::Esc), A::ToggleWalkthrough, "Walkthrough", "close the walkthrough"),
+        b(code(K::Esc), A::ToggleWalkthrough, "Walkthrough", "close the walkthrough").hint(5, "close"),
     ]
 }
 
@@ -130,8 +217,8 @@ pub fn nodes() -> Vec<Binding> {
     use KeyCode as K;
     const G: &str = "Scene panel (after n)";
     vec![
-        b(code(K::Up), A::SelectStep(-1), G, "select the previous / next node"),
-        b(code(K::Down), A::SelectStep(1), G, "select the previous / next node"),
+        b(code(K::Up), A::SelectStep(-1), G, "select the previous / next node").hint(0, "select"),
+        b(code(K::Down), A::SelectStep(1), G, "select the previous / next node").hint(0, "select"),
         b(ch('k'), A::SelectStep(-1), G, "select the previous / next node"),
         b(ch('j'), A::SelectStep(1), G, "select the previous / next node"),
         b(code(K::PageUp), A::SelectStep(-10), G, "up / down ten rows"),
@@ -143,13 +230,15 @@ pub fn nodes() -> Vec<Binding> {
             A::ExpandSelected(false),
             G,
             "fold (or go to the parent) / unfold (or go to the first child)",
-        ),
+        )
+        .hint(1, "fold"),
         b(
             code(K::Right),
             A::ExpandSelected(true),
             G,
             "fold (or go to the parent) / unfold (or go to the first child)",
-        ),
+        )
+        .hint(1, "fold"),
         b(
             ch('h'),
             A::ExpandSelected(false),
@@ -164,12 +253,12 @@ pub fn nodes() -> Vec<Binding> {
         ),
         b(code(K::Char(' ')), A::ToggleExpand, G, "fold / unfold"),
         b(code(K::Enter), A::FrameNode(None), G, "frame the selected node in the viewport"),
-        b(ch('F'), A::FrameNode(None), G, "frame the selected node in the viewport"),
-        b(ch('v'), A::ToggleHidden, G, "hide / show the selected node and those below it"),
-        b(ch('i'), A::Isolate(None), G, "isolate: hide every other node"),
-        b(ch('u'), A::ShowAll, G, "show every node again"),
-        b(ch('g'), A::SelectHitNode, G, "select the hit triangle's node"),
-        b(code(K::Esc), A::ToggleNodeKeys, G, "give the keys back to the viewer"),
+        b(ch('F'), A::FrameNode(None), G, "frame the selected node in the viewport").hint(2, "frame"),
+        b(ch('v'), A::ToggleHidden, G, "hide / show the selected node and those below it").hint(3, "hide"),
+        b(ch('i'), A::Isolate(None), G, "isolate: hide every other node").hint(4, "isolate"),
+        b(ch('u'), A::ShowAll, G, "show every node again").hint(5, "show all"),
+        b(ch('g'), A::SelectHitNode, G, "select the hit triangle's node").hint(6, "hit node"),
+        b(code(K::Esc), A::ToggleNodeKeys, G, "give the keys back to the viewer").hint(7, "back"),
         b(ch('n'), A::ToggleNodeKeys, G, "give the keys back to the viewer"),
     ]
 }
@@ -300,6 +389,41 @@ mod tests {
             }
         }
         assert!(nodes().iter().all(|b| b.key != Key::char('q') && b.key != Key::char('s')));
+    }
+
+    #[test]
+    fn status_hints_are_the_bindings_flagged() {
+        let viewer = status_hints(false, false);
+        let text: Vec<String> = viewer.iter().map(|(k, l)| format!("{k} {l}")).collect();
+        assert_eq!(
+            text,
+            [
+                "←→↑↓ aim",
+                "S-←→↑↓ move r",
+                "hjkl orbit",
+                "+- zoom",
+                "Tab focus",
+                "w walk",
+                "a anim",
+                ": cmd",
+                "? help",
+                "q quit"
+            ]
+        );
+        let walk: Vec<String> = status_hints(false, true).iter().map(|(k, l)| format!("{k} {l}")).collect();
+        assert_eq!(
+            walk,
+            ["Space next", "Bksp back", "Home/End ends", "e fractions", "C Cramer", "Esc close", "? help"]
+        );
+        // Each hinted key does what its table says in that state (walkthrough keys first).
+        for (table, walk) in [(normal(), false), (walkthrough(), true)] {
+            for b in table.iter().filter(|b| b.hint.is_some()) {
+                assert_eq!(lookup(&b.key, walk), Some(b.action.clone()), "{}", b.key);
+            }
+        }
+        let nodes_hints = status_hints(true, false);
+        assert_eq!(nodes_hints.first().map(|(k, _)| k.as_str()), Some("↑↓"));
+        assert_eq!(nodes_hints.last().map(|(k, l)| (k.as_str(), *l)), Some(("?", "help")));
     }
 
     #[test]

@@ -16,7 +16,6 @@ use ratatui::widgets::{Block, Borders, Clear, Paragraph, Widget};
 use crate::app::keymap::{self, COMMANDS};
 use crate::app::layout::{PanelStyle, layout_with};
 use crate::app::{App, Mode};
-use crate::fmt::fixed;
 use theme::Theme;
 
 /// Draws the whole screen.
@@ -79,31 +78,28 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
     let inner = block.inner(rect);
     frame.render_widget(block, rect);
     let inner = Rect { x: inner.x + 1, width: inner.width.saturating_sub(1), ..inner };
+    let scroll = app.walk.as_ref().map(|w| w.scroll).unwrap_or(0);
     let lines = match &app.walk {
         Some(w) => walk::lines(w, th, inner.width),
-        None => panel::lines(app, th, inner.width, style),
+        None if style == PanelStyle::Below => {
+            // Two columns: the triangle and its system left, the solution and verdict right.
+            let panel = panel::lines(app, th, inner.width, style);
+            let half = inner.width / 2;
+            // A column of space between the two, so that a clipped left line never runs into
+            // the right one.
+            frame
+                .render_widget(Paragraph::new(panel.system), Rect { width: half.saturating_sub(1), ..inner });
+            frame.render_widget(
+                Paragraph::new(panel.solution),
+                Rect { x: inner.x + half, width: inner.width - half, ..inner },
+            );
+            return;
+        }
+        None => panel::lines(app, th, inner.width, style).into_lines(),
     };
-    let scroll = app.walk.as_ref().map(|w| w.scroll).unwrap_or(0);
-    if style == PanelStyle::Below && app.walk.is_none() {
-        // Two columns: the triangle and its system left, the solution and verdict right.
-        let half = inner.width / 2;
-        let split = lines
-            .iter()
-            .position(|l| l.spans.first().is_some_and(|s| s.content.starts_with("β ")))
-            .unwrap_or(lines.len());
-        let (left, right) = lines.split_at(split.min(lines.len()));
-        // A column of space between the two, so that a clipped left line never runs into
-        // the right one.
-        frame.render_widget(Paragraph::new(left.to_vec()), Rect { width: half.saturating_sub(1), ..inner });
-        frame.render_widget(
-            Paragraph::new(right.to_vec()),
-            Rect { x: inner.x + half, width: inner.width - half, ..inner },
-        );
-    } else {
-        // Never past the end of the page: the last line stays at the bottom.
-        let scroll = scroll.min(lines.len().saturating_sub(inner.height as usize));
-        frame.render_widget(Paragraph::new(lines).scroll((scroll.min(u16::MAX as usize) as u16, 0)), inner);
-    }
+    // Never past the end of the page: the last line stays at the bottom.
+    let scroll = scroll.min(lines.len().saturating_sub(inner.height as usize));
+    frame.render_widget(Paragraph::new(lines).scroll((scroll.min(u16::MAX as usize) as u16, 0)), inner);
 }
 
 fn draw_tree(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: PanelStyle) {
@@ -203,47 +199,21 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
     Paragraph::new(line).style(th.bar).render(second, buf);
 }
 
+/// Decimals of numbers on screen (the walkthrough has its own precision).
+pub const DECIMALS: usize = 3;
+
+/// A number as the screen shows it.
+fn num(x: f64) -> String {
+    crate::fmt::fixed(x, DECIMALS)
+}
+
+/// A vector as the screen shows it.
 fn vec(v: glam::DVec3) -> String {
-    format!("({}, {}, {})", fixed(v.x, 3), fixed(v.y, 3), fixed(v.z, 3))
+    crate::fmt::vec_fixed(v, DECIMALS)
 }
 
 fn hints(app: &App, th: &Theme) -> Line<'static> {
-    let items: &[(&str, &str)] = if app.nav.keys {
-        &[
-            ("↑↓", "select"),
-            ("←→", "fold"),
-            ("F", "frame"),
-            ("v", "hide"),
-            ("i", "isolate"),
-            ("u", "show all"),
-            ("g", "hit node"),
-            ("Esc", "back"),
-            ("?", "help"),
-        ]
-    } else if app.walk.is_some() {
-        &[
-            ("Space", "next"),
-            ("Bksp", "back"),
-            ("Home/End", "ends"),
-            ("e", "fractions"),
-            ("C", "Cramer"),
-            ("Esc", "close"),
-            ("?", "help"),
-        ]
-    } else {
-        &[
-            ("←→↑↓", "aim"),
-            ("S-←→↑↓", "move r"),
-            ("hjkl", "orbit"),
-            ("+-", "zoom"),
-            ("Tab", "focus"),
-            ("w", "walk"),
-            ("a", "anim"),
-            (":", "cmd"),
-            ("?", "help"),
-            ("q", "quit"),
-        ]
-    };
+    let items = keymap::status_hints(app.nav.keys, app.walk.is_some());
     let mut spans = vec![Span::raw(" ")];
     for (k, what) in items {
         spans.push(Span::styled(k.to_string(), th.key));

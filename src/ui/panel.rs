@@ -5,22 +5,11 @@
 use ratatui::text::{Line, Span};
 
 use super::theme::Theme;
+use super::{num, vec};
 use crate::app::App;
 use crate::app::layout::PanelStyle;
-use crate::fmt::fixed;
 use crate::geom::Status;
 use crate::geom::system::Failure;
-
-/// Decimals in the panel.
-pub const DECIMALS: usize = 3;
-
-fn f(x: f64) -> String {
-    fixed(x, DECIMALS)
-}
-
-fn v3(v: glam::DVec3) -> String {
-    format!("({}, {}, {})", f(v.x), f(v.y), f(v.z))
-}
 
 /// The big HIT / MISS banner: three rows of block glyphs.
 pub fn banner(hit: bool) -> [&'static str; 3] {
@@ -31,8 +20,25 @@ pub fn banner(hit: bool) -> [&'static str; 3] {
     }
 }
 
-/// The panel's lines for the given width and style.
-pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'static>> {
+/// The panel's lines in two parts, which a wide-and-short layout shows side by side.
+pub struct Panel {
+    /// The triangle and its system (and why a singular one has no solution).
+    pub system: Vec<Line<'static>>,
+    /// The solution: β, γ, t, the four conditions, the verdict and the hit point.
+    pub solution: Vec<Line<'static>>,
+}
+
+impl Panel {
+    /// Both parts, one after the other.
+    pub fn into_lines(self) -> Vec<Line<'static>> {
+        let mut lines = self.system;
+        lines.extend(self.solution);
+        lines
+    }
+}
+
+/// The panel for the given width and style.
+pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
     let compact = style == PanelStyle::Compact;
     let mut out: Vec<Line<'static>> = Vec::new();
     let text = |s: String| Span::styled(s, th.text);
@@ -44,7 +50,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         out.push(Line::from(dim("pick one with :tri N or ] / [.".into())));
         out.push(Line::default());
         out.extend(banner(false).iter().map(|r| Line::from(Span::styled(r.to_string(), th.bad))));
-        return out;
+        return Panel { system: out, solution: Vec::new() };
     };
     let o = app.world.scene().origin(focus);
     let pinned = matches!(app.aim.focus, crate::app::Focus::Pinned(_));
@@ -83,9 +89,9 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
     }
     let tri = app.world.scene().triangle(focus);
     for (n, p) in [("a", tri.a), ("b", tri.b), ("c", tri.c)] {
-        out.push(Line::from(vec![Span::styled(format!("{n} "), th.key), text(v3(p))]));
+        out.push(Line::from(vec![Span::styled(format!("{n} "), th.key), text(vec(p))]));
     }
-    let Some(s) = &app.query.solution else { return out };
+    let Some(s) = &app.query.solution else { return Panel { system: out, solution: Vec::new() } };
     if !compact {
         out.push(Line::default());
         out.push(Line::from(dim("A = [a−b | a−c | d]   b = a − r".into())));
@@ -100,30 +106,31 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
             for l in wrap(why.explain(), width as usize) {
                 out.push(Line::from(text(l)));
             }
-            return out;
+            return Panel { system: out, solution: Vec::new() };
         }
         Status::Grazing { digits_lost } => {
             out.push(Line::from(Span::styled(format!("grazing: ~{digits_lost:.0} digits lost"), th.bad)));
         }
         Status::Regular => {}
     }
-    let (Some(x), Some(c)) = (s.x, s.conditions) else { return out };
+    let (Some(x), Some(c)) = (s.x, s.conditions) else { return Panel { system: out, solution: Vec::new() } };
     if !compact {
         out.push(Line::default());
     }
+    let system = std::mem::take(&mut out);
     out.push(Line::from(vec![
         Span::styled("β ", th.key),
-        text(pad(&f(x[0]), 8)),
+        text(pad(&num(x[0]), 8)),
         Span::styled("γ ", th.key),
-        text(pad(&f(x[1]), 8)),
+        text(pad(&num(x[1]), 8)),
         Span::styled("t ", th.key),
-        text(f(x[2])),
+        text(num(x[2])),
     ]));
     if !compact {
         out.push(Line::from(vec![
             Span::styled("α ", th.key),
-            text(pad(&f(1.0 - x[0] - x[1]), 8)),
-            dim(format!("t·|d| {}", f(x[2] * app.query.ray.dir.length()))),
+            text(pad(&num(1.0 - x[0] - x[1]), 8)),
+            dim(format!("t·|d| {}", num(x[2] * app.query.ray.dir.length()))),
         ]));
     }
     let rules = app.query.rules.assignment;
@@ -153,7 +160,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
                 th.bad
             };
             let mut spans =
-                vec![Span::styled(format!("{mark} {label:<10}"), st), text(pad(&f(cond.value), 9))];
+                vec![Span::styled(format!("{mark} {label:<10}"), st), text(pad(&num(cond.value), 9))];
             if ignored {
                 spans.push(dim(" ignored".into()));
             }
@@ -173,19 +180,19 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Vec<Line<'
         ),
         Some(fail) => format!("{}: {}", fail.inequality(), fail.meaning()),
         None if rules && !c.t.holds => "inside, but t < 0: behind the origin (a real ray misses)".to_string(),
-        None => format!("at {}", v3(app.query.ray.at(x[2]))),
+        None => format!("at {}", vec(app.query.ray.at(x[2]))),
     };
     for l in wrap(&explain, width as usize) {
         out.push(Line::from(Span::styled(l, if hit { th.text } else { th.bad })));
     }
     if c.first_failure(rules).is_some_and(|f| f != Failure::T) || !hit {
         let label = if hit { "point " } else { "plane point " };
-        out.push(Line::from(vec![dim(label.into()), text(v3(app.query.ray.at(x[2])))]));
+        out.push(Line::from(vec![dim(label.into()), text(vec(app.query.ray.at(x[2])))]));
     }
     if let Some(r) = s.residual {
         out.push(Line::from(vec![dim("residual ‖Ax−b‖ ".into()), text(crate::fmt::short(r))]));
     }
-    out
+    Panel { system, solution: out }
 }
 
 fn quote(s: &str) -> String {
@@ -197,13 +204,13 @@ fn pad(s: &str, w: usize) -> String {
 }
 
 fn short_or_fixed(x: f64) -> String {
-    if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e9) { format!("{x:.3e}") } else { f(x) }
+    if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e9) { format!("{x:.3e}") } else { num(x) }
 }
 
 /// `[A | b]` as four aligned lines: labels, then three bracketed rows.
 pub fn matrix_lines(a: &[[f64; 3]; 3], b: &[f64; 3], th: &Theme) -> Vec<Line<'static>> {
     let cells: Vec<Vec<String>> =
-        (0..3).map(|i| (0..3).map(|j| f(a[i][j])).chain([f(b[i])]).collect()).collect();
+        (0..3).map(|i| (0..3).map(|j| num(a[i][j])).chain([num(b[i])]).collect()).collect();
     let w: Vec<usize> =
         (0..4).map(|j| cells.iter().map(|r| r[j].chars().count()).max().unwrap_or(1).max(3)).collect();
     let labels = ["a−b", "a−c", "d", "b"];

@@ -8,9 +8,9 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 
 use super::theme::Theme;
+use super::{num, vec};
 use crate::app::App;
 use crate::app::nav::{self, HEADER_LINES};
-use crate::fmt::fixed;
 use crate::scene::CameraProjection;
 
 /// Deepest indentation drawn (deeper nodes line up there; the details give the depth).
@@ -24,14 +24,6 @@ pub const HIT_MARK: char = '●';
 pub const HIDDEN_MARK: char = '◌';
 /// Marks the selected node.
 pub const SELECTED_MARK: char = '›';
-
-fn f(x: f64) -> String {
-    fixed(x, 3)
-}
-
-fn v3(v: DVec3) -> String {
-    format!("({}, {}, {})", f(v.x), f(v.y), f(v.z))
-}
 
 fn quoted(name: Option<&str>) -> String {
     match name {
@@ -191,10 +183,10 @@ fn details_lines(app: &App, th: &Theme) -> Vec<Line<'static>> {
         }
         (None, Some(c)) => match d.cameras.get(c).map(|c| c.projection) {
             Some(CameraProjection::Perspective { yfov, .. }) => {
-                format!("camera {c}: perspective {}°", f(yfov.to_degrees()))
+                format!("camera {c}: perspective {}°", num(yfov.to_degrees()))
             }
             Some(CameraProjection::Orthographic { ymag, .. }) => {
-                format!("camera {c}: orthographic ymag {}", f(ymag))
+                format!("camera {c}: orthographic ymag {}", num(ymag))
             }
             None => format!("camera {c}"),
         },
@@ -220,7 +212,7 @@ fn transform_lines(m: &DMat4, th: &Theme) -> Vec<Line<'static>> {
     let t = m.w_axis.truncate();
     let cols = [m.x_axis.truncate(), m.y_axis.truncate(), m.z_axis.truncate()];
     let mut out =
-        vec![Line::from(vec![Span::styled("T ".to_string(), th.key), Span::styled(v3(t), th.text)])];
+        vec![Line::from(vec![Span::styled("T ".to_string(), th.key), Span::styled(vec(t), th.text)])];
     if cols == [DVec3::X, DVec3::Y, DVec3::Z] {
         out.push(Line::from(vec![
             Span::styled("M ".to_string(), th.key),
@@ -230,7 +222,8 @@ fn transform_lines(m: &DMat4, th: &Theme) -> Vec<Line<'static>> {
         out.push(Line::default());
         return out;
     }
-    let cells: Vec<[String; 3]> = (0..3).map(|r| [f(cols[0][r]), f(cols[1][r]), f(cols[2][r])]).collect();
+    let cells: Vec<[String; 3]> =
+        (0..3).map(|r| [num(cols[0][r]), num(cols[1][r]), num(cols[2][r])]).collect();
     let w: Vec<usize> =
         (0..3).map(|c| cells.iter().map(|r| r[c].chars().count()).max().unwrap_or(1)).collect();
     let det = m.determinant();
@@ -242,7 +235,7 @@ fn transform_lines(m: &DMat4, th: &Theme) -> Vec<Line<'static>> {
             Span::styled(format!("{l} {row} {rb}"), th.text),
         ];
         if r == 0 {
-            spans.push(Span::styled(format!(" det {}", f(det)), th.dim));
+            spans.push(Span::styled(format!(" det {}", num(det)), th.dim));
         }
         if r == 1 && det < 0.0 {
             spans.push(Span::styled(" mirrored".to_string(), th.key));

@@ -260,6 +260,25 @@ fn the_panel_shows_the_starting_system_and_why_it_misses() {
 }
 
 #[test]
+fn a_narrow_tall_terminal_shows_the_system_left_and_the_solution_right() {
+    let app = assignment((90, 60));
+    let t = text(&draw(&app));
+    let rows: Vec<&str> = t.lines().collect();
+    let half = 90 / 2; // the panel's inner area starts a column or two in: the right half starts after it
+    let col = |needle: &str| {
+        rows.iter().enumerate().find_map(|(y, r)| r.find(needle).map(|x| (y, r[..x].chars().count())))
+    };
+    let (det_y, det_x) = col("det A 16.000").expect("det A shown");
+    let (beta_y, beta_x) = col("β 0.125").expect("β shown");
+    let (verdict_y, verdict_x) = col("✗ γ ≥ 0").expect("the failed condition shown");
+    assert!(det_x < half && beta_x >= half && verdict_x >= half, "det at {det_x}, β at {beta_x}\n{t}");
+    // The right column starts at the top of the panel.
+    let (head_y, _) = col("Triangle 0").expect("heading");
+    assert_eq!(beta_y, head_y, "β beside the triangle's heading\n{t}");
+    assert!(det_y > beta_y && verdict_y > beta_y, "{t}");
+}
+
+#[test]
 fn the_panel_shows_a_hit() {
     let mut app = assignment((100, 30));
     run(&mut app, "ray 0,0,5 0,0,-1");
