@@ -1,5 +1,5 @@
 //! Whole-screen snapshots through the real loop (scripts → the same driver → `TestBackend`),
-//! reviewed with `cargo insta review` and committed under `tests/snapshots/`. CI runs with
+//! reviewed with `cargo insta review` and committed under `tests/integration/snapshots/`. CI runs with
 //! `INSTA_UPDATE=no`, so any difference fails. Plain text loses colour, so one ANSI
 //! snapshot keeps the styles, and `tests/app.rs` asserts the colour-critical cells directly.
 
