@@ -19,7 +19,7 @@ pub mod tree;
 mod world;
 
 pub use bvh::Hit;
-pub use load::{LoadOptions, load, load_bytes, load_path, load_with};
+pub use load::{LoadOptions, load, load_bytes, load_path, load_with, predict};
 pub use mask::TriangleMask;
 pub use progress::{Cancelled, Progress};
 pub use tree::{CameraPose, NodeTree, camera_pose};

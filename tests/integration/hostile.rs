@@ -285,6 +285,22 @@ fn tiny_files_that_would_run_for_hours_or_eat_memory_are_bounded() {
         let t0 = std::time::Instant::now();
         let loaded = scene::load_path(&path, &LoadOptions::default());
         eprintln!("{}: loaded in {:?}", h.name, t0.elapsed());
+        // The prediction (the count made before allocating) agrees with the load: the same
+        // refusal, or a bound on what was loaded.
+        let origin = scene::source::Origin { name: path.display().to_string(), dir: Some(dir.clone()) };
+        match (scene::predict(origin, h.bytes.clone(), &LoadOptions::default()), &loaded) {
+            (Err(p), Err(l)) => assert_eq!(p.to_string(), l.to_string(), "{}", h.name),
+            (Ok((work, data)), Ok(s)) => {
+                assert!(
+                    s.len() as u64 <= work.triangles && s.vertices.len() as u64 <= work.vertices,
+                    "{}",
+                    h.name
+                );
+                assert!(data >= h.bytes.len() as u64, "{}: data {data}", h.name);
+            }
+            (Ok(_), Err(_)) => {} // refused while reading the data, after the count
+            (Err(p), Ok(_)) => panic!("{}: predicted a refusal ({p}) but it loaded", h.name),
+        }
         match (&h.expect, loaded) {
             (Ok(n), Ok(s)) => {
                 assert_eq!(s.len(), *n, "{}", h.name);

@@ -29,7 +29,7 @@ use super::Progress;
 use super::accessor::Views;
 use super::budget::{self, Work};
 use super::source::{self, Asset, BufferData, Origin, UriPolicy};
-use super::{Document, Scene, SceneEntry};
+use super::{Document, MeshInfo, NodeInfo, Scene, SceneEntry};
 use crate::error::{Error, Result};
 use crate::safe::kept;
 use info::{Warnings, kept_name};
@@ -145,7 +145,26 @@ fn parse_root(asset: &Asset) -> std::result::Result<Root, String> {
     Root::from_slice(text).map_err(|e| format!("invalid glTF JSON: {e}"))
 }
 
-fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result::Result<Scene, String> {
+/// Everything up to the data: the JSON parsed and checked, the plan counted and within the
+/// budget, the buffers it needs read.
+struct Prepared<'a> {
+    root: Root,
+    warnings: Warnings,
+    walk: nodes::Walk,
+    meshes: Vec<MeshInfo>,
+    plans: plan::Plans,
+    nodes: Vec<NodeInfo>,
+    work: Work,
+    data: u64,
+    buffers: Vec<Option<BufferData<'a>>>,
+    needed_views: Vec<bool>,
+}
+
+fn prepare<'a>(
+    asset: &'a Asset,
+    opts: &LoadOptions,
+    progress: &Progress,
+) -> std::result::Result<Prepared<'a>, String> {
     progress.phase("reading the glTF JSON");
     let mut root = parse_root(asset)?;
     go_on(progress)?;
@@ -170,7 +189,7 @@ fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result:
     let walk = nodes::walk(&root, opts, &graph, &mut warnings)?;
     let mut meshes = info::mesh_infos(&root);
     let plans = plan::plan(&root, &walk.order, opts, &mut meshes, &mut warnings)?;
-    let mut nodes = nodes::node_infos(&mut root, graph, &walk.in_scene);
+    let nodes = nodes::node_infos(&mut root, graph, &walk.in_scene);
     let (work, biggest) = plan::count(&root, &plans, opts)?;
 
     // Load what the plans need, and only that.
@@ -201,6 +220,23 @@ fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result:
     let limits = budget::Limits::new(opts.max_triangles);
     budget::check(&work, data, limits, &biggest, budget::available_memory())?;
     go_on(progress)?;
+    Ok(Prepared { root, warnings, walk, meshes, plans, nodes, work, data, buffers, needed_views })
+}
+
+/// What loading a file would take, counted as the load counts it before allocating: the
+/// work its JSON implies and the bytes of data behind it (the file and the buffers it
+/// reads). An error is the one the load would give before reading any geometry.
+pub fn predict(origin: Origin, bytes: Vec<u8>, opts: &LoadOptions) -> Result<(Work, u64)> {
+    let name = origin.name.clone();
+    let asset = Asset::from_bytes(origin, bytes).map_err(|m| Error::load(&name, m))?;
+    let p = prepare(&asset, opts, &Progress::new()).map_err(|m| Error::load(&name, m))?;
+    Ok((p.work, p.data))
+}
+
+fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result::Result<Scene, String> {
+    let Prepared {
+        root, mut warnings, walk, mut meshes, plans, mut nodes, work, buffers, needed_views, ..
+    } = prepare(asset, opts, progress)?;
     let views = Views::resolve(&root, &buffers, &needed_views)?;
     go_on(progress)?;
 
