@@ -123,8 +123,13 @@ pub fn check(
     if !limits.explicit {
         let budget = memory_budget(data);
         if work.load_bytes() > budget {
+            let decoded = if work.decoded > 0 {
+                format!(", and {} bytes decoded from compressed views,", n(work.decoded))
+            } else {
+                String::new()
+            };
             return Err(format!(
-                "the scene expands to {} world triangles and {} world vertices ({biggest}) from {} bytes of data: \
+                "the scene expands to {} world triangles and {} world vertices ({biggest}){decoded} from {} bytes of data: \
                  its load would need {} MiB, more than the {} MiB such a file may use ({MEMORY_PER_BYTE} B per byte of data + 16 MiB); \
                  pass --max-triangles {} to open it anyway",
                 n(work.triangles),

@@ -162,9 +162,44 @@ fn render_frame_200x60() -> usize {
     render::render_scene(w, &view_200x60(w.scene()), None, None).tri.len()
 }
 
+/// The same icosphere with its vertices in a seeded random order (indices remapped): the
+/// order of a file whose exporter scattered them, which the BVH's vertex renumbering is for.
+fn shuffled_ico_path() -> &'static PathBuf {
+    static P: OnceLock<PathBuf> = OnceLock::new();
+    P.get_or_init(|| {
+        let p = data_dir().join("ico_1m3_shuffled.glb");
+        if !p.exists() {
+            let mut g =
+                generate::generate(&GenKind::Icosphere { subdivisions: 8, radius: 1.0 }).expect("generate");
+            let mesh = &mut g.meshes[0];
+            let n = mesh.positions.len();
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            let mut rng = trisect::rng::SplitMix64::new(17);
+            for i in (1..n).rev() {
+                order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+            }
+            // order[new] = old; where[old] = new.
+            let mut place = vec![0u32; n];
+            for (new, &old) in order.iter().enumerate() {
+                place[old as usize] = new as u32;
+            }
+            mesh.positions = order.iter().map(|&old| mesh.positions[old as usize]).collect();
+            for i in &mut mesh.indices {
+                *i = place[*i as usize];
+            }
+            generate::write(&g, &p, Container::Glb).expect("write");
+        }
+        p
+    })
+}
+
 fn app_200x60() -> App {
-    let (w, _) = scene::open(&ico_path().display().to_string(), &Default::default(), &scene::Progress::new())
-        .expect("open");
+    app_on(ico_path())
+}
+
+fn app_on(path: &std::path::Path) -> App {
+    let (w, _) =
+        scene::open(&path.display().to_string(), &Default::default(), &scene::Progress::new()).expect("open");
     App::new(w, AppOptions::sized((200, 60)))
 }
 
@@ -185,7 +220,9 @@ fn open_to_first_frame_200x60() -> usize {
 fn aim_keypress_200x60(bencher: divan::Bencher, when: &str) {
     let mut app = app_200x60();
     if when != "fresh" {
-        update(&mut app, Action::Run("scene 0".into()));
+        let effect = update(&mut app, Action::Run("scene 0".into())).expect(":scene 0 asks to open");
+        assert!(trisect::driver::perform(&mut app, effect));
+        assert!(app.input.message.as_ref().is_none_or(|m| !m.error), "{:?}", app.input.message);
     }
     let mut term = Terminal::new(TestBackend::new(200, 60)).expect("terminal");
     let mut k = 0;
@@ -196,10 +233,21 @@ fn aim_keypress_200x60(bencher: divan::Bencher, when: &str) {
     });
 }
 
-/// A camera move: re-render + draw at 200×60.
-#[divan::bench(sample_count = 20)]
-fn camera_move_200x60(bencher: divan::Bencher) {
-    let mut app = app_200x60();
+/// A camera move: re-render + draw at 200×60 (the render casts a ray per pixel, so it feels
+/// the BVH's vertex locality): on the icosphere as generated and with its vertices shuffled,
+/// fresh and after `:scene 0` reopened it (which once rebuilt the BVH without the vertex
+/// renumbering of the first open).
+#[divan::bench(
+    sample_count = 20,
+    args = ["fresh", "after :scene 0", "shuffled, fresh", "shuffled, after :scene 0"]
+)]
+fn camera_move_200x60(bencher: divan::Bencher, when: &str) {
+    let mut app = if when.starts_with("shuffled") { app_on(shuffled_ico_path()) } else { app_200x60() };
+    if when.ends_with(":scene 0") {
+        let effect = update(&mut app, Action::Run("scene 0".into())).expect(":scene 0 asks to open");
+        assert!(trisect::driver::perform(&mut app, effect));
+        assert!(app.input.message.as_ref().is_none_or(|m| !m.error), "{:?}", app.input.message);
+    }
     let mut term = Terminal::new(TestBackend::new(200, 60)).expect("terminal");
     let mut k = 0;
     bencher.bench_local(|| {

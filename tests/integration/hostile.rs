@@ -163,6 +163,9 @@ fn no_command_prints_a_control_character_from_a_file() {
         let args = ["cast", s, "--origin", "0,0,5", "--dir", "0,0,-1", "--format", format];
         let o = check(&format!("cast --format {format}"), &args, None, false);
         assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+        if format == "latex" {
+            latex_compiles(&o.stdout);
+        }
     }
     for format in ["jsonl", "csv", "summary"] {
         let args = ["cast", s, "--rays", "-", "--format", format];
@@ -179,6 +182,32 @@ fn no_command_prints_a_control_character_from_a_file() {
     let out = dir.join("out\u{1b}]0;x\u{7}.glb");
     let o = check("gen --out", &["gen", "cube", "--out", out.to_str().unwrap()], None, false);
     assert_eq!(o.code, 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Compiles a LaTeX document with pdflatex, when it is installed (CI installs it and sets
+/// `TRISECT_REQUIRE_PDFLATEX`, so there it cannot be skipped).
+fn latex_compiles(tex: &[u8]) {
+    let found =
+        Command::new("pdflatex").arg("--version").stdout(Stdio::null()).status().is_ok_and(|s| s.success());
+    if !found {
+        assert!(
+            std::env::var_os("TRISECT_REQUIRE_PDFLATEX").is_none(),
+            "pdflatex is required but not installed"
+        );
+        eprintln!("skipping the LaTeX compile: pdflatex is not installed");
+        return;
+    }
+    let dir = scratch("latex-compile");
+    std::fs::write(dir.join("walk.tex"), tex).unwrap();
+    let o = Command::new("pdflatex")
+        .args(["-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", "walk.tex"])
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("pdflatex runs");
+    assert!(o.status.success(), "pdflatex failed:\n{}", String::from_utf8_lossy(&o.stdout));
+    assert!(dir.join("walk.pdf").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

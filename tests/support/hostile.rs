@@ -177,7 +177,7 @@ pub fn files() -> Vec<Hostile> {
                 "bufferViews": views, "buffers": [{"byteLength": encoded.len()}, {"byteLength": 16 * count}]}),
             &encoded,
         ),
-        expect: Err("its load would need"),
+        expect: Err("bytes decoded from compressed views, from"),
     });
 
     // 2,000 morph targets (zeros without a bufferView) with weights, on 100,000 vertices,

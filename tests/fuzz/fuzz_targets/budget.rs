@@ -41,7 +41,8 @@ unsafe impl GlobalAlloc for Counting {
         let p = unsafe { System.realloc(ptr, layout, new_size) };
         if !p.is_null() {
             if new_size >= layout.size() {
-                let now = CURRENT.fetch_add(new_size - layout.size(), Ordering::Relaxed) + new_size - layout.size();
+                let now =
+                    CURRENT.fetch_add(new_size - layout.size(), Ordering::Relaxed) + new_size - layout.size();
                 PEAK.fetch_max(now, Ordering::Relaxed);
             } else {
                 CURRENT.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
@@ -90,13 +91,16 @@ struct Meshopt {
     filter: u8,
 }
 
+/// An accessor: by default a small float VEC3 count (what POSITION needs); a few carry another
+/// type, a huge count or sparse substitution.
 #[derive(Arbitrary, Debug)]
 struct Acc {
     view: Option<u8>,
     offset: u8,
-    count: u32,
-    component: u8,
-    kind: u8,
+    count: u8,
+    huge: Option<u32>,
+    component: Option<u8>,
+    kind: Option<u8>,
     normalized: bool,
     sparse: Option<Sparse>,
 }
@@ -146,16 +150,17 @@ fn pick<T: Copy>(xs: &[T], i: u8) -> T {
     xs[i as usize % xs.len()]
 }
 
-/// The BIN chunk: small floats and small integers, so that many files are valid.
+/// The BIN chunk: small floats in its first half, small integers in its second, so that many
+/// files are valid.
 fn bin(len: usize, fill: u8) -> Vec<u8> {
     let mut out = Vec::with_capacity(len + 3);
     let mut i = 0u32;
     while out.len() < len {
-        if fill & 1 == 0 {
+        if out.len() < len / 2 {
             let v = ((i.wrapping_mul(fill as u32 | 1)) % 7) as f32 - 3.0;
             out.extend_from_slice(&v.to_le_bytes());
         } else {
-            out.extend_from_slice(&((i.wrapping_mul(fill as u32) % 5) as u16).to_le_bytes());
+            out.extend_from_slice(&((i.wrapping_mul(fill as u32 | 1) % 5) as u16).to_le_bytes());
         }
         i += 1;
     }
@@ -167,8 +172,10 @@ fn bin(len: usize, fill: u8) -> Vec<u8> {
 }
 
 fn gltf(input: &Input) -> (Value, Vec<u8>) {
-    let bin = bin(input.bin_len as usize % 4096, input.fill);
-    let views: Vec<Value> = input
+    let bin = bin(input.bin_len as usize % 4096 + 36, input.fill);
+    // Each list the input leaves empty gets one plain element, so that most inputs are a
+    // variation of a valid file (one view, one VEC3 accessor, one triangle mesh, one node).
+    let mut views: Vec<Value> = input
         .views
         .iter()
         .take(8)
@@ -195,16 +202,20 @@ fn gltf(input: &Input) -> (Value, Vec<u8>) {
             view
         })
         .collect();
-    let accessors: Vec<Value> = input
+    if views.is_empty() {
+        views.push(json!({ "buffer": 0, "byteLength": bin.len() / 2 }));
+    }
+    let mut accessors: Vec<Value> = input
         .accessors
         .iter()
         .take(12)
         .map(|a| {
+            let component = a.component.map(|c| pick(&COMPONENTS, c)).unwrap_or(5126);
             let mut acc = json!({
-                "componentType": pick(&COMPONENTS, a.component),
-                "type": pick(&KINDS, a.kind),
-                "count": a.count % (1 << 24),
-                "normalized": a.normalized && a.component % 6 != 5,
+                "componentType": component,
+                "type": a.kind.map(|k| pick(&KINDS, k)).unwrap_or("VEC3"),
+                "count": a.huge.map(|h| h % (1 << 24)).unwrap_or(a.count as u32 + 1),
+                "normalized": a.normalized && component != 5126,
             });
             if let Some(v) = a.view {
                 acc["bufferView"] = json!(v as usize % views.len().max(1));
@@ -221,8 +232,11 @@ fn gltf(input: &Input) -> (Value, Vec<u8>) {
             acc
         })
         .collect();
-    let n_acc = accessors.len().max(1);
-    let meshes: Vec<Value> = input
+    if accessors.is_empty() {
+        accessors.push(json!({ "bufferView": 0, "componentType": 5126, "type": "VEC3", "count": 3 }));
+    }
+    let n_acc = accessors.len();
+    let mut meshes: Vec<Value> = input
         .meshes
         .iter()
         .take(6)
@@ -237,13 +251,18 @@ fn gltf(input: &Input) -> (Value, Vec<u8>) {
                         attrs["JOINTS_0"] = json!(j as usize % n_acc);
                         attrs["WEIGHTS_0"] = json!(w as usize % n_acc);
                     }
-                    let mut prim = json!({ "attributes": attrs, "mode": p.mode % 7 });
+                    let mut prim =
+                        json!({ "attributes": attrs, "mode": if p.mode < 160 { 4 } else { p.mode % 7 } });
                     if let Some(i) = p.indices {
                         prim["indices"] = json!(i as usize % n_acc);
                     }
                     if !p.targets.is_empty() {
-                        let t: Vec<Value> =
-                            p.targets.iter().take(8).map(|t| json!({ "POSITION": *t as usize % n_acc })).collect();
+                        let t: Vec<Value> = p
+                            .targets
+                            .iter()
+                            .take(8)
+                            .map(|t| json!({ "POSITION": *t as usize % n_acc }))
+                            .collect();
                         prim["targets"] = Value::Array(t);
                     }
                     prim
@@ -251,17 +270,22 @@ fn gltf(input: &Input) -> (Value, Vec<u8>) {
                 .collect();
             let mut mesh = json!({ "primitives": prims });
             if !m.weights.is_empty() {
-                mesh["weights"] = json!(m.weights.iter().take(8).map(|w| *w as f64 / 64.0).collect::<Vec<_>>());
+                mesh["weights"] =
+                    json!(m.weights.iter().take(8).map(|w| *w as f64 / 64.0).collect::<Vec<_>>());
             }
             mesh
         })
         .collect();
-    let n_nodes = input.nodes.len().min(24);
-    let nodes: Vec<Value> = input
+    if meshes.is_empty() {
+        meshes.push(json!({ "primitives": [{ "attributes": { "POSITION": 0 } }] }));
+    }
+    let n_nodes = input.nodes.len().clamp(1, 24);
+    let mut nodes: Vec<Value> = input
         .nodes
         .iter()
         .take(24)
-        .map(|n| {
+        .enumerate()
+        .map(|(i, n)| {
             let mut node = json!({});
             if let Some(m) = n.mesh
                 && !meshes.is_empty()
@@ -274,18 +298,33 @@ fn gltf(input: &Input) -> (Value, Vec<u8>) {
                 node["skin"] = json!(s as usize % input.skins.len().min(4));
             }
             if !n.children.is_empty() {
-                node["children"] = json!(n.children.iter().take(4).map(|c| *c as usize % n_nodes).collect::<Vec<_>>());
+                // Mostly forward links (a tree or a DAG); a link back (a cycle) now and then.
+                let kids: Vec<usize> = n
+                    .children
+                    .iter()
+                    .take(4)
+                    .filter_map(|c| match c % 16 {
+                        0 => Some(*c as usize % n_nodes),
+                        _ if i + 1 < n_nodes => Some(i + 1 + *c as usize % (n_nodes - i - 1)),
+                        _ => None,
+                    })
+                    .collect();
+                node["children"] = json!(kids);
             }
             if n.scale != 0 {
                 let s = n.scale as f64 / 16.0;
                 node["scale"] = json!([s, s, s]);
             }
             if !n.weights.is_empty() {
-                node["weights"] = json!(n.weights.iter().take(8).map(|w| *w as f64 / 64.0).collect::<Vec<_>>());
+                node["weights"] =
+                    json!(n.weights.iter().take(8).map(|w| *w as f64 / 64.0).collect::<Vec<_>>());
             }
             node
         })
         .collect();
+    if nodes.is_empty() {
+        nodes.push(json!({ "mesh": 0 }));
+    }
     let skins: Vec<Value> = input
         .skins
         .iter()
@@ -354,6 +393,41 @@ fuzz_target!(|input: Input| {
     let peak = peak as u64;
     // What parsing the JSON and holding the file's data cost, whatever the geometry.
     let overhead = 2048 * objects + 4 * bytes.len() as u64 + (1 << 20);
+    if std::env::var_os("BUDGET_STATS").is_some() {
+        static MAX_PEAK: AtomicUsize = AtomicUsize::new(0);
+        static MAX_PEAK_PREDICTED: AtomicUsize = AtomicUsize::new(0);
+        if let Ok((work, _)) = &predicted {
+            let above = peak.saturating_sub(2048 * objects + 4 * bytes.len() as u64) as usize;
+            if above > MAX_PEAK.load(Ordering::Relaxed) {
+                MAX_PEAK.store(above, Ordering::Relaxed);
+                MAX_PEAK_PREDICTED.store(work.load_bytes() as usize, Ordering::Relaxed);
+            }
+        }
+        static SEEN: [AtomicUsize; 4] = [const { AtomicUsize::new(0) }; 4];
+        let k = match (&predicted, &loaded) {
+            (Ok(_), Ok(s)) if !s.triangles.is_empty() => 0,
+            (Ok(_), Ok(_)) => 1,
+            (Ok(_), Err(_)) => 2,
+            _ => 3,
+        };
+        let n = SEEN[k].fetch_add(1, Ordering::Relaxed);
+        if n.is_power_of_two() {
+            let c: Vec<usize> = SEEN.iter().map(|a| a.load(Ordering::Relaxed)).collect();
+            eprintln!(
+                "budget: loaded with triangles {}, empty {}, refused reading {}, refused counting {}; \
+                 largest peak above the JSON's cost {} B (predicted {} B)",
+                c[0],
+                c[1],
+                c[2],
+                c[3],
+                MAX_PEAK.load(Ordering::Relaxed),
+                MAX_PEAK_PREDICTED.load(Ordering::Relaxed)
+            );
+            if let Err(e) = &loaded {
+                eprintln!("  e.g. {e}");
+            }
+        }
+    }
     match (predicted, loaded) {
         (Ok((work, _data)), Ok(s)) => {
             assert!(s.triangles.len() as u64 <= work.triangles, "{} > {:?}", s.triangles.len(), work);

@@ -7,8 +7,8 @@ use std::sync::LazyLock;
 
 use libfuzzer_sys::fuzz_target;
 use trisect::batch::parse_rays;
-use trisect::geom::{Status, system};
 use trisect::geom::Rules;
+use trisect::geom::{Status, system};
 use trisect::scene::source::Origin;
 use trisect::scene::{self, LoadOptions, World};
 
