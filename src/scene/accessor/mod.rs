@@ -398,7 +398,8 @@ pub fn read_triangles(
         ComponentType::U16 => fill::<2>(bytes, n, out, |b| u16::from_le_bytes([b[0], b[1]]) as u32),
         _ => fill::<4>(bytes, n, out, |b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
     };
-    if max as usize >= vertex_count {
+    // With no whole triangle read, `max` is 0 whatever the vertex count (zero included).
+    if n > 0 && max as usize >= vertex_count {
         let flat = out[start..].iter().flatten().copied();
         let (pos, bad) =
             flat.enumerate().find(|(_, v)| *v as usize >= vertex_count).expect("the maximum is out of range");
