@@ -732,3 +732,45 @@ fn a_scene_switch_keeps_the_bvh_localized() {
     }
     let _ = std::fs::remove_file(&path);
 }
+
+/// The states a script dumps, in order (`script --format json`).
+fn script_states(scene: &str, keys: &str, opts: &LoadOptions) -> Vec<serde_json::Value> {
+    use trisect::headless::{ScriptFormat, ScriptRun};
+    let run = ScriptRun {
+        scene: scene.to_string(),
+        items: trisect::input::parse_script(keys).expect("a valid script"),
+        size: (100, 30),
+        format: ScriptFormat::Json,
+        color: ColorMode::TrueColor,
+    };
+    let text = trisect::headless::run(&run, opts).expect("the script runs");
+    serde_json::Deserializer::from_str(&text).into_iter().map(|v| v.expect("JSON")).collect()
+}
+
+/// After `S`, `:scene N` (the current scene too) the frame shows the new scene's verdict, the
+/// same as opening that scene directly — not the previous query (once: `MISS no hit`, `"system":
+/// null` where a fresh open says HIT).
+#[test]
+fn a_scene_switch_shows_the_new_scenes_verdict_at_once() {
+    let Some(dir) = samples_dir() else { return };
+    let path = dir.join(SCENES).display().to_string();
+    let fresh = |scene: usize| {
+        let opts = LoadOptions { scene: Some(scene), ..Default::default() };
+        script_states(&path, "<dump>", &opts).pop().unwrap()
+    };
+    let (fresh0, fresh1) = (fresh(0), fresh(1));
+    assert_eq!(fresh1["hit"], true, "the default scene's starting ray hits: {fresh1}");
+    for (keys, scene, want) in [
+        ("S<dump>", 0, &fresh0),
+        ("SS<dump>", 1, &fresh1),
+        (":scene 1<Enter><dump>", 1, &fresh1),
+        (":scene 0<Enter>:scene 0<Enter><dump>", 0, &fresh0),
+    ] {
+        let got = script_states(&path, keys, &LoadOptions::default()).pop().unwrap();
+        assert_eq!(got["scene"]["index"], scene, "{keys}: {got}");
+        for key in ["hit", "closest", "focus", "system", "solution", "conditions", "ray"] {
+            assert_eq!(got[key], want[key], "{keys}: {key} differs from a fresh open of scene {scene}");
+        }
+        assert!(!got["system"].is_null(), "{keys}: a system is shown");
+    }
+}
