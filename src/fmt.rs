@@ -37,6 +37,35 @@ pub fn fixed(x: f64, decimals: usize) -> String {
     if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') { s[1..].to_string() } else { s }
 }
 
+/// Exponent notation with `decimals` digits after the point (`7.11e-15`, `1.07e2`); zero as
+/// `0`, never `-0`.
+pub fn sci(x: f64, decimals: usize) -> String {
+    let x = unsign_zero(x);
+    if !x.is_finite() {
+        return short(x);
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    // A non-zero mantissa is 1 ≤ m < 10, so no `-0` can appear.
+    format!("{:.*e}", decimals, x)
+}
+
+/// `significant` significant digits, in fixed notation where that is short (exponents −4 to
+/// `significant` − 1, as C's `%g`) and in exponent notation outside it: `107`, `0.127`,
+/// `7.11e-15`.
+pub fn sig(x: f64, significant: usize) -> String {
+    let n = significant.max(1);
+    let x = unsign_zero(x);
+    if !x.is_finite() || x == 0.0 {
+        return if x == 0.0 { "0".into() } else { short(x) };
+    }
+    // The exponent after rounding to n digits (99.96 to 3 digits is 1.00e2).
+    let e = sci(x, n - 1);
+    let exp: i32 = e.rsplit('e').next().and_then(|s| s.parse().ok()).unwrap_or(0);
+    if exp < -4 || exp >= n as i32 { e } else { fixed(x, (n as i32 - 1 - exp) as usize) }
+}
+
 /// `(x, y, z)` with [`short`] components.
 pub fn vec_short(v: DVec3) -> String {
     format!("({}, {}, {})", short(v.x), short(v.y), short(v.z))
@@ -80,5 +109,14 @@ mod tests {
         assert_eq!(short(1e-20), "1e-20");
         assert_eq!(short(-1.25), "-1.25");
         assert_eq!(fixed(2.0f64.powi(40), 3), "1.100e12");
+        assert_eq!(sci(7.105427357601002e-15, 1), "7.1e-15");
+        assert_eq!(sci(-107.28, 2), "-1.07e2");
+        assert_eq!(sci(-0.0, 2), "0");
+        assert_eq!(sig(107.28, 3), "107");
+        assert_eq!(sig(99.96, 3), "100");
+        assert_eq!(sig(0.12692, 3), "0.127");
+        assert_eq!(sig(-52.248, 3), "-52.2");
+        assert_eq!(sig(7.105427357601002e-15, 2), "7.1e-15");
+        assert_eq!(sig(1234.5, 2), "1.2e3");
     }
 }

@@ -37,13 +37,32 @@ const TREE_WIDTH: u16 = 44;
 /// Lays out a `cols × rows` screen. Wide screens get the panel beside the viewport, tall ones
 /// below it, small ones a compact panel beside it.
 pub fn layout(cols: u16, rows: u16, show_panel: bool) -> Areas {
-    layout_with(cols, rows, show_panel, false)
+    layout_with(cols, rows, Shown { panel: show_panel, ..Shown::default() })
+}
+
+/// What is open besides the viewport.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Shown {
+    /// The system panel (`p`).
+    pub panel: bool,
+    /// The scene panel (`s`).
+    pub tree: bool,
+    /// The walkthrough (`w`), which is drawn in the system panel's place.
+    pub walk: bool,
 }
 
 /// [`layout`] with the scene panel too: beside the system panel when the screen is wide
-/// enough for both and a viewport, otherwise in the system panel's place.
-pub fn layout_with(cols: u16, rows: u16, show_panel: bool, show_tree: bool) -> Areas {
+/// enough for both and a viewport, otherwise in the system panel's place. The walkthrough
+/// always appears: in the panel's place (even with the panel switched off, and before the
+/// scene panel), or in the viewport's when there is no room for a panel.
+pub fn layout_with(cols: u16, rows: u16, shown: Shown) -> Areas {
+    let (show_panel, show_tree) = (shown.panel || shown.walk, shown.tree);
     let mut a = panels(cols, rows, show_panel || show_tree);
+    if shown.walk && a.panel.is_none() {
+        a.panel = Some((a.viewport, PanelStyle::Compact));
+        a.viewport.width = 0;
+        return a;
+    }
     if !show_tree {
         return a;
     }
@@ -53,6 +72,7 @@ pub fn layout_with(cols: u16, rows: u16, show_panel: bool, show_tree: bool) -> A
             a.tree =
                 Some((Rect { x: a.viewport.right(), width: TREE_WIDTH, ..a.viewport }, PanelStyle::Side));
         }
+        _ if shown.walk => {}
         panel => {
             a.tree = panel;
             a.panel = None;
@@ -107,7 +127,8 @@ mod tests {
 
     #[test]
     fn the_scene_panel_sits_beside_the_system_panel_when_wide() {
-        let a = layout_with(160, 48, true, true);
+        let both = Shown { panel: true, tree: true, walk: false };
+        let a = layout_with(160, 48, both);
         let (tree, _) = a.tree.unwrap();
         let (panel, _) = a.panel.unwrap();
         assert_eq!((a.viewport.right(), tree.right()), (tree.x, panel.x));
@@ -115,11 +136,29 @@ mod tests {
         assert!(a.viewport.width >= 54);
         // Narrower: it takes the system panel's place.
         for (w, h) in [(100, 30), (80, 24), (90, 60)] {
-            let a = layout_with(w, h, true, true);
+            let a = layout_with(w, h, both);
             assert_eq!(a.panel, None);
             assert_eq!(a.tree, layout(w, h, true).panel, "{w}x{h}");
         }
-        assert_eq!(layout_with(100, 30, false, true).tree, layout(100, 30, true).panel);
-        assert_eq!(layout_with(100, 30, true, false), layout(100, 30, true));
+        let tree = Shown { tree: true, ..Shown::default() };
+        assert_eq!(layout_with(100, 30, tree).tree, layout(100, 30, true).panel);
+        assert_eq!(layout_with(100, 30, Shown { panel: true, ..Shown::default() }), layout(100, 30, true));
+    }
+
+    #[test]
+    fn the_walkthrough_always_has_a_place() {
+        for (w, h) in [(80, 24), (100, 30), (120, 40), (143, 40), (160, 48), (90, 60), (30, 10), (19, 5)] {
+            for (panel, tree) in [(false, false), (true, false), (false, true), (true, true)] {
+                let a = layout_with(w, h, Shown { panel, tree, walk: true });
+                let (rect, _) = a.panel.unwrap_or_else(|| panic!("{w}x{h} {panel} {tree}: no walkthrough"));
+                assert!(rect.width > 0 && rect.height > 0, "{w}x{h}");
+                if let Some((t, _)) = a.tree {
+                    assert!(t.right() <= rect.x || rect.right() <= t.x, "{w}x{h}: the scene panel overlaps");
+                }
+                assert!(
+                    a.viewport.width == 0 || a.viewport.right() <= rect.x || a.viewport.bottom() <= rect.y
+                );
+            }
+        }
     }
 }

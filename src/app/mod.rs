@@ -269,9 +269,14 @@ impl App {
         self.world.scene()
     }
 
+    /// What is open besides the viewport.
+    pub fn shown(&self) -> layout::Shown {
+        layout::Shown { panel: self.view.panel, tree: self.nav.show, walk: self.walk.is_some() }
+    }
+
     /// Where things go on screen now.
     pub fn areas(&self) -> layout::Areas {
-        layout::layout_with(self.view.size.0, self.view.size.1, self.view.panel, self.nav.show)
+        layout::layout_with(self.view.size.0, self.view.size.1, self.shown())
     }
 
     /// The camera the viewport uses now (the free camera, from r along d, or a glTF camera).

@@ -22,7 +22,7 @@ use theme::Theme;
 pub fn draw(frame: &mut Frame, app: &App) {
     let area = frame.area();
     let th = Theme::for_mode(app.view.color);
-    let areas = layout_with(area.width, area.height, app.view.panel, app.nav.show);
+    let areas = layout_with(area.width, area.height, app.shown());
     Viewport(app).render(areas.viewport, frame.buffer_mut());
     if let Some((rect, style)) = areas.panel {
         draw_panel(frame, app, &th, rect, style);
@@ -83,8 +83,8 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
         Some(w) => walk::lines(w, th, inner.width),
         None if style == PanelStyle::Below => {
             // Two columns: the triangle and its system left, the solution and verdict right.
-            let panel = panel::lines(app, th, inner.width, style);
             let half = inner.width / 2;
+            let panel = panel::lines(app, th, half.saturating_sub(1), style);
             // A column of space between the two, so that a clipped left line never runs into
             // the right one.
             frame
@@ -120,57 +120,8 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
     }
     let buf = frame.buffer_mut();
     buf.set_style(rect, th.bar);
-    let hit = app.is_hit();
-    let mut spans = vec![
-        Span::styled(" r ", th.key),
-        Span::raw(vec(app.query.ray.origin)),
-        Span::styled("  d ", th.key),
-        Span::raw(vec(app.query.ray.dir)),
-        Span::raw("  "),
-        Span::styled(if hit { "HIT" } else { "MISS" }, if hit { th.good } else { th.bad }),
-    ];
-    // Hidden nodes change what the ray hits: say so first, before anything is cut off.
-    let hidden = app.nav.hidden_count();
-    if hidden > 0 {
-        spans.push(Span::styled(format!("  {hidden} hidden"), th.key));
-    }
-    if let Some(h) = app.nav.through_hidden {
-        spans.push(Span::styled(
-            format!(", ray through node {}", app.world.scene().origin(h.triangle).node),
-            th.bad,
-        ));
-    }
-    match app.query.closest {
-        Some(h) => {
-            let o = app.world.scene().origin(h.triangle);
-            spans.push(Span::raw(format!(
-                "  tri {} ({}/{}/{}/{} {})",
-                h.triangle,
-                o.node,
-                o.mesh,
-                o.primitive,
-                o.local,
-                app.world.scene().node_label(o.node)
-            )));
-        }
-        None => spans.push(Span::raw("  no hit")),
-    }
-    if let Some(g) = app.view.gltf() {
-        spans.push(Span::styled(format!("  camera {}", g.camera), th.key));
-    }
-    spans.push(Span::raw(format!("  {} tris", app.world.scene().len())));
-    if app.query.rules.assignment {
-        spans.push(Span::styled("  assignment rules", th.key));
-    }
-    if app.aim.animating {
-        spans.push(Span::styled("  ▶ anim", th.key));
-    }
-    if app.view.clock
-        && let Some(t) = app.aim.query_time
-    {
-        spans.push(Span::raw(format!("  {:.2} ms", t.as_secs_f64() * 1e3)));
-    }
-    Paragraph::new(Line::from(spans)).style(th.bar).render(Rect { height: 1, ..rect }, buf);
+    let line = status_line(app, th, rect.width as usize);
+    Paragraph::new(line).style(th.bar).render(Rect { height: 1, ..rect }, buf);
     if rect.height < 2 {
         return;
     }
@@ -194,32 +145,201 @@ fn draw_status(frame: &mut Frame, app: &App, th: &Theme, rect: Rect) {
         (_, Some(m)) => {
             Line::from(Span::styled(format!(" {}", m.text), if m.error { th.bad } else { th.text }))
         }
-        _ => hints(app, th),
+        _ => hints(app, th, rect.width as usize),
     };
     Paragraph::new(line).style(th.bar).render(second, buf);
+}
+
+/// The first status line, fitted to `width`: the ray, the verdict and what it is about come
+/// first (the ray's numbers get fewer digits before anything else is dropped); every later
+/// part is shown whole or not at all.
+pub fn status_line(app: &App, th: &Theme, width: usize) -> Line<'static> {
+    let hit = app.is_hit();
+    let q = &app.query;
+    let scene = app.world.scene();
+    let mut essential: Vec<Vec<Span<'static>>> = vec![vec![
+        Span::raw("  "),
+        Span::styled(if hit { "HIT" } else { "MISS" }, if hit { th.good } else { th.bad }),
+    ]];
+    // Hidden nodes change what the ray hits: say so before what it hits.
+    let hidden = app.nav.hidden_count();
+    if hidden > 0 {
+        essential.push(vec![Span::styled(format!("  {hidden} hidden"), th.key)]);
+    }
+    if let Some(h) = app.nav.through_hidden {
+        essential.push(vec![Span::styled(
+            format!(", ray through node {}", scene.origin(h.triangle).node),
+            th.bad,
+        )]);
+    }
+    // Which triangle the verdict is about, and the closest hit when that is another one.
+    let label = |t: usize| {
+        let o = scene.origin(t);
+        Span::raw(format!(
+            " ({}/{}/{}/{} {})",
+            o.node,
+            o.mesh,
+            o.primitive,
+            o.local,
+            scene.node_label(o.node)
+        ))
+    };
+    let about = |digits: Digits| -> (Vec<Span<'static>>, Option<Span<'static>>) {
+        match (q.focus, q.closest) {
+            (Some(f), Some(h)) if h.triangle != f && hit => (
+                vec![Span::raw(format!(
+                    "  focus {f} · hidden behind tri {} at t = {}",
+                    h.triangle,
+                    digits.num(h.t)
+                ))],
+                Some(label(h.triangle)),
+            ),
+            (Some(f), Some(h)) if h.triangle != f => (
+                vec![Span::raw(format!("  focus {f} · closest hit tri {}", h.triangle))],
+                Some(label(h.triangle)),
+            ),
+            // Nothing is hit: the verdict is the focus's (the only triangle the panel shows).
+            (Some(f), None) => (vec![Span::raw(format!("  tri {f}"))], None),
+            (_, Some(h)) => (vec![Span::raw(format!("  tri {}", h.triangle))], Some(label(h.triangle))),
+            (_, None) => (vec![Span::raw("  no hit")], None),
+        }
+    };
+    let ray = |d: Digits| {
+        vec![
+            Span::styled(" r ", th.key),
+            Span::raw(d.vec(q.ray.origin)),
+            Span::styled("  d ", th.key),
+            Span::raw(d.vec(q.ray.dir)),
+        ]
+    };
+    let width_of = |parts: &[Vec<Span<'static>>]| parts.iter().flatten().map(Span::width).sum::<usize>();
+    // The state that changes what the ray does, worth a digit of the ray's numbers.
+    let mut state: Vec<Vec<Span<'static>>> = Vec::new();
+    if q.rules.assignment {
+        state.push(vec![Span::styled("  assignment rules", th.key)]);
+    }
+    if app.aim.animating {
+        state.push(vec![Span::styled("  ▶ anim", th.key)]);
+    }
+    let fits = |d: Digits, extra: usize| {
+        let (what, _) = about(d);
+        width_of(&[ray(d)]) + width_of(&essential) + width_of(&[what]) + extra <= width
+    };
+    let digits = LADDER
+        .iter()
+        .copied()
+        .find(|d| fits(*d, width_of(&state)))
+        .or_else(|| LADDER.iter().copied().find(|d| fits(*d, 0)));
+    let (what, what_label) = about(digits.unwrap_or(Digits::Sig(1)));
+    // In the order shown, each with its priority: what the verdict is about first, then the
+    // state that changes what the ray does (animation, rules), then the details.
+    let mut parts: Vec<(u8, Vec<Span<'static>>)> = Vec::new();
+    if let Some(d) = digits {
+        parts.push((0, ray(d)));
+    }
+    parts.extend(essential.into_iter().map(|p| (0, p)));
+    parts.push((0, what));
+    if let Some(l) = what_label {
+        parts.push((3, vec![l]));
+    }
+    if let Some(g) = app.view.gltf() {
+        parts.push((2, vec![Span::styled(format!("  camera {}", g.camera), th.key)]));
+    }
+    parts.push((4, vec![Span::raw(format!("  {}", plural(scene.len(), "triangle")))]));
+    parts.extend(state.into_iter().map(|p| (1, p)));
+    if app.view.clock
+        && let Some(t) = app.aim.query_time
+    {
+        parts.push((5, vec![Span::raw(format!("  {:.2} ms", t.as_secs_f64() * 1e3))]));
+    }
+    Line::from(fit_parts(parts, width))
+}
+
+/// The parts that fit `width`, chosen by priority (0 first; within a priority, in order) and
+/// shown in their order; a part is shown whole or not at all.
+fn fit_parts(parts: Vec<(u8, Vec<Span<'static>>)>, width: usize) -> Vec<Span<'static>> {
+    let widths: Vec<usize> = parts.iter().map(|(_, p)| p.iter().map(Span::width).sum()).collect();
+    let mut order: Vec<usize> = (0..parts.len()).collect();
+    order.sort_by_key(|&i| parts[i].0);
+    let mut keep = vec![false; parts.len()];
+    let mut used = 0;
+    for i in order {
+        if used + widths[i] <= width {
+            used += widths[i];
+            keep[i] = true;
+        }
+    }
+    parts.into_iter().zip(keep).filter(|(_, k)| *k).flat_map(|((_, p), _)| p).collect()
+}
+
+/// `1 triangle`, `2 triangles`.
+pub fn plural(n: usize, what: &str) -> String {
+    if n == 1 { format!("1 {what}") } else { format!("{n} {what}s") }
+}
+
+/// How a number is written on screen: fixed decimals, or exponent notation with that many
+/// digits after the point. A value that does not fit is written shorter, never cut.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Digits {
+    /// `107.280` (exponent notation from 1e9 on, as [`crate::fmt::fixed`]).
+    Fixed(usize),
+    /// `1.07e2`.
+    Sci(usize),
+    /// That many significant digits (`107`, `0.127`, `7.1e-15`), as [`crate::fmt::sig`].
+    Sig(usize),
+}
+
+/// The forms tried in order, from the most to the least precise.
+pub const LADDER: [Digits; 6] =
+    [Digits::Fixed(3), Digits::Fixed(2), Digits::Fixed(1), Digits::Sig(3), Digits::Sig(2), Digits::Sig(1)];
+
+/// The forms for a value whose size matters more than its digits (a residual).
+pub const SCI: [Digits; 3] = [Digits::Sci(2), Digits::Sci(1), Digits::Sci(0)];
+
+impl Digits {
+    /// A number in this form.
+    pub fn num(self, x: f64) -> String {
+        match self {
+            Digits::Fixed(n) => crate::fmt::fixed(x, n),
+            Digits::Sci(n) => crate::fmt::sci(x, n),
+            Digits::Sig(n) => crate::fmt::sig(x, n),
+        }
+    }
+
+    /// `(x, y, z)` in this form.
+    pub fn vec(self, v: glam::DVec3) -> String {
+        format!("({}, {}, {})", self.num(v.x), self.num(v.y), self.num(v.z))
+    }
+}
+
+/// The lines `make` gives for the first form of `ladder` in which every line fits `width`;
+/// none when no form fits (a line is dropped whole rather than cut).
+pub fn fitted(
+    width: usize,
+    ladder: &[Digits],
+    make: impl Fn(Digits) -> Vec<Line<'static>>,
+) -> Vec<Line<'static>> {
+    ladder.iter().map(|d| make(*d)).find(|lines| lines.iter().all(|l| l.width() <= width)).unwrap_or_default()
 }
 
 /// Decimals of numbers on screen (the walkthrough has its own precision).
 pub const DECIMALS: usize = 3;
 
-/// A number as the screen shows it.
-fn num(x: f64) -> String {
-    crate::fmt::fixed(x, DECIMALS)
-}
-
-/// A vector as the screen shows it.
-fn vec(v: glam::DVec3) -> String {
-    crate::fmt::vec_fixed(v, DECIMALS)
-}
-
-fn hints(app: &App, th: &Theme) -> Line<'static> {
+/// The key hints, fitted to `width`: help and quit always stay (last), the others are dropped
+/// from the end first.
+fn hints(app: &App, th: &Theme, width: usize) -> Line<'static> {
     let items = keymap::status_hints(app.nav.keys, app.walk.is_some());
-    let mut spans = vec![Span::raw(" ")];
-    for (k, what) in items {
-        spans.push(Span::styled(k.to_string(), th.key));
-        spans.push(Span::raw(format!(" {what}  ")));
+    let part = |(k, what): &(String, &str)| {
+        vec![Span::styled(k.to_string(), th.key), Span::raw(format!(" {what}  "))]
+    };
+    // Help and quit stay whatever the width; the others in their order while they fit.
+    let mut parts = vec![(0, vec![Span::raw(" ")])];
+    for (i, item) in items.iter().enumerate() {
+        let priority = if matches!(item.1, "help" | "quit") { 0 } else { 1 + i.min(250) as u8 };
+        parts.push((priority, part(item)));
     }
-    Line::from(spans)
+    // The last hint's two trailing spaces need no room.
+    Line::from(fit_parts(parts, width + 2))
 }
 
 /// The help text, generated from the keymap table itself.

@@ -2,10 +2,11 @@
 //! and α; the four conditions; a large HIT/MISS; the hit point; the residual; on a miss what
 //! failed and what it means.
 
+use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 
 use super::theme::Theme;
-use super::{num, vec};
+use super::{Digits, LADDER, SCI, fitted};
 use crate::app::App;
 use crate::app::layout::PanelStyle;
 use crate::geom::Status;
@@ -37,79 +38,86 @@ impl Panel {
     }
 }
 
-/// The panel for the given width and style.
+/// The panel for the given width and style. Every line fits `width`: numbers get fewer digits
+/// (or exponent notation) before a line is dropped, and no number is ever cut.
 pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
+    let width = width as usize;
     let compact = style == PanelStyle::Compact;
     let mut out: Vec<Line<'static>> = Vec::new();
     let text = |s: String| Span::styled(s, th.text);
     let dim = |s: String| Span::styled(s, th.dim);
+    let wrapped = |s: &str, st: Style| -> Vec<Line<'static>> {
+        wrap(s, width).into_iter().map(|l| Line::from(Span::styled(l, st))).collect()
+    };
     let Some(focus) = app.query.focus else {
         out.push(Line::from(Span::styled("No triangle", th.heading)));
-        out.push(Line::from(dim("The ray hits nothing and no triangle".into())));
-        out.push(Line::from(dim("is focused. Aim at the scene, or".into())));
-        out.push(Line::from(dim("pick one with :tri N or ] / [.".into())));
+        out.extend(wrapped(
+            "The ray hits nothing and no triangle is focused. Aim at the scene, or pick one with :tri N or ] / [.",
+            th.dim,
+        ));
         out.push(Line::default());
-        out.extend(banner(false).iter().map(|r| Line::from(Span::styled(r.to_string(), th.bad))));
+        out.extend(banner_lines(false, th.bad, width));
         return Panel { system: out, solution: Vec::new() };
     };
-    let o = app.world.scene().origin(focus);
+    let scene = app.world.scene();
+    let o = scene.origin(focus);
     let pinned = matches!(app.aim.focus, crate::app::Focus::Pinned(_));
+    let closest = app.query.closest.map(|h| h.triangle);
     let title = format!(
         "Triangle {focus}{}",
         if pinned {
             " (pinned)"
-        } else if app.query.closest.map(|h| h.triangle) == Some(focus) {
+        } else if closest == Some(focus) {
             ""
         } else {
             " (last focus)"
         }
     );
-    out.push(Line::from(Span::styled(title, th.heading)));
-    let node_name =
-        app.world.scene().document.nodes.get(o.node).and_then(|n| n.name.clone()).unwrap_or_default();
-    if compact {
-        out.push(Line::from(dim(format!(
-            "node {} · mesh {} · prim {} · #{}",
-            o.node, o.mesh, o.primitive, o.local
-        ))));
+    out.extend(wrapped(&title, th.heading));
+    let node_name = scene.document.nodes.get(o.node).and_then(|n| n.name.clone()).unwrap_or_default();
+    let parts = if compact {
+        vec![
+            format!("node {}", o.node),
+            format!("mesh {}", o.mesh),
+            format!("prim {}", o.primitive),
+            format!("#{}", o.local),
+        ]
     } else {
-        let mesh_name =
-            app.world.scene().document.meshes.get(o.mesh).and_then(|m| m.name.clone()).unwrap_or_default();
-        out.push(Line::from(dim(format!(
-            "node {} {} · mesh {} {}",
-            o.node,
-            quote(&node_name),
-            o.mesh,
-            quote(&mesh_name)
-        ))));
-        out.push(Line::from(dim(format!(
-            "primitive {} · triangle {} of the primitive",
-            o.primitive, o.local
-        ))));
-    }
-    let tri = app.world.scene().triangle(focus);
-    for (n, p) in [("a", tri.a), ("b", tri.b), ("c", tri.c)] {
-        out.push(Line::from(vec![Span::styled(format!("{n} "), th.key), text(vec(p))]));
-    }
+        let mesh_name = scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone()).unwrap_or_default();
+        vec![
+            format!("node {}{}", o.node, quote(&node_name)),
+            format!("mesh {}{}", o.mesh, quote(&mesh_name)),
+            format!("primitive {}", o.primitive),
+            format!("triangle {} of the primitive", o.local),
+        ]
+    };
+    out.extend(pack(&parts, " · ", width).into_iter().map(|l| Line::from(dim(l))));
+    let tri = scene.triangle(focus);
+    out.extend(fitted(width, &LADDER, |d| {
+        [("a", tri.a), ("b", tri.b), ("c", tri.c)]
+            .into_iter()
+            .map(|(n, p)| Line::from(vec![Span::styled(format!("{n} "), th.key), text(d.vec(p))]))
+            .collect()
+    }));
     let Some(s) = &app.query.solution else { return Panel { system: out, solution: Vec::new() } };
     if !compact {
         out.push(Line::default());
-        out.push(Line::from(dim("A = [a−b | a−c | d]   b = a − r".into())));
+        out.extend(wrapped("A = [a−b | a−c | d]   b = a − r", th.dim));
     }
-    out.extend(matrix_lines(&s.system.a, &s.system.b, th));
-    out.push(Line::from(vec![dim("det A ".into()), text(short_or_fixed(s.det))]));
+    out.extend(fitted(width, &LADDER, |d| matrix_lines(&s.system.a, &s.system.b, th, d)));
+    out.extend(fitted(width, &LADDER, |d| {
+        vec![Line::from(vec![dim("det A ".into()), text(det_num(s.det, d))])]
+    }));
     match s.status {
         Status::Singular(why) => {
             out.push(Line::default());
-            out.extend(banner(false).iter().map(|r| Line::from(Span::styled(r.to_string(), th.bad))));
-            out.push(Line::from(Span::styled("singular: det A ≈ 0".to_string(), th.bad)));
-            for l in wrap(why.explain(), width as usize) {
-                out.push(Line::from(text(l)));
-            }
+            out.extend(banner_lines(false, th.bad, width));
+            out.extend(wrapped("singular: det A ≈ 0", th.bad));
+            out.extend(wrapped(why.explain(), th.text));
             return Panel { system: out, solution: Vec::new() };
         }
         Status::Grazing { digits_lost } => {
-            out.push(Line::from(Span::styled(format!("grazing: ~{digits_lost:.0} digits lost"), th.bad)));
+            out.extend(wrapped(&format!("grazing: ~{digits_lost:.0} digits lost"), th.bad));
         }
         Status::Regular => {}
     }
@@ -118,60 +126,79 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
         out.push(Line::default());
     }
     let system = std::mem::take(&mut out);
-    out.push(Line::from(vec![
-        Span::styled("β ", th.key),
-        text(pad(&num(x[0]), 8)),
-        Span::styled("γ ", th.key),
-        text(pad(&num(x[1]), 8)),
-        Span::styled("t ", th.key),
-        text(num(x[2])),
-    ]));
+    // β, γ, t on one line when they fit, else one per line.
+    let named = |d: Digits, one_line: bool| -> Vec<Line<'static>> {
+        let names = [("β", x[0]), ("γ", x[1]), ("t", x[2])];
+        let spans = |(n, v): (&str, f64), last: bool| {
+            let v = d.num(v);
+            vec![Span::styled(format!("{n} "), th.key), text(if last { v } else { pad(&v, 8) })]
+        };
+        if one_line {
+            let spans: Vec<Span<'static>> =
+                names.into_iter().enumerate().flat_map(|(i, nv)| spans(nv, i == 2)).collect();
+            vec![Line::from(spans)]
+        } else {
+            names.into_iter().map(|nv| Line::from(spans(nv, true))).collect()
+        }
+    };
+    let mut solved = fitted(width, &LADDER, |d| named(d, true));
+    if solved.is_empty() {
+        solved = fitted(width, &LADDER, |d| named(d, false));
+    }
+    out.extend(solved);
     if !compact {
-        out.push(Line::from(vec![
-            Span::styled("α ", th.key),
-            text(pad(&num(1.0 - x[0] - x[1]), 8)),
-            dim(format!("t·|d| {}", num(x[2] * app.query.ray.dir.length()))),
-        ]));
+        let dist = x[2] * app.query.ray.dir.length();
+        out.extend(fitted(width, &LADDER, |d| {
+            vec![Line::from(vec![
+                Span::styled("α ", th.key),
+                text(pad(&d.num(1.0 - x[0] - x[1]), 8)),
+                dim(format!("t·|d| {}", d.num(dist))),
+            ])]
+        }));
     }
     let rules = app.query.rules.assignment;
     let conds = [("β ≥ 0", c.beta), ("γ ≥ 0", c.gamma), ("β + γ ≤ 1", c.sum), ("t ≥ 0", c.t)];
-    if compact {
-        let mut spans = Vec::new();
-        for (i, (label, cond)) in conds.iter().enumerate() {
-            let ignored = i == 3 && rules;
-            let st = if cond.holds || ignored { th.good } else { th.bad };
-            let mark = if cond.holds { "✓" } else { "✗" };
-            spans.push(Span::styled(
-                format!("{mark}{}", label.replace(' ', "")),
-                if ignored { th.dim } else { st },
-            ));
-            spans.push(Span::raw(" "));
+    let mark = |holds: bool| if holds { "✓" } else { "✗" };
+    let cond_style = |i: usize, holds: bool| {
+        if i == 3 && rules {
+            th.dim
+        } else if holds {
+            th.good
+        } else {
+            th.bad
         }
-        out.push(Line::from(spans));
+    };
+    if compact {
+        let parts: Vec<Vec<Span<'static>>> = conds
+            .iter()
+            .enumerate()
+            .map(|(i, (label, cond))| {
+                let head = format!("{}{}", mark(cond.holds), label.replace(' ', ""));
+                vec![Span::styled(head, cond_style(i, cond.holds)), Span::raw(" ")]
+            })
+            .collect();
+        out.extend(pack_spans(parts, width));
     } else {
         for (i, (label, cond)) in conds.iter().enumerate() {
             let ignored = i == 3 && rules;
-            let mark = if cond.holds { "✓" } else { "✗" };
-            let st = if ignored {
-                th.dim
-            } else if cond.holds {
-                th.good
-            } else {
-                th.bad
-            };
-            let mut spans =
-                vec![Span::styled(format!("{mark} {label:<10}"), st), text(pad(&num(cond.value), 9))];
-            if ignored {
-                spans.push(dim(" ignored".into()));
-            }
-            out.push(Line::from(spans));
+            let head = Span::styled(format!("{} {label:<10}", mark(cond.holds)), cond_style(i, cond.holds));
+            let line = fitted(width, &LADDER, |d| {
+                let mut spans = vec![head.clone(), text(pad(&d.num(cond.value), 9))];
+                if ignored {
+                    spans.push(dim(" ignored".into()));
+                }
+                vec![Line::from(spans)]
+            });
+            // A condition is never dropped: without room for its value it keeps its mark.
+            out.extend(if line.is_empty() { vec![Line::from(head)] } else { line });
         }
     }
     let hidden = app.query.hidden;
     let hit = c.hit(rules) && !hidden;
     out.push(Line::default());
     let st = if hit { th.good } else { th.bad };
-    out.extend(banner(hit).iter().map(|r| Line::from(Span::styled(r.to_string(), st))));
+    out.extend(banner_lines(hit, st, width));
+    let at = app.query.ray.at(x[2]);
     let explain = match c.first_failure(rules) {
         _ if hidden => format!(
             "node {} is hidden: the ray passes through this triangle{}",
@@ -180,37 +207,108 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
         ),
         Some(fail) => format!("{}: {}", fail.inequality(), fail.meaning()),
         None if rules && !c.t.holds => "inside, but t < 0: behind the origin (a real ray misses)".to_string(),
-        None => format!("at {}", vec(app.query.ray.at(x[2]))),
+        None => String::new(),
     };
-    for l in wrap(&explain, width as usize) {
-        out.push(Line::from(Span::styled(l, if hit { th.text } else { th.bad })));
+    let ex_style = if hit { th.text } else { th.bad };
+    if explain.is_empty() {
+        out.extend(fitted(width, &LADDER, |d| {
+            vec![Line::from(Span::styled(format!("at {}", d.vec(at)), ex_style))]
+        }));
+    } else {
+        out.extend(wrapped(&explain, ex_style));
+    }
+    // The triangle the ray really stops at, when it is another one.
+    match (app.query.occluded_by(), app.query.closest) {
+        (Some(k), Some(h)) => out.extend(fitted(width, &LADDER, |d| {
+            let s = format!("but tri {k} is in front, at t = {}: the ray stops there", d.num(h.t));
+            wrap(&s, width).into_iter().map(|l| Line::from(Span::styled(l, th.key))).collect()
+        })),
+        (None, Some(h)) if h.triangle != focus => {
+            out.extend(wrapped(&format!("the ray's closest hit is tri {}", h.triangle), th.key));
+        }
+        _ => {}
     }
     if c.first_failure(rules).is_some_and(|f| f != Failure::T) || !hit {
         let label = if hit { "point " } else { "plane point " };
-        out.push(Line::from(vec![dim(label.into()), text(vec(app.query.ray.at(x[2])))]));
+        out.extend(fitted(width, &LADDER, |d| vec![Line::from(vec![dim(label.into()), text(d.vec(at))])]));
     }
     if let Some(r) = s.residual {
-        out.push(Line::from(vec![dim("residual ‖Ax−b‖ ".into()), text(crate::fmt::short(r))]));
+        out.extend(fitted(width, &SCI, |d| {
+            vec![Line::from(vec![dim("residual ‖Ax−b‖ ".into()), text(d.num(r))])]
+        }));
     }
     Panel { system, solution: out }
 }
 
+/// The banner, or the verdict as a word when the banner does not fit.
+fn banner_lines(hit: bool, st: Style, width: usize) -> Vec<Line<'static>> {
+    let rows = banner(hit);
+    if rows.iter().all(|r| r.chars().count() <= width) {
+        rows.iter().map(|r| Line::from(Span::styled(r.to_string(), st))).collect()
+    } else {
+        vec![Line::from(Span::styled(if hit { "HIT" } else { "MISS" }, st))]
+    }
+}
+
+/// A determinant: in exponent notation when tiny or huge (where fixed decimals would read 0
+/// or run long).
+fn det_num(x: f64, d: Digits) -> String {
+    match d {
+        Digits::Fixed(n) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e9) => Digits::Sci(n).num(x),
+        d => d.num(x),
+    }
+}
+
+/// Text parts joined by `sep`, packed greedily into lines of at most `width` columns.
+fn pack(parts: &[String], sep: &str, width: usize) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for p in parts {
+        match out.last_mut() {
+            Some(l) if l.chars().count() + sep.chars().count() + p.chars().count() <= width => {
+                l.push_str(sep);
+                l.push_str(p);
+            }
+            _ => out.push(p.clone()),
+        }
+    }
+    out
+}
+
+/// Groups of spans packed greedily into lines of at most `width` columns.
+fn pack_spans(parts: Vec<Vec<Span<'static>>>, width: usize) -> Vec<Line<'static>> {
+    let mut out: Vec<Vec<Span<'static>>> = Vec::new();
+    let mut used = 0;
+    for p in parts {
+        let w: usize = p.iter().map(Span::width).sum();
+        match out.last_mut() {
+            Some(l) if used + w <= width => {
+                l.extend(p);
+                used += w;
+            }
+            _ => {
+                out.push(p);
+                used = w;
+            }
+        }
+    }
+    out.into_iter().map(Line::from).collect()
+}
+
 fn quote(s: &str) -> String {
-    if s.is_empty() { String::new() } else { format!("\"{}\"", crate::safe::safe(s)) }
+    if s.is_empty() { String::new() } else { format!(" \"{}\"", crate::safe::safe(s)) }
 }
 
+/// `s` padded to `w` columns, and always followed by a space (a long value never runs into
+/// the next label).
 fn pad(s: &str, w: usize) -> String {
-    format!("{s:<w$}")
-}
-
-fn short_or_fixed(x: f64) -> String {
-    if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e9) { format!("{x:.3e}") } else { num(x) }
+    let w = w.saturating_sub(1);
+    format!("{s:<w$} ")
 }
 
 /// `[A | b]` as four aligned lines: labels, then three bracketed rows.
-pub fn matrix_lines(a: &[[f64; 3]; 3], b: &[f64; 3], th: &Theme) -> Vec<Line<'static>> {
+pub fn matrix_lines(a: &[[f64; 3]; 3], b: &[f64; 3], th: &Theme, d: Digits) -> Vec<Line<'static>> {
     let cells: Vec<Vec<String>> =
-        (0..3).map(|i| (0..3).map(|j| num(a[i][j])).chain([num(b[i])]).collect()).collect();
+        (0..3).map(|i| (0..3).map(|j| d.num(a[i][j])).chain([d.num(b[i])]).collect()).collect();
     let w: Vec<usize> =
         (0..4).map(|j| cells.iter().map(|r| r[j].chars().count()).max().unwrap_or(1).max(3)).collect();
     let labels = ["a−b", "a−c", "d", "b"];
@@ -238,6 +336,10 @@ pub fn matrix_lines(a: &[[f64; 3]; 3], b: &[f64; 3], th: &Theme) -> Vec<Line<'st
 /// Greedy word wrap to `width` columns.
 pub fn wrap(s: &str, width: usize) -> Vec<String> {
     let width = width.max(8);
+    // A line that fits keeps its spacing.
+    if !s.contains('\n') && s.chars().count() <= width {
+        return if s.trim().is_empty() { Vec::new() } else { vec![s.to_string()] };
+    }
     let mut out = Vec::new();
     let mut line = String::new();
     for word in s.split_whitespace() {

@@ -8,7 +8,7 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 
 use super::theme::Theme;
-use super::{num, vec};
+use super::{Digits, LADDER, fitted};
 use crate::app::App;
 use crate::app::nav::{self, HEADER_LINES};
 use crate::scene::CameraProjection;
@@ -99,7 +99,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, height: usize) -> Vec<Line<'stat
         while out.len() < height - nav::DETAIL_LINES {
             out.push(Line::default());
         }
-        out.extend(details_lines(app, th));
+        out.extend(details_lines(app, th, width));
     }
     out
 }
@@ -158,7 +158,7 @@ fn row(app: &App, th: &Theme, n: usize, left_w: usize) -> Line<'static> {
 }
 
 /// The selected node in detail: place in the tree, mesh or camera, world transform.
-fn details_lines(app: &App, th: &Theme) -> Vec<Line<'static>> {
+fn details_lines(app: &App, th: &Theme, width: usize) -> Vec<Line<'static>> {
     let nav = &app.nav;
     let d = &app.world.scene().document;
     let mut out = Vec::with_capacity(nav::DETAIL_LINES);
@@ -183,17 +183,17 @@ fn details_lines(app: &App, th: &Theme) -> Vec<Line<'static>> {
         }
         (None, Some(c)) => match d.cameras.get(c).map(|c| c.projection) {
             Some(CameraProjection::Perspective { yfov, .. }) => {
-                format!("camera {c}: perspective {}°", num(yfov.to_degrees()))
+                format!("camera {c}: perspective {}°", Digits::Fixed(3).num(yfov.to_degrees()))
             }
             Some(CameraProjection::Orthographic { ymag, .. }) => {
-                format!("camera {c}: orthographic ymag {}", num(ymag))
+                format!("camera {c}: orthographic ymag {}", Digits::Fixed(3).num(ymag))
             }
             None => format!("camera {c}"),
         },
         (None, None) => format!("no mesh · {} below", plural(nav.tree.subtree_triangles[n], "tri", "tris")),
     };
     out.push(Line::from(Span::styled(what, th.text)));
-    out.extend(transform_lines(&node.world, th));
+    out.extend(transform_lines(&node.world, th, width));
     let last = if nav.hidden[n] {
         Span::styled("hidden: the ray passes through it".to_string(), th.key)
     } else if !nav.tree.triangles[n].is_empty() {
@@ -207,12 +207,15 @@ fn details_lines(app: &App, th: &Theme) -> Vec<Line<'static>> {
 }
 
 /// The world transform in four lines: the translation, then the 3×3 (or "identity") with
-/// its determinant and whether it mirrors.
-fn transform_lines(m: &DMat4, th: &Theme) -> Vec<Line<'static>> {
+/// its determinant and whether it mirrors. Numbers get fewer digits to fit `width`; a part
+/// that cannot fit is left blank (the detail block keeps its height).
+fn transform_lines(m: &DMat4, th: &Theme, width: usize) -> Vec<Line<'static>> {
     let t = m.w_axis.truncate();
     let cols = [m.x_axis.truncate(), m.y_axis.truncate(), m.z_axis.truncate()];
-    let mut out =
-        vec![Line::from(vec![Span::styled("T ".to_string(), th.key), Span::styled(vec(t), th.text)])];
+    let mut out = fitted(width, &LADDER, |d| {
+        vec![Line::from(vec![Span::styled("T ".to_string(), th.key), Span::styled(d.vec(t), th.text)])]
+    });
+    out.resize(1, Line::default());
     if cols == [DVec3::X, DVec3::Y, DVec3::Z] {
         out.push(Line::from(vec![
             Span::styled("M ".to_string(), th.key),
@@ -222,25 +225,35 @@ fn transform_lines(m: &DMat4, th: &Theme) -> Vec<Line<'static>> {
         out.push(Line::default());
         return out;
     }
-    let cells: Vec<[String; 3]> =
-        (0..3).map(|r| [num(cols[0][r]), num(cols[1][r]), num(cols[2][r])]).collect();
-    let w: Vec<usize> =
-        (0..3).map(|c| cells.iter().map(|r| r[c].chars().count()).max().unwrap_or(1)).collect();
     let det = m.determinant();
-    let brackets = [("┌", "┐"), ("│", "│"), ("└", "┘")];
-    for (r, (l, rb)) in brackets.iter().enumerate() {
-        let row = (0..3).map(|c| format!("{:>w$}", cells[r][c], w = w[c])).collect::<Vec<_>>().join(" ");
-        let mut spans = vec![
-            Span::styled(if r == 0 { "M ".to_string() } else { "  ".to_string() }, th.key),
-            Span::styled(format!("{l} {row} {rb}"), th.text),
-        ];
-        if r == 0 {
-            spans.push(Span::styled(format!(" det {}", num(det)), th.dim));
+    let matrix = |d: Digits, with_det: bool| {
+        let cells: Vec<[String; 3]> =
+            (0..3).map(|r| [d.num(cols[0][r]), d.num(cols[1][r]), d.num(cols[2][r])]).collect();
+        let w: Vec<usize> =
+            (0..3).map(|c| cells.iter().map(|r| r[c].chars().count()).max().unwrap_or(1)).collect();
+        let brackets = [("┌", "┐"), ("│", "│"), ("└", "┘")];
+        let mut lines = Vec::new();
+        for (r, (l, rb)) in brackets.iter().enumerate() {
+            let row = (0..3).map(|c| format!("{:>w$}", cells[r][c], w = w[c])).collect::<Vec<_>>().join(" ");
+            let mut spans = vec![
+                Span::styled(if r == 0 { "M ".to_string() } else { "  ".to_string() }, th.key),
+                Span::styled(format!("{l} {row} {rb}"), th.text),
+            ];
+            if r == 0 && with_det {
+                spans.push(Span::styled(format!(" det {}", d.num(det)), th.dim));
+            }
+            if r == 1 && det < 0.0 {
+                spans.push(Span::styled(" mirrored".to_string(), th.key));
+            }
+            lines.push(Line::from(spans));
         }
-        if r == 1 && det < 0.0 {
-            spans.push(Span::styled(" mirrored".to_string(), th.key));
-        }
-        out.push(Line::from(spans));
+        lines
+    };
+    let mut rows = fitted(width, &LADDER, |d| matrix(d, true));
+    if rows.is_empty() {
+        rows = fitted(width, &LADDER, |d| matrix(d, false));
     }
+    rows.resize(3, Line::default());
+    out.extend(rows);
     out
 }

@@ -17,6 +17,7 @@ mod invalid;
 mod nav;
 mod numeric;
 mod pty;
+mod screen;
 mod script_cli;
 mod snapshots;
 mod system;

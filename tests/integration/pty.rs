@@ -179,13 +179,13 @@ fn expected_frame(keys: &str, cols: u16, rows: u16) -> Vec<String> {
 }
 
 /// Does the screen show `want`? The interactive status line adds the query time at its end,
-/// so that row (the one with "tris") only has to start with the expected text.
+/// so that row (the one with "triangle") only has to start with the expected text.
 fn shows(got: &[String], want: &[String]) -> bool {
     got.len() == want.len()
         && got
             .iter()
             .zip(want)
-            .all(|(g, w)| if w.contains(" tris") { g.starts_with(w.as_str()) } else { g == w })
+            .all(|(g, w)| if w.contains(" triangle") { g.starts_with(w.as_str()) } else { g == w })
 }
 
 /// A new pty pair, both ends close-on-exec from the start: the tests run in parallel
@@ -680,7 +680,7 @@ fn a_slow_scene_switch_is_cancelled_and_the_viewer_goes_on() {
     let file = slow_scene_file();
     let args = [file, "--max-triangles".into(), "3000000".into()];
     let mut p = Pty::spawn_args((120, 30), &[], true, &args);
-    p.wait_for_text("20480 tris", "scene 0");
+    p.wait_for_text("20480 triangles", "scene 0");
     p.write(b"S");
     p.wait_for_text("opening scene 1 of 2", "the switch's progress");
     p.wait_for_text(" %… (q", "the phase and how far it is");
@@ -690,7 +690,7 @@ fn a_slow_scene_switch_is_cancelled_and_the_viewer_goes_on() {
     eprintln!("scene switch cancelled in {took:?} (from the key: {:?})", start.elapsed());
     assert!(start.elapsed() < Duration::from_secs(1), "cancelling took {:?}", start.elapsed());
     let rows = p.screen.text(30, 120);
-    assert!(rows.iter().any(|r| r.contains("20480 tris")), "still scene 0:\n{}", rows.join("\n"));
+    assert!(rows.iter().any(|r| r.contains("20480 triangles")), "still scene 0:\n{}", rows.join("\n"));
     p.write(b"q");
     let (code, _) = p.wait_exit(BOUND, "quit after the cancel");
     assert_eq!(code, 0);
