@@ -77,6 +77,10 @@ impl<W: io::Write> Resizable for ratatui::backend::CrosstermBackend<W> {
     fn set_size(&mut self, _: u16, _: u16) {}
 }
 
+impl<W: io::Write> Resizable for crate::wire::Wire<W> {
+    fn set_size(&mut self, _: u16, _: u16) {}
+}
+
 /// Applies one event to the app (and, for resizes, the backend); returns what `update`
 /// asks for.
 pub fn apply<B: Backend + Resizable>(

@@ -42,5 +42,6 @@ pub mod scene;
 pub mod term;
 pub mod ui;
 pub mod walkthrough;
+pub mod wire;
 
 pub use error::{Error, Result};

@@ -21,6 +21,9 @@ use crate::input::{Key, KeyCode, Mods};
 use crate::render::ColorMode;
 use crate::scene::{LoadOptions, World};
 
+/// Frames per second of the animation in a live terminal.
+pub const ANIMATION_FPS: u32 = 10;
+
 /// Set once the terminal is in raw mode, so that the signal thread knows to restore it.
 static ACTIVE: AtomicBool = AtomicBool::new(false);
 
@@ -88,6 +91,13 @@ impl TerminalEvents {
         Duration::from_secs(1) / TICKS_PER_SECOND
     }
 
+    /// How often the animation draws: the clock still runs at [`TICKS_PER_SECOND`] (the
+    /// ray turns as fast), but a frame takes every tick that came since the last one, so
+    /// that the animation costs a slow link about a third of the bytes.
+    fn frame_period() -> Duration {
+        Duration::from_secs(1) / ANIMATION_FPS
+    }
+
     fn convert(ev: CtEvent) -> Option<Event> {
         match ev {
             CtEvent::Key(k) if k.kind != KeyEventKind::Release => {
@@ -110,7 +120,7 @@ impl EventSource for TerminalEvents {
         loop {
             if animating {
                 let period = Self::tick_period();
-                let due = self.last_tick + period;
+                let due = self.last_tick + Self::frame_period().max(period);
                 let now = Instant::now();
                 if now >= due {
                     let n = (now - self.last_tick).as_nanos() / period.as_nanos();
@@ -222,8 +232,12 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
     }));
     watch_signals().map_err(|e| Error::io("signals", e))?;
     watch_hangup().map_err(|e| Error::io("terminal", e))?;
-    let mut terminal = ratatui::try_init().map_err(|e| Error::io("terminal", e))?;
+    ratatui::crossterm::terminal::enable_raw_mode().map_err(|e| Error::io("terminal", e))?;
     ACTIVE.store(true, Ordering::SeqCst);
+    execute!(io::stdout(), ratatui::crossterm::terminal::EnterAlternateScreen)
+        .map_err(|e| Error::io("terminal", e))?;
+    let mut terminal = ratatui::Terminal::new(crate::wire::Wire::new(io::stdout()).paced())
+        .map_err(|e| Error::io("terminal", e))?;
     let mut events = TerminalEvents { last_tick: Instant::now() };
     let mut opened: Option<Result<World>> = None;
     let result = (|| -> io::Result<()> {

@@ -35,28 +35,33 @@ impl Rgb {
     }
 }
 
-/// Background: very dark grey.
-pub const BACKGROUND: Rgb = Rgb(18, 18, 22);
+/// Background: very dark grey (entry 233 of the 256-colour ramp, so that it costs a short
+/// escape in true colour too).
+pub const BACKGROUND: Rgb = Rgb(18, 18, 18);
 /// Triangles other than the hit and the focus: blue, times the shade.
 pub const TRIANGLE: Rgb = Rgb(50, 100, 235);
 /// The hit triangle: red, times the shade.
 pub const HIT: Rgb = Rgb(235, 40, 40);
 /// The focus triangle when it is not the hit: a lighter cyan-blue, times the shade.
 pub const FOCUS: Rgb = Rgb(80, 200, 255);
-/// Grid lines at full coverage: dim grey.
-pub const GRID: Rgb = Rgb(85, 85, 95);
-/// The ray where it is visible: bright green.
-pub const RAY: Rgb = Rgb(40, 240, 40);
-/// The ray behind a surface: dim green.
-pub const RAY_HIDDEN: Rgb = Rgb(20, 105, 20);
-/// The ray origin: bright, pale green.
-pub const ORIGIN: Rgb = Rgb(190, 255, 190);
-/// The arrowhead: a lime yellow, so that the tip stands out from the ray's green.
-pub const ARROW: Rgb = Rgb(215, 255, 60);
-/// The hit point: white.
+/// Grid lines at full coverage: dim grey (entry 240 of the ramp; each coverage step over the
+/// background is another ramp entry).
+pub const GRID: Rgb = Rgb(88, 88, 88);
+// The ray and the marks are entries of the 256-colour cube (the animation redraws them every
+// frame: in true colour they then cost a short escape).
+
+/// The ray where it is visible: bright green (cube entry 83).
+pub const RAY: Rgb = Rgb(95, 255, 95);
+/// The ray behind a surface: dim green (entry 22).
+pub const RAY_HIDDEN: Rgb = Rgb(0, 95, 0);
+/// The ray origin: bright, pale green (entry 157).
+pub const ORIGIN: Rgb = Rgb(175, 255, 175);
+/// The arrowhead: a lime yellow, so that the tip stands out from the ray's green (entry 191).
+pub const ARROW: Rgb = Rgb(215, 255, 95);
+/// The hit point: white (entry 231).
 pub const HIT_POINT: Rgb = Rgb(255, 255, 255);
-/// Focus triangle edges: yellow.
-pub const FOCUS_EDGE: Rgb = Rgb(250, 220, 50);
+/// Focus triangle edges: yellow (entry 220).
+pub const FOCUS_EDGE: Rgb = Rgb(255, 215, 0);
 /// The walkthrough's emphasis: magenta.
 pub const EMPHASIS: Rgb = Rgb(255, 60, 255);
 /// Gizmo X: a light red, brighter and paler than the hit red.
@@ -147,7 +152,9 @@ impl ColorMode {
     /// The terminal colour for a true-colour value in this mode.
     pub fn map(self, c: Rgb) -> Color {
         match self {
-            ColorMode::TrueColor => Color::Rgb(c.0, c.1, c.2),
+            // A colour that is exactly an entry of the xterm palette's cube or grey ramp is
+            // sent as that entry: the same colour in about half the bytes.
+            ColorMode::TrueColor => exact_256(c).map_or(Color::Rgb(c.0, c.1, c.2), Color::Indexed),
             ColorMode::Ansi256 => Color::Indexed(nearest_256(c)),
             ColorMode::Ansi16 => nearest_16(c),
             ColorMode::Mono => Color::Reset,
@@ -172,6 +179,13 @@ impl Mapper {
             mode => *self.cache.entry(c).or_insert_with(|| mode.map(c)),
         }
     }
+}
+
+/// The palette entry 16..=255 whose xterm value is exactly `c`, if any (the first 16 are
+/// never used: terminals theme them).
+pub fn exact_256(c: Rgb) -> Option<u8> {
+    static TABLE: OnceLock<HashMap<Rgb, u8>> = OnceLock::new();
+    TABLE.get_or_init(|| (16..=255u8).rev().map(|i| (xterm_rgb(i), i)).collect()).get(&c).copied()
 }
 
 /// The xterm value of palette entry 16..=255.

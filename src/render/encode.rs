@@ -75,9 +75,24 @@ impl<'a> Pixels<'a> {
             kind,
             mark: self.marks.and_then(|m| m.get(i).copied()).unwrap_or_default(),
             shade: if kind == Kind::Background { 0 } else { self.fb.shade.get(i).copied().unwrap_or(0) },
-            grid: self.fb.grid.get(i).copied().unwrap_or(0),
+            grid: grid_level(self.fb.grid.get(i).copied().unwrap_or(0)),
         }
     }
+}
+
+/// A shade in steps of 20 (full light stays full): neighbouring cells of a curved surface
+/// share a colour more often (each colour change costs an escape sequence on a slow link),
+/// with banding too faint to see at half-block resolution. Colours only: the characters of
+/// braille and ASCII use the shade itself.
+pub fn shade_level(shade: u8) -> u8 {
+    ((shade as u32 + 10) / 20 * 20).min(255) as u8
+}
+
+/// The grid drawn or not, without anti-aliasing: a quieter grid in one grey, so that the
+/// background and the grid cost no colour change from cell to cell (on a slow link a colour
+/// change is an escape sequence; an anti-aliased grid changed colour in almost every cell).
+pub fn grid_level(coverage: u8) -> u8 {
+    if coverage >= 40 { 255 } else { 0 }
 }
 
 /// The true colour of a mark.
@@ -122,7 +137,7 @@ fn px_rgb(p: &Px, mode: ColorMode) -> Rgb {
     }
     let surface = match p.kind {
         Kind::Background => color::BACKGROUND,
-        k => kind_rgb(k).scale(brightness(p.shade, mode)),
+        k => kind_rgb(k).scale(brightness(shade_level(p.shade), mode)),
     };
     if p.grid > 0 { surface.mix(color::GRID, p.grid) } else { surface }
 }
@@ -178,7 +193,15 @@ fn half_block(px: &Pixels, col: usize, row: usize, mode: ColorMode, map: &mut Ma
         let bg = map.map(color::BACKGROUND);
         return Cell { ch: ' ', fg: bg, bg };
     }
-    Cell { ch: '▀', fg: map.map(px_rgb(&top, mode)), bg: map.map(px_rgb(&bottom, mode)) }
+    let (t, b) = (map.map(px_rgb(&top, mode)), map.map(px_rgb(&bottom, mode)));
+    // The background stays the cell's background where it shows (a lower half on the
+    // background is `▄`): across the background and the grid, the colours then stay the
+    // same from cell to cell.
+    if b != t && t == map.map(color::BACKGROUND) {
+        Cell { ch: '▄', fg: b, bg: t }
+    } else {
+        Cell { ch: '▀', fg: t, bg: b }
+    }
 }
 
 /// Half-block without colour: marks by their ASCII character, the hit triangle solid, other
@@ -319,16 +342,24 @@ mod tests {
             Palette { hit: Some(7), focus: Some(9), color: ColorMode::TrueColor, mode: CellMode::HalfBlock };
         let cells = encode(&fb, &ov, &pal);
         assert_eq!((cells.cols, cells.rows), (2, 2));
-        let rgb = |c: Rgb| Color::Rgb(c.0, c.1, c.2);
+        let rgb = |c: Rgb| ColorMode::TrueColor.map(c);
         let bg = rgb(color::BACKGROUND);
+        // Shades in steps of 20 (128 is drawn as 120); a lower half on the background is `▄`
+        // (the background stays the cell's background).
         let want = [
             Cell { ch: '▀', fg: rgb(color::TRIANGLE), bg: rgb(color::RAY) },
-            Cell { ch: '▀', fg: rgb(color::HIT.scale(128)), bg: rgb(color::GRID) },
-            Cell { ch: '▀', fg: bg, bg: rgb(color::FOCUS) },
+            Cell { ch: '▀', fg: rgb(color::HIT.scale(120)), bg: rgb(color::GRID) },
+            Cell { ch: '▄', fg: rgb(color::FOCUS), bg },
             Cell { ch: ' ', fg: bg, bg },
         ];
         assert_eq!(cells.cells, want);
-        assert_eq!(color::HIT.scale(128), Rgb(118, 20, 20));
+        assert_eq!(color::HIT.scale(120), Rgb(111, 19, 19));
+        // Colours that are palette entries are sent as entries; others as true colour.
+        assert_eq!(
+            (bg, rgb(color::GRID), rgb(color::RAY)),
+            (Color::Indexed(233), Color::Indexed(240), Color::Indexed(83))
+        );
+        assert_eq!(rgb(color::TRIANGLE), Color::Rgb(50, 100, 235));
 
         // Monochrome: marks by character, the hit solid, surfaces by shade, no colours.
         let mono = encode(&fb, &ov, &Palette { color: ColorMode::Mono, ..pal });
@@ -363,13 +394,13 @@ mod tests {
         let c0 = cells.cells[0];
         assert_eq!(c0.ch, char::from_u32(0x2800 + (0x01 | 0x80 | 0x10)).expect("braille"), "{:?}", c0);
         // The marks beat the surface; the higher-priority mark (visible ray) gives the colour.
-        assert_eq!(c0.fg, Color::Rgb(color::RAY.0, color::RAY.1, color::RAY.2));
+        assert_eq!(c0.fg, ColorMode::TrueColor.map(color::RAY));
         let c1 = cells.cells[1];
         // Thresholds [[16,144],[208,80],[48,176],[240,112]]: 100 exceeds 16, 80 and 48.
         assert_eq!(c1.ch, char::from_u32(0x2800 + (0x01 | 0x10 | 0x04)).expect("braille"));
         let red = color::HIT.scale(100);
         assert_eq!(c1.fg, Color::Rgb(red.0, red.1, red.2));
-        assert_eq!(c1.bg, Color::Rgb(color::BACKGROUND.0, color::BACKGROUND.1, color::BACKGROUND.2));
+        assert_eq!(c1.bg, ColorMode::TrueColor.map(color::BACKGROUND));
         // Fully lit: every dot.
         fb.shade.iter_mut().for_each(|s| *s = 255);
         assert_eq!(encode(&fb, &ov, &pal).cells[1].ch, '\u{28FF}');

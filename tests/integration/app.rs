@@ -407,8 +407,10 @@ fn the_ray_is_green_across_the_view() {
     let mut app = assignment((100, 30));
     update(&mut app, Action::ToggleAnimation);
     let vp = trisect::app::layout::layout(100, 30, true).viewport;
-    let green = |c: Color| c == Color::Rgb(40, 240, 40);
-    let dim = |c: Color| c == Color::Rgb(20, 105, 20);
+    // The ray's colours are palette entries (83 bright green, 22 dim green): true colour sends
+    // them as entries.
+    let green = |c: Color| c == Color::Indexed(83);
+    let dim = |c: Color| c == Color::Indexed(22);
     let count = |app: &App, f: &dyn Fn(Color) -> bool| {
         let buf = draw(app);
         let mut rows = std::collections::BTreeSet::new();

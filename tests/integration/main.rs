@@ -23,3 +23,4 @@ mod snapshots;
 mod system;
 mod walkthrough;
 mod watertight;
+mod wire;

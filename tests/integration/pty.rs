@@ -38,6 +38,8 @@ struct Screen {
     /// The largest (row, column), 1-based, written to since the last full clear.
     extent: (usize, usize),
     pending: Vec<u8>,
+    /// Cursor-position queries (`ESC [ 6 n`) seen, which the harness answers as a terminal.
+    queries: usize,
 }
 
 impl Screen {
@@ -51,6 +53,7 @@ impl Screen {
             col: 0,
             extent: (0, 0),
             pending: Vec::new(),
+            queries: 0,
         }
     }
 
@@ -147,6 +150,7 @@ impl Screen {
             b'D' => self.col = self.col.saturating_sub(n(0, 1)),
             b'G' => self.col = n(0, 1) - 1,
             b'J' if nums.first() == Some(&2) || nums.first() == Some(&3) => self.clear(),
+            b'n' if nums.first() == Some(&6) => self.queries += 1,
             b'K' if self.row < Screen::ROWS => {
                 let from = self.col.min(Screen::COLS);
                 self.cells[self.row][from..].fill(' ');
@@ -179,13 +183,31 @@ fn expected_frame(keys: &str, cols: u16, rows: u16) -> Vec<String> {
 }
 
 /// Does the screen show `want`? The interactive status line adds the query time at its end,
-/// so that row (the one with "triangle") only has to start with the expected text.
+/// so that row (the one with "triangle") only has to start with the expected text. In the
+/// viewport (left of the panel's border, or whole rows without one) the half blocks, full
+/// blocks and spaces are compared as one kind: the viewer writes a cell of one colour as a
+/// space or `█` and a half block either way round, whichever costs fewer bytes (`src/wire.rs`,
+/// whose model-terminal test checks the colours); the text is compared exactly.
 fn shows(got: &[String], want: &[String]) -> bool {
-    got.len() == want.len()
-        && got
-            .iter()
-            .zip(want)
-            .all(|(g, w)| if w.contains(" triangle") { g.starts_with(w.as_str()) } else { g == w })
+    let viewport = |row: &str, width: Option<usize>| -> String {
+        row.chars()
+            .enumerate()
+            .map(|(i, c)| if width.is_none_or(|w| i < w) && matches!(c, '▀' | '▄' | '█') { ' ' } else { c })
+            .collect::<String>()
+            .trim_end()
+            .to_string()
+    };
+    let n = want.len();
+    got.len() == n
+        && got.iter().zip(want).enumerate().all(|(i, (g, w))| {
+            let (g, w) = if i + 2 < n {
+                let width = w.chars().position(|c| c == '│');
+                (viewport(g, width), viewport(w, width))
+            } else {
+                (g.clone(), w.clone())
+            };
+            if w.contains(" triangle") { g.starts_with(w.as_str()) } else { g == w }
+        })
 }
 
 /// A new pty pair, both ends close-on-exec from the start: the tests run in parallel
@@ -237,6 +259,11 @@ struct Pty {
     output: Vec<u8>,
     screen: Screen,
     size: (u16, u16),
+    /// Cursor-position queries answered.
+    answered: usize,
+    /// A slow link between the pty and the screen (as sshd and the network are): bytes read
+    /// from the pty wait here until [`Pty::deliver`] passes them on.
+    link: Option<std::collections::VecDeque<u8>>,
 }
 
 impl Pty {
@@ -277,7 +304,16 @@ impl Pty {
             });
         }
         let child = cmd.spawn().expect("spawn trisect");
-        Pty { master: Some(master), slave, child, output: Vec::new(), screen: Screen::new(), size }
+        Pty {
+            master: Some(master),
+            slave,
+            child,
+            output: Vec::new(),
+            screen: Screen::new(),
+            size,
+            answered: 0,
+            link: None,
+        }
     }
 
     fn master_fd(&self) -> RawFd {
@@ -286,24 +322,63 @@ impl Pty {
 
     /// Reads whatever the child wrote, waiting up to `wait` for the first bytes.
     fn pump(&mut self, wait: Duration) {
-        let Some(master) = &self.master else { return };
+        self.pump_at_most(wait, usize::MAX);
+    }
+
+    /// [`Pty::pump`] reading at most `limit` bytes (a slow link), answering the child's
+    /// cursor-position queries as a terminal does once it has read them. Returns the bytes
+    /// read.
+    fn pump_at_most(&mut self, wait: Duration, limit: usize) -> usize {
+        let Some(master) = &self.master else { return 0 };
         let fd = master.as_raw_fd();
         let mut pfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
         // SAFETY: one valid pollfd.
         let ready = unsafe { libc::poll(&mut pfd, 1, wait.as_millis() as libc::c_int) };
         if ready <= 0 {
-            return;
+            return 0;
         }
         let mut buf = [0u8; 65536];
-        loop {
-            // SAFETY: reads into a buffer of the given length.
-            let n = unsafe { libc::read(fd, buf.as_mut_ptr().cast(), buf.len()) };
+        let mut read = 0;
+        while read < limit {
+            let want = buf.len().min(limit - read);
+            // SAFETY: reads into a buffer of at least the given length.
+            let n = unsafe { libc::read(fd, buf.as_mut_ptr().cast(), want) };
             if n <= 0 {
                 break;
             }
             let n = n as usize;
-            self.output.extend_from_slice(&buf[..n]);
-            self.screen.feed(&buf[..n]);
+            read += n;
+            match &mut self.link {
+                Some(link) => link.extend(&buf[..n]),
+                None => {
+                    self.output.extend_from_slice(&buf[..n]);
+                    self.screen.feed(&buf[..n]);
+                }
+            }
+        }
+        self.answer();
+        read
+    }
+
+    /// Passes up to `n` bytes from the slow link to the screen; returns how many.
+    fn deliver(&mut self, n: usize) -> usize {
+        let Some(link) = &mut self.link else { return 0 };
+        let bytes: Vec<u8> = link.drain(..n.min(link.len())).collect();
+        self.output.extend_from_slice(&bytes);
+        self.screen.feed(&bytes);
+        self.answer();
+        bytes.len()
+    }
+
+    /// Answers the cursor-position queries the screen has seen, as a terminal does.
+    fn answer(&mut self) {
+        let Some(master) = &self.master else { return };
+        let fd = master.as_raw_fd();
+        while self.answered < self.screen.queries {
+            self.answered += 1;
+            let reply = format!("\x1b[{};{}R", self.screen.row + 1, self.screen.col + 1);
+            // SAFETY: writes from a valid slice; a reply the child no longer reads is lost.
+            unsafe { libc::write(fd, reply.as_ptr().cast(), reply.len()) };
         }
     }
 
@@ -613,6 +688,60 @@ fn idle_sends_nothing_and_a_nudge_a_few_kib() {
     assert_eq!(code, 0, "{}", p.stderr());
     // Start, three keys and about 3 s of idling: far below a spinning loop's second.
     assert!(cpu < Duration::from_millis(1500), "the viewer used {cpu:?} of CPU");
+}
+
+/// Over a slow link the screen never falls behind the keys (#14). Between the pty and the
+/// screen sits a link of 16 KB/s that reads the pty at once (as sshd does, so the viewer's
+/// writes never block): 30 orbit keys typed 30 ms apart (key repeat) cost a few frames' worth
+/// of bytes, not 30 frames, and the screen ends on the state after the last key. The viewer
+/// waits for the terminal's answer to a cursor-position query before each frame (the harness
+/// answers once the link has delivered everything before the query), so the keys typed
+/// meanwhile are drawn together.
+#[test]
+fn a_slow_link_gets_the_newest_frame_not_every_frame() {
+    let mut p = Pty::spawn((200, 60), &[("COLORTERM", "truecolor")]);
+    p.wait_until_up();
+    let settle = |p: &mut Pty| {
+        let mut quiet_since = Instant::now();
+        let deadline = Instant::now() + BOUND;
+        while quiet_since.elapsed() < Duration::from_millis(400) && Instant::now() < deadline {
+            if p.pump_at_most(Duration::from_millis(20), usize::MAX) > 0 {
+                quiet_since = Instant::now();
+            }
+        }
+    };
+    settle(&mut p);
+    let before = p.output.len();
+    p.write(b"h");
+    settle(&mut p);
+    let frame = p.output.len() - before;
+    assert!(frame > 2000, "an orbit key redraws the viewport ({frame} bytes)");
+    p.link = Some(Default::default());
+    let start = p.output.len();
+    let began = Instant::now();
+    let (mut typed, mut quiet_since) = (0, Instant::now());
+    // 16 KB/s: 160 bytes every 10 ms.
+    while typed < 30 || quiet_since.elapsed() < Duration::from_millis(600) {
+        assert!(began.elapsed() < BOUND * 3, "the burst never finished drawing");
+        if typed < 30 && began.elapsed() >= Duration::from_millis(30) * typed {
+            p.write(b"l");
+            typed += 1;
+        }
+        p.pump_at_most(Duration::ZERO, usize::MAX);
+        if p.deliver(160) > 0 {
+            quiet_since = Instant::now();
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let sent = p.output.len() - start;
+    eprintln!("30 keys over a 16 KB/s link: {sent} bytes, {:.1} frames' worth", sent as f64 / frame as f64);
+    assert!(sent <= 6 * frame, "30 keys sent {sent} bytes, {} frames' worth", sent / frame);
+    p.link = None;
+    let want = expected_frame(&format!("h{}", "l".repeat(30)), 200, 60);
+    p.wait_for_frame(&want, "after the burst");
+    p.write(b"q");
+    let (code, _) = p.wait_exit(BOUND, "q");
+    assert_eq!(code, 0, "{}", p.stderr());
 }
 
 /// A file whose scene 0 is one small icosphere and whose scene 1 instances it 125 times
