@@ -58,6 +58,12 @@ pub trait EventSource {
     fn wait(&mut self, _timeout: Duration) -> io::Result<Option<Event>> {
         Ok(None)
     }
+
+    /// Gives the terminal back and stops until resumed (Ctrl-Z; live sources only), then
+    /// takes it again. Returns whether the screen must be drawn afresh.
+    fn suspend(&mut self) -> io::Result<bool> {
+        Ok(false)
+    }
 }
 
 /// A backend whose size the loop can set (a script's `<resize:…>`); real terminals resize
@@ -127,6 +133,11 @@ where
             } else if let Some(effect) = apply(terminal, app, ev).map_err(err)? {
                 match effect {
                     Effect::Quit => return Ok(()),
+                    Effect::Suspend => {
+                        if events.suspend()? {
+                            terminal.clear().map_err(err)?;
+                        }
+                    }
                     Effect::Export { path, force } => export(app, &path, force),
                     Effect::OpenScene(n) => open_scene(terminal, app, events, n)?,
                 }
@@ -143,6 +154,7 @@ where
 pub fn perform(app: &mut App, effect: Effect) -> bool {
     match effect {
         Effect::Quit => return false,
+        Effect::Suspend => {}
         Effect::Export { path, force } => export(app, &path, force),
         Effect::OpenScene(n) => {
             let (name, opts) = crate::app::scenes::request(app, n);

@@ -42,6 +42,16 @@ pub fn restore() {
     }
 }
 
+/// Raw mode, the alternate screen, mouse capture and a hidden cursor: the viewer's terminal
+/// (at start and after a suspend).
+fn take_terminal() -> io::Result<()> {
+    use ratatui::crossterm::cursor::Hide;
+    use ratatui::crossterm::terminal::{EnterAlternateScreen, enable_raw_mode};
+    enable_raw_mode()?;
+    ACTIVE.store(true, Ordering::SeqCst);
+    execute!(io::stdout(), EnterAlternateScreen, EnableMouseCapture, Hide)
+}
+
 /// Restores the terminal and exits when SIGTERM, SIGINT or SIGHUP arrives. A thread blocks
 /// on the signals, so an idle viewer gets no wake-ups.
 fn watch_signals() -> io::Result<()> {
@@ -159,6 +169,17 @@ impl EventSource for TerminalEvents {
         }
     }
 
+    fn suspend(&mut self) -> io::Result<bool> {
+        restore();
+        // The shell's job control stops the viewer here, and `fg` continues it (in a
+        // process group without one, the signal is discarded and the viewer goes on).
+        // SAFETY: raise(3) on this process.
+        unsafe { libc::raise(libc::SIGTSTP) };
+        take_terminal()?;
+        self.last_tick = Instant::now();
+        Ok(true)
+    }
+
     fn pending(&mut self) -> io::Result<Option<Event>> {
         // Not zero: crossterm's poll(2) source then returns without looking at the events it
         // has already parsed, and a burst would be drawn key by key. A millisecond returns at
@@ -232,16 +253,12 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
     }));
     watch_signals().map_err(|e| Error::io("signals", e))?;
     watch_hangup().map_err(|e| Error::io("terminal", e))?;
-    ratatui::crossterm::terminal::enable_raw_mode().map_err(|e| Error::io("terminal", e))?;
-    ACTIVE.store(true, Ordering::SeqCst);
-    execute!(io::stdout(), ratatui::crossterm::terminal::EnterAlternateScreen)
-        .map_err(|e| Error::io("terminal", e))?;
+    take_terminal().map_err(|e| Error::io("terminal", e))?;
     let mut terminal = ratatui::Terminal::new(crate::wire::Wire::new(io::stdout()).paced())
         .map_err(|e| Error::io("terminal", e))?;
     let mut events = TerminalEvents { last_tick: Instant::now() };
     let mut opened: Option<Result<World>> = None;
     let result = (|| -> io::Result<()> {
-        execute!(io::stdout(), EnableMouseCapture)?;
         let shown = crate::safe::safe(name).to_string();
         let world =
             match driver::open_beside(&mut terminal, &mut events, name, load_opts, |t, phase, fraction| {

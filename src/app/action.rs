@@ -64,6 +64,8 @@ pub enum Setting {
 pub enum Action {
     /// Quit the viewer.
     Quit,
+    /// Suspend the viewer (Ctrl-Z): the terminal is restored, the shell's `fg` resumes it.
+    Suspend,
     /// Rotate d about the world Y axis by one step (positive = counter-clockwise seen from +Y),
     /// keeping |d|.
     Yaw(f64),

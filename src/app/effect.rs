@@ -7,6 +7,8 @@
 pub enum Effect {
     /// Leave the viewer.
     Quit,
+    /// Give the terminal back and stop until the shell resumes the viewer.
+    Suspend,
     /// Open scene N of the file and start the viewer over on it.
     OpenScene(usize),
     /// Write the walkthrough shown to `path` (`.md` or `.tex`); `force` overwrites.

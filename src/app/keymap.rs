@@ -50,6 +50,9 @@ pub fn hints(tables: &[&[Binding]]) -> Vec<(String, &'static str)> {
     out.into_iter().map(|(label, keys)| (keys_glyph(&keys), label)).collect()
 }
 
+/// What Esc says where there is nothing to close.
+pub const ESC_AT_TOP: &str = "nothing to close: q or Ctrl-C quits";
+
 /// The status line's hints in the app's state: the scene panel's keys, the walkthrough's, or
 /// the viewer's; help (`?`) is in every one.
 pub fn status_hints(node_keys: bool, walk: bool) -> Vec<(String, &'static str)> {
@@ -180,8 +183,11 @@ pub fn normal() -> Vec<Binding> {
         b(ch('?'), A::ToggleHelp, "Display", "this help").hint(8, "help"),
         b(ch(':'), A::OpenCommand, "Display", "command line (see Commands)").hint(7, "cmd"),
         b(ch('q'), A::Quit, "Display", "quit").hint(9, "quit"),
-        b(code(K::Esc), A::Quit, "Display", "quit"),
         b(Key::ctrl(K::Char('c')), A::Quit, "Display", "quit"),
+        // Esc closes what is open (help, the walkthrough, the command line, the scene
+        // panel's keys) and never quits, as in helix, gitui and htop.
+        b(code(K::Esc), A::Message(ESC_AT_TOP.into()), "Display", "closes what is open; never quits"),
+        b(Key::ctrl(K::Char('z')), A::Suspend, "Display", "suspend (the shell's fg resumes)"),
     ]
 }
 
@@ -429,7 +435,7 @@ mod tests {
     #[test]
     fn walkthrough_keys_take_precedence() {
         assert_eq!(lookup(&Key::plain(KeyCode::Esc), true), Some(Action::ToggleWalkthrough));
-        assert_eq!(lookup(&Key::plain(KeyCode::Esc), false), Some(Action::Quit));
+        assert_eq!(lookup(&Key::plain(KeyCode::Esc), false), Some(Action::Message(ESC_AT_TOP.into())));
         assert_eq!(lookup(&Key::char('x'), true), Some(Action::MoveWorld(Axis::X, 1.0)));
     }
 }

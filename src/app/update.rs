@@ -52,6 +52,7 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
     use Action as A;
     match action {
         A::Quit => *effect = Some(Effect::Quit),
+        A::Suspend => *effect = Some(Effect::Suspend),
         A::Export { path, force } => *effect = Some(Effect::Export { path, force }),
         A::Message(m) => info(app, &m),
         A::Yaw(_) | A::Pitch(_) | A::MoveWorld(..) | A::MoveCamera(_) | A::ToggleStep | A::ResetRay => {

@@ -280,9 +280,20 @@ impl Pty {
 
     /// The viewer with these arguments.
     fn spawn_args(size: (u16, u16), env: &[(&str, &str)], controlling: bool, args: &[String]) -> Pty {
+        Pty::spawn_program(size, env, controlling, env!("CARGO_BIN_EXE_trisect"), args)
+    }
+
+    /// A program (the viewer, or a shell that runs it) with these arguments.
+    fn spawn_program(
+        size: (u16, u16),
+        env: &[(&str, &str)],
+        controlling: bool,
+        program: &str,
+        args: &[String],
+    ) -> Pty {
         let (master, slave) = open_pty(size);
         assert!(cooked(&termios(slave.as_raw_fd())), "a new pty starts cooked");
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
+        let mut cmd = Command::new(program);
         cmd.args(args)
             .stdin(Stdio::from(slave.try_clone().unwrap()))
             .stdout(Stdio::from(slave.try_clone().unwrap()))
@@ -293,6 +304,10 @@ impl Pty {
             .env_remove("TRISECT_DEBUG_PANIC");
         for (k, v) in env {
             cmd.env(k, v);
+        }
+        if program != env!("CARGO_BIN_EXE_trisect") {
+            // A shell: its job control needs every standard stream on the terminal.
+            cmd.stderr(Stdio::from(slave.try_clone().unwrap()));
         }
         // SAFETY: only async-signal-safe calls between fork and exec.
         unsafe {
@@ -416,6 +431,15 @@ impl Pty {
             if let Ok(Some(st)) = self.child.try_wait() {
                 panic!("{what}: the viewer exited ({st}) before drawing the expected frame");
             }
+        }
+    }
+
+    /// Pumps until the bytes read contain `text`.
+    fn wait_for_bytes(&mut self, text: &[u8], what: &str) {
+        let deadline = Instant::now() + BOUND;
+        while find(&self.output, text).is_none() {
+            assert!(Instant::now() < deadline, "{what}: {:?} never came", String::from_utf8_lossy(text));
+            self.pump(Duration::from_millis(20));
         }
     }
 
@@ -742,6 +766,56 @@ fn a_slow_link_gets_the_newest_frame_not_every_frame() {
     p.write(b"q");
     let (code, _) = p.wait_exit(BOUND, "q");
     assert_eq!(code, 0, "{}", p.stderr());
+}
+
+/// Esc never quits (as in helix, gitui, htop): at the top level it says how to quit, and the
+/// viewer goes on; `q` quits (#14).
+#[test]
+fn esc_never_quits() {
+    let mut p = Pty::spawn((100, 30), &[]);
+    p.wait_until_up();
+    p.write(b"\x1b");
+    p.wait_for_text("q or Ctrl-C quits", "Esc at the top level");
+    p.pump(Duration::from_millis(300));
+    assert!(p.child.try_wait().unwrap().is_none(), "Esc ended the viewer");
+    p.write(b"q");
+    let (code, _) = p.wait_exit(BOUND, "q");
+    assert_eq!(code, 0, "{}", p.stderr());
+    p.assert_restored("q after Esc");
+}
+
+/// Ctrl-Z suspends: under a shell with job control the viewer stops with the terminal
+/// restored (cooked, the alternate screen left, the cursor shown), and `fg` brings it back on
+/// a freshly drawn screen that takes keys again (#14).
+#[test]
+fn ctrl_z_suspends_and_fg_resumes() {
+    let script = r#"set -m; "$0" "$1"; echo "viewer stopped"; read line; fg >/dev/null; echo "viewer exited $?"; read line"#;
+    let args = ["-c".to_string(), script.to_string(), env!("CARGO_BIN_EXE_trisect").to_string(), scene()];
+    let mut p = Pty::spawn_program((100, 30), &[], true, "bash", &args);
+    let want = expected_frame("", 100, 30);
+    p.wait_for_frame(&want, "start");
+    let before = p.output.len();
+    p.write(b"\x1a");
+    // The shell writes below the last screen line (the model does not scroll): look in the
+    // bytes.
+    p.wait_for_bytes(b"viewer stopped", "after Ctrl-Z");
+    let t = termios(p.slave.as_raw_fd());
+    assert!(cooked(&t), "the stopped viewer left the terminal raw");
+    let since = &p.output[before..];
+    assert!(
+        find(since, LEAVE_ALT).is_some() && find(since, CURSOR_SHOW).is_some(),
+        "the screen was not restored"
+    );
+    let resumed_at = p.output.len();
+    p.write(b"\n");
+    // Back: the alternate screen again, raw, and the whole frame drawn afresh.
+    p.screen.clear();
+    p.wait_for_frame(&want, "after fg");
+    assert!(find(&p.output[resumed_at..], ENTER_ALT).is_some(), "fg did not re-enter the alternate screen");
+    assert!(!cooked(&termios(p.slave.as_raw_fd())), "the resumed viewer is raw again");
+    p.write(b"q");
+    p.wait_for_bytes(b"viewer exited 0", "q after fg");
+    p.write(b"\n");
 }
 
 /// A file whose scene 0 is one small icosphere and whose scene 1 instances it 125 times
