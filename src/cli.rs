@@ -25,6 +25,10 @@ pub struct Cli {
     /// it also lifts the bound a file's size sets on what it may expand to (instancing).
     #[arg(long, value_name = "N", global = true)]
     pub max_triangles: Option<u64>,
+    /// The viewer's colours for a dark or light terminal background (default: asked of the
+    /// terminal with OSC 11, else TRISECT_THEME, else COLORFGBG, else dark).
+    #[arg(long, value_enum, value_name = "THEME")]
+    pub theme: Option<crate::render::color::Background>,
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -95,7 +99,11 @@ impl Cli {
             max_triangles: self.max_triangles,
         };
         match self.command {
-            None => crate::term::run_interactive(self.scene.as_deref().unwrap_or("@assignment"), &opts),
+            None => crate::term::run_interactive(
+                self.scene.as_deref().unwrap_or("@assignment"),
+                &opts,
+                self.theme,
+            ),
             Some(Command::Cast(args)) => commands::cast::run(args, &opts),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &opts),
             Some(Command::Gen(args)) => commands::generate::run(args),

@@ -18,8 +18,9 @@ use crate::app::{App, AppOptions, TICKS_PER_SECOND};
 use crate::driver::{self, Event, EventSource};
 use crate::error::{Error, Result};
 use crate::input::{Key, KeyCode, Mods};
-use crate::render::ColorMode;
+use crate::render::{ColorMode, Rgb};
 use crate::scene::{LoadOptions, World};
+use crate::ui::theme::Background;
 
 /// Frames per second of the animation in a live terminal.
 pub const ANIMATION_FPS: u32 = 10;
@@ -228,6 +229,85 @@ fn convert_key(code: CtKey, m: KeyModifiers) -> Option<Key> {
     Some(Key { code, mods })
 }
 
+/// `TRISECT_THEME` (`dark` or `light`), if set.
+fn theme_from_env() -> Result<Option<Background>> {
+    match std::env::var("TRISECT_THEME") {
+        Ok(v) if !v.trim().is_empty() => Background::parse(&v).map(Some).ok_or_else(|| {
+            Error::Usage(format!("TRISECT_THEME: '{}' is not dark or light", crate::safe::safe(&v)))
+        }),
+        _ => Ok(None),
+    }
+}
+
+/// The background from rxvt's `COLORFGBG` (`15;0`: light text on a dark background): the
+/// last field is the background's colour number.
+pub fn colorfgbg(v: &str) -> Option<Background> {
+    let bg: u8 = v.rsplit(';').next()?.trim().parse().ok()?;
+    Some(if matches!(bg, 7 | 9..=15) { Background::Light } else { Background::Dark })
+}
+
+/// Asks the terminal for its background colour (OSC 11) and waits for the answer, fenced by
+/// a device-attributes query (DA1) that every terminal answers: a terminal that does not
+/// know OSC 11 answers only the second, and the wait ends then (the timeout is for one that
+/// answers neither). Works over SSH (the queries travel with the output). Must run before
+/// anything else reads the terminal's input.
+fn query_background(timeout: Duration) -> Option<Rgb> {
+    use std::os::fd::AsRawFd;
+    let mut out = io::stdout();
+    out.write_all(b"\x1b]11;?\x07\x1b[c").ok()?;
+    out.flush().ok()?;
+    let fd = io::stdin().as_raw_fd();
+    let deadline = Instant::now() + timeout;
+    let mut got: Vec<u8> = Vec::new();
+    while !answered_da1(&got) && got.len() < 4096 {
+        let left = deadline.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            break;
+        }
+        let mut p = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
+        // SAFETY: one valid pollfd.
+        if unsafe { libc::poll(&mut p, 1, left.as_millis().max(1) as libc::c_int) } <= 0 {
+            break;
+        }
+        let mut buf = [0u8; 512];
+        // SAFETY: reads into a buffer of the given length.
+        let n = unsafe { libc::read(fd, buf.as_mut_ptr().cast(), buf.len()) };
+        if n <= 0 {
+            break;
+        }
+        got.extend_from_slice(&buf[..n as usize]);
+    }
+    parse_osc11(&got)
+}
+
+/// Whether `b` holds a DA1 answer (`ESC [ ? digits and semicolons c`).
+fn answered_da1(b: &[u8]) -> bool {
+    (0..b.len()).any(|i| {
+        b[i..].starts_with(b"\x1b[?")
+            && b[i + 3..].iter().find(|c| !(c.is_ascii_digit() || **c == b';')) == Some(&b'c')
+    })
+}
+
+/// The colour of an OSC 11 answer (`ESC ] 11 ; rgb:RRRR/GGGG/BBBB` ended by BEL or ST; one
+/// to four hex digits a component).
+pub fn parse_osc11(b: &[u8]) -> Option<Rgb> {
+    let s = String::from_utf8_lossy(b);
+    let body = s.split("\x1b]11;").nth(1)?;
+    let rgb = body.strip_prefix("rgb:")?;
+    let end = rgb.find(['\x07', '\x1b']).unwrap_or(rgb.len());
+    let parts: Vec<&str> = rgb[..end].split('/').collect();
+    let [r, g, b] = parts.as_slice() else { return None };
+    let comp = |h: &str| -> Option<u8> {
+        if h.is_empty() || h.len() > 4 {
+            return None;
+        }
+        let v = u32::from_str_radix(h, 16).ok()?;
+        let max = (1u32 << (4 * h.len())) - 1;
+        Some(((v * 255 + max / 2) / max) as u8)
+    };
+    Some(Rgb(comp(r)?, comp(g)?, comp(b)?))
+}
+
 /// The colour depth the environment asks for.
 pub fn detect_color() -> ColorMode {
     let colorterm = std::env::var("COLORTERM").ok();
@@ -238,7 +318,11 @@ pub fn detect_color() -> ColorMode {
 
 /// Takes the terminal, opens the scene (its progress on screen; `q`, Esc or Ctrl-C cancel and
 /// leave) and runs the viewer until quit.
-pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
+pub fn run_interactive(name: &str, load_opts: &LoadOptions, theme: Option<Background>) -> Result<()> {
+    let configured = match theme {
+        Some(t) => Some(t),
+        None => theme_from_env()?,
+    };
     if !io::stdout().is_terminal() || !io::stdin().is_terminal() {
         return Err(Error::Usage(
             "the viewer needs a terminal; use `trisect script` for headless frames or `trisect cast` for numbers".into(),
@@ -254,6 +338,11 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
     watch_signals().map_err(|e| Error::io("signals", e))?;
     watch_hangup().map_err(|e| Error::io("terminal", e))?;
     take_terminal().map_err(|e| Error::io("terminal", e))?;
+    // Asked before anything reads events, so that the answer is not taken for keys.
+    let theme = configured
+        .or_else(|| query_background(Duration::from_millis(1000)).map(Background::of))
+        .or_else(|| std::env::var("COLORFGBG").ok().and_then(|v| colorfgbg(&v)))
+        .unwrap_or_default();
     let mut terminal = ratatui::Terminal::new(crate::wire::Wire::new(io::stdout()).paced())
         .map_err(|e| Error::io("terminal", e))?;
     let mut events = TerminalEvents { last_tick: Instant::now() };
@@ -277,6 +366,7 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
         let opts = AppOptions {
             size: (size.width, size.height),
             color: detect_color(),
+            theme,
             clock: true,
             load: *load_opts,
         };
@@ -299,5 +389,24 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions) -> Result<()> {
     match opened {
         Some(Err(e)) => Err(e),
         _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn background_answers_are_read() {
+        assert_eq!(parse_osc11(b"\x1b]11;rgb:ffff/ffff/ffff\x1b\\\x1b[?62;22c"), Some(Rgb(255, 255, 255)));
+        assert_eq!(parse_osc11(b"\x1b]11;rgb:1e/1e/2a\x07"), Some(Rgb(30, 30, 42)));
+        assert_eq!(parse_osc11(b"\x1b]11;rgb:f/0/8\x07"), Some(Rgb(255, 0, 136)));
+        assert_eq!(parse_osc11(b"\x1b[?62;22c"), None);
+        assert_eq!(parse_osc11(b"\x1b]11;rgb:zz/00/00\x07"), None);
+        assert!(answered_da1(b"\x1b]11;rgb:0/0/0\x07\x1b[?62;22c"));
+        assert!(!answered_da1(b"\x1b]11;rgb:0/0/0\x07\x1b[?62;2"));
+        assert_eq!(colorfgbg("15;0"), Some(Background::Dark));
+        assert_eq!(colorfgbg("0;default;15"), Some(Background::Light));
+        assert_eq!(colorfgbg("x"), None);
     }
 }

@@ -117,6 +117,8 @@ pub enum Action {
     SetCellMode(CellMode),
     /// Render with this colour depth.
     SetColorMode(ColorMode),
+    /// Choose the panels' colours for this terminal background.
+    SetTheme(crate::render::color::Background),
     /// Turn a setting on (`Some(true)`), off, or over (`None`).
     Set(Setting, Option<bool>),
     /// Write the walkthrough shown to a file (`.md` or `.tex`; `force` overwrites).

@@ -196,6 +196,12 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
             let c = one("color")?;
             act(Action::SetColorMode(c.parse::<ColorMode>().map_err(|e| format!(":color {e}"))?))
         }
+        "theme" => {
+            let t = one("theme")?;
+            let bg = crate::render::color::Background::parse(t)
+                .ok_or_else(|| format!(":theme {}: not dark or light", crate::safe::safe(t)))?;
+            act(Action::SetTheme(bg))
+        }
         "grid" => set(Setting::Grid, on_off(args.first().copied(), "grid")?),
         "panel" => set(Setting::Panel, on_off(args.first().copied(), "panel")?),
         "walk" | "walkthrough" => set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?),
@@ -306,6 +312,10 @@ mod tests {
     fn names_are_the_types_own() {
         assert_eq!(parse("color none").unwrap(), vec![Action::SetColorMode(ColorMode::Mono)]);
         assert_eq!(parse("color 256").unwrap(), vec![Action::SetColorMode(ColorMode::Ansi256)]);
+        use crate::render::color::Background;
+        assert_eq!(parse("theme light").unwrap(), vec![Action::SetTheme(Background::Light)]);
+        assert_eq!(parse("theme DARK").unwrap(), vec![Action::SetTheme(Background::Dark)]);
+        assert!(parse("theme solarized").unwrap_err().contains("not dark or light"));
         assert_eq!(parse("mode half-block").unwrap(), vec![Action::SetCellMode(CellMode::HalfBlock)]);
         assert_eq!(parse("mode ASCII").unwrap(), vec![Action::SetCellMode(CellMode::Ascii)]);
         assert!(parse("color sepia").unwrap_err().contains("expected truecolor, 256, 16 or mono"));

@@ -360,6 +360,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":step fine|coarse", "step size for aiming"),
     (":mode halfblock|braille|ascii", "render mode"),
     (":color truecolor|256|16|mono", "colour depth"),
+    (":theme dark|light", "the panels' colours for a dark or light terminal background"),
     (":grid on|off", "ground grid"),
     (":panel on|off", "system panel"),
     (":walk [on|off]", "the step-by-step walkthrough"),

@@ -137,6 +137,8 @@ pub struct View {
     pub cells: CellMode,
     /// Colour depth.
     pub color: ColorMode,
+    /// The terminal's background, which the panels' colours are chosen for.
+    pub theme: crate::render::color::Background,
     /// Show the system panel.
     pub panel: bool,
     /// Terminal size (columns, rows).
@@ -200,6 +202,8 @@ pub struct AppOptions {
     pub size: (u16, u16),
     /// Colour depth.
     pub color: ColorMode,
+    /// The terminal's background.
+    pub theme: crate::render::color::Background,
     /// Show timings.
     pub clock: bool,
     /// How the world was loaded (a scene switch loads the file again with these).
@@ -209,7 +213,13 @@ pub struct AppOptions {
 impl AppOptions {
     /// A viewer of `size` in true colour, without timings (as scripts run it).
     pub fn sized(size: (u16, u16)) -> AppOptions {
-        AppOptions { size, color: ColorMode::TrueColor, clock: false, load: LoadOptions::default() }
+        AppOptions {
+            size,
+            color: ColorMode::TrueColor,
+            theme: Default::default(),
+            clock: false,
+            load: LoadOptions::default(),
+        }
     }
 }
 
@@ -250,6 +260,7 @@ impl App {
                 show_grid: true,
                 cells,
                 color: opts.color,
+                theme: opts.theme,
                 panel: true,
                 size: opts.size,
                 scale,

@@ -77,7 +77,7 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
         A::SetCamera { .. } | A::ViewCamera(_) | A::CycleCamera | A::ViewFree | A::RayFromCamera(_) => {
             return camera::apply(app, action);
         }
-        A::CycleRenderMode | A::SetCellMode(_) | A::CycleColorMode | A::SetColorMode(_) => {
+        A::CycleRenderMode | A::SetCellMode(_) | A::CycleColorMode | A::SetColorMode(_) | A::SetTheme(_) => {
             return display(app, action);
         }
         A::ToggleGrid | A::TogglePanel | A::Resize(..) => return display(app, action),
@@ -169,6 +169,10 @@ fn display(app: &mut App, action: Action) -> Change {
             v.color = if let Action::SetColorMode(c) = action { c } else { v.color.next() };
             let text = format!("colours: {}", v.color.label());
             info(app, &text);
+        }
+        Action::SetTheme(t) => {
+            v.theme = t;
+            info(app, &format!("theme: {} background", t.label()));
         }
         Action::ToggleGrid => v.show_grid = !v.show_grid,
         Action::TogglePanel => v.panel = !v.panel,

@@ -86,7 +86,7 @@ pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
 pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
     let (mut world, _) = crate::scene::open(from, opts, &Progress::new())?;
     world.rename(run.scene.clone());
-    let app_opts = AppOptions { size: run.size, color: run.color, clock: false, load: *opts };
+    let app_opts = AppOptions { color: run.color, load: *opts, ..AppOptions::sized(run.size) };
     let mut app = App::new(world, app_opts);
     let mut terminal = Terminal::new(TestBackend::new(run.size.0, run.size.1))
         .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;

@@ -38,8 +38,9 @@ impl Rgb {
 /// Background: very dark grey (entry 233 of the 256-colour ramp, so that it costs a short
 /// escape in true colour too).
 pub const BACKGROUND: Rgb = Rgb(18, 18, 18);
-/// Triangles other than the hit and the focus: blue, times the shade.
-pub const TRIANGLE: Rgb = Rgb(50, 100, 235);
+/// Triangles other than the hit and the focus: blue, times the shade (a blue whose 256- and
+/// 16-colour neighbours are blues too, not the cyan-blues of the cube's 0/95/175 column).
+pub const TRIANGLE: Rgb = Rgb(40, 70, 230);
 /// The hit triangle: red, times the shade.
 pub const HIT: Rgb = Rgb(235, 40, 40);
 /// The focus triangle when it is not the hit: a lighter cyan-blue, times the shade.
@@ -70,6 +71,57 @@ pub const AXIS_X: Rgb = Rgb(255, 140, 140);
 pub const AXIS_Y: Rgb = Rgb(120, 185, 120);
 /// Gizmo Z: a light blue, brighter and paler than the triangles' blue.
 pub const AXIS_Z: Rgb = Rgb(130, 160, 255);
+
+/// The terminal's background, as detected (OSC 11), configured (`--theme`, `TRISECT_THEME`,
+/// `:theme`) or assumed (dark).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Background {
+    /// A dark background (the default).
+    #[default]
+    Dark,
+    /// A light background.
+    Light,
+}
+
+impl Background {
+    /// `dark` or `light`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Background::Dark => "dark",
+            Background::Light => "light",
+        }
+    }
+
+    /// From `dark` or `light`.
+    pub fn parse(s: &str) -> Option<Background> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "dark" => Some(Background::Dark),
+            "light" => Some(Background::Light),
+            _ => None,
+        }
+    }
+
+    /// The kind of a background colour: light when its relative luminance is above that of
+    /// a middle grey.
+    pub fn of(c: Rgb) -> Background {
+        if luminance(c) > 0.18 { Background::Light } else { Background::Dark }
+    }
+}
+
+/// Relative luminance (WCAG 2): 0 for black, 1 for white.
+pub fn luminance(c: Rgb) -> f64 {
+    let lin = |v: u8| {
+        let s = v as f64 / 255.0;
+        if s <= 0.04045 { s / 12.92 } else { ((s + 0.055) / 1.055).powf(2.4) }
+    };
+    0.2126 * lin(c.0) + 0.7152 * lin(c.1) + 0.0722 * lin(c.2)
+}
+
+/// WCAG contrast ratio of two colours, 1 to 21.
+pub fn contrast(a: Rgb, b: Rgb) -> f64 {
+    let (la, lb) = (luminance(a), luminance(b));
+    (la.max(lb) + 0.05) / (la.min(lb) + 0.05)
+}
 
 /// Colour depth of the terminal. Its names (`truecolor`, `256`, `16`, `mono`, with the
 /// aliases `24bit`, `true`, `none`) are the same for `--color` and `:color`.

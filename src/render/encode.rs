@@ -359,7 +359,7 @@ mod tests {
             (bg, rgb(color::GRID), rgb(color::RAY)),
             (Color::Indexed(233), Color::Indexed(240), Color::Indexed(83))
         );
-        assert_eq!(rgb(color::TRIANGLE), Color::Rgb(50, 100, 235));
+        assert_eq!(rgb(color::TRIANGLE), Color::Rgb(40, 70, 230));
 
         // Monochrome: marks by character, the hit solid, surfaces by shade, no colours.
         let mono = encode(&fb, &ov, &Palette { color: ColorMode::Mono, ..pal });
@@ -464,6 +464,28 @@ mod tests {
         let as_other = encode(&fb, &ov, &Palette { hit: None, focus: None, ..pal });
         assert_ne!(as_other.cells[row + 3].ch, cells.cells[row + 3].ch);
         assert!(ASCII_RAMP.contains(&as_other.cells[row + 3].ch));
+    }
+
+    /// The assignment's blue stays blue in 256 and 16 colours at every lit shade (once it
+    /// read as cyan), and the 16-colour grid is quieter than any triangle.
+    #[test]
+    fn blue_stays_blue_in_fewer_colours() {
+        for shade in (AMBIENT * 255.0) as u8..=255 {
+            let c = color::TRIANGLE.scale(super::shade_level(shade));
+            let Color::Indexed(i) = ColorMode::Ansi256.map(c) else { panic!("256 colours give an entry") };
+            let Rgb(r, g, b) = color::xterm_rgb(i);
+            assert!(
+                2 * r as u32 <= b as u32 && 2 * g as u32 <= b as u32,
+                "shade {shade}: {c:?} becomes {i} {:?}",
+                (r, g, b)
+            );
+            let lit16 = super::brightness(super::shade_level(shade), ColorMode::Ansi16);
+            let sixteen = ColorMode::Ansi16.map(color::TRIANGLE.scale(lit16));
+            assert!(matches!(sixteen, Color::Blue | Color::LightBlue), "shade {shade}: {sixteen:?}");
+        }
+        // The grid in the terminal's dark grey, one level, under the geometry's blues.
+        assert_eq!(ColorMode::Ansi16.map(color::GRID), Color::DarkGray);
+        assert_eq!(ColorMode::Ansi16.map(color::BACKGROUND), Color::Black);
     }
 
     #[test]

@@ -21,7 +21,7 @@ use theme::Theme;
 /// Draws the whole screen.
 pub fn draw(frame: &mut Frame, app: &App) {
     let area = frame.area();
-    let th = Theme::for_mode(app.view.color);
+    let th = Theme::new(app.view.color, app.view.theme);
     let areas = layout_with(area.width, area.height, app.shown());
     Viewport(app).render(areas.viewport, frame.buffer_mut());
     if let Some((rect, style)) = areas.panel {

@@ -529,10 +529,19 @@ fn the_scene_panel_lists_names_counts_and_the_hit_node() {
     // The hit node's row is drawn in the hit colour (red), the others are not.
     let (rect, _) = app.areas().tree.unwrap();
     let y = rect.y + 11;
+    // (The theme's colours are palette entries, sent as entries in true colour.)
+    let rgb = |c: Color| match c {
+        Color::Rgb(r, g, b) => Some((r, g, b)),
+        Color::Indexed(i) => Some({
+            let c = trisect::render::color::xterm_rgb(i);
+            (c.0, c.1, c.2)
+        }),
+        _ => None,
+    };
     let fg = buf.cell((rect.x + 8, y)).unwrap().fg;
-    assert!(matches!(fg, Color::Rgb(r, g, b) if r > 200 && g < 120 && b < 120), "hit row {fg:?}");
+    assert!(matches!(rgb(fg), Some((r, g, b)) if r > 200 && g < 120 && b < 120), "hit row {fg:?}");
     let other = buf.cell((rect.x + 8, y + 1)).unwrap().fg;
-    assert!(!matches!(other, Color::Rgb(r, g, _) if r > 200 && g < 120), "other row {other:?}");
+    assert!(!matches!(rgb(other), Some((r, g, _)) if r > 200 && g < 120), "other row {other:?}");
 
     // Mirrored nodes show their 3×3 and the determinant's sign.
     run(&mut app, "node 6");

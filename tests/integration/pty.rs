@@ -40,6 +40,15 @@ struct Screen {
     pending: Vec<u8>,
     /// Cursor-position queries (`ESC [ 6 n`) seen, which the harness answers as a terminal.
     queries: usize,
+    /// Background-colour (OSC 11) and device-attributes (DA1) queries seen, in order.
+    reports: Vec<Report>,
+}
+
+/// A query the harness answers after the screen has read it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Report {
+    Background,
+    Attributes,
 }
 
 impl Screen {
@@ -54,6 +63,7 @@ impl Screen {
             extent: (0, 0),
             pending: Vec::new(),
             queries: 0,
+            reports: Vec::new(),
         }
     }
 
@@ -100,6 +110,9 @@ impl Screen {
                     b']' => {
                         // OSC, ended by BEL or ESC \.
                         let end = b.iter().position(|&c| c == 0x07)?;
+                        if b[..end].starts_with(b"\x1b]11;?") {
+                            self.reports.push(Report::Background);
+                        }
                         Some(end + 1)
                     }
                     _ => Some(2),
@@ -151,6 +164,7 @@ impl Screen {
             b'G' => self.col = n(0, 1) - 1,
             b'J' if nums.first() == Some(&2) || nums.first() == Some(&3) => self.clear(),
             b'n' if nums.first() == Some(&6) => self.queries += 1,
+            b'c' if text.is_empty() || text == "0" => self.reports.push(Report::Attributes),
             b'K' if self.row < Screen::ROWS => {
                 let from = self.col.min(Screen::COLS);
                 self.cells[self.row][from..].fill(' ');
@@ -261,6 +275,9 @@ struct Pty {
     size: (u16, u16),
     /// Cursor-position queries answered.
     answered: usize,
+    /// The background colour the harness reports when asked (OSC 11); none: it does not
+    /// know the query, as some terminals do not.
+    background: Option<&'static str>,
     /// A slow link between the pty and the screen (as sshd and the network are): bytes read
     /// from the pty wait here until [`Pty::deliver`] passes them on.
     link: Option<std::collections::VecDeque<u8>>,
@@ -328,6 +345,7 @@ impl Pty {
             size,
             answered: 0,
             link: None,
+            background: None,
         }
     }
 
@@ -389,6 +407,15 @@ impl Pty {
     fn answer(&mut self) {
         let Some(master) = &self.master else { return };
         let fd = master.as_raw_fd();
+        for report in std::mem::take(&mut self.screen.reports) {
+            let reply = match (report, self.background) {
+                (Report::Background, Some(rgb)) => format!("\x1b]11;{rgb}\x1b\\"),
+                (Report::Background, None) => continue,
+                (Report::Attributes, _) => "\x1b[?62;22c".to_string(),
+            };
+            // SAFETY: writes from a valid slice.
+            unsafe { libc::write(fd, reply.as_ptr().cast(), reply.len()) };
+        }
         while self.answered < self.screen.queries {
             self.answered += 1;
             let reply = format!("\x1b[{};{}R", self.screen.row + 1, self.screen.col + 1);
@@ -816,6 +843,34 @@ fn ctrl_z_suspends_and_fg_resumes() {
     p.write(b"q");
     p.wait_for_bytes(b"viewer exited 0", "q after fg");
     p.write(b"\n");
+}
+
+/// The panels' colours follow the terminal's background (#14): a terminal that answers the
+/// OSC 11 query with white gets the light palette (the status bar light grey, 256-colour
+/// entry 253), one that does not answer gets the dark one (entry 235), and TRISECT_THEME
+/// decides when set. The wait for the answer ends with the DA1 answer, not a timeout.
+#[test]
+fn the_theme_follows_the_terminal_background() {
+    for (env, background, bar) in [
+        (None, Some("rgb:ffff/ffff/ffff"), "48;5;253m"),
+        (None, Some("rgb:1e1e/1e1e/1e1e"), "48;5;235m"),
+        (None, None, "48;5;235m"),
+        (Some("light"), None, "48;5;253m"),
+    ] {
+        let vars: Vec<(&str, &str)> = env.map(|v| ("TRISECT_THEME", v)).into_iter().collect();
+        let mut p = Pty::spawn((100, 30), &vars);
+        p.background = background;
+        let start = Instant::now();
+        p.wait_for_text(" r (", "the status line");
+        let out = String::from_utf8_lossy(&p.output).to_string();
+        assert!(out.contains(bar), "{env:?} {background:?}: no status bar in {bar}");
+        if env.is_none() {
+            assert!(start.elapsed() < Duration::from_millis(900), "the query waited for its timeout");
+        }
+        p.write(b"q");
+        let (code, _) = p.wait_exit(BOUND, "q");
+        assert_eq!(code, 0, "{}", p.stderr());
+    }
 }
 
 /// A file whose scene 0 is one small icosphere and whose scene 1 instances it 125 times
