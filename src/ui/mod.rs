@@ -18,10 +18,17 @@ use crate::app::layout::{PanelStyle, layout_with};
 use crate::app::{App, Mode};
 use theme::Theme;
 
+/// The smallest screen the viewer lays out; below it a notice says so.
+pub const MIN_SIZE: (u16, u16) = (40, 12);
+
 /// Draws the whole screen.
 pub fn draw(frame: &mut Frame, app: &App) {
     let area = frame.area();
     let th = Theme::new(app.view.color, app.view.theme);
+    if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
+        draw_too_small(frame, &th);
+        return;
+    }
     let areas = layout_with(area.width, area.height, app.shown());
     Viewport(app).render(areas.viewport, frame.buffer_mut());
     if let Some((rect, style)) = areas.panel {
@@ -34,6 +41,23 @@ pub fn draw(frame: &mut Frame, app: &App) {
     if app.input.mode == Mode::Help {
         draw_help(frame, app, &th, area);
     }
+}
+
+/// Below [`MIN_SIZE`]: what is needed, what there is, how to quit (keys still work).
+fn draw_too_small(frame: &mut Frame, th: &Theme) {
+    let area = frame.area();
+    let text = format!(
+        "terminal too small: need {}×{}, have {}×{} · q quits",
+        MIN_SIZE.0, MIN_SIZE.1, area.width, area.height
+    );
+    let lines: Vec<Line<'static>> = panel::wrap(&text, area.width as usize)
+        .into_iter()
+        .map(|l| Line::from(Span::styled(l, th.bad)))
+        .collect();
+    let y = area.y + area.height.saturating_sub(lines.len() as u16) / 2;
+    let rect = Rect { y, height: (lines.len() as u16).min(area.height), ..area };
+    Clear.render(area, frame.buffer_mut());
+    Paragraph::new(lines).alignment(ratatui::layout::Alignment::Center).render(rect, frame.buffer_mut());
 }
 
 /// The screen while a scene opens, before the viewer has it: what is opened, the phase and
@@ -95,11 +119,19 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
             );
             return;
         }
-        None => panel::lines(app, th, inner.width, style).into_lines(),
+        None => panel::fit_height(panel::lines(app, th, inner.width, style).into_lines(), inner.height, th),
     };
     // Never past the end of the page: the last line stays at the bottom.
-    let scroll = scroll.min(lines.len().saturating_sub(inner.height as usize));
+    let height = inner.height as usize;
+    let scroll = scroll.min(lines.len().saturating_sub(height));
+    let more = lines.len() > scroll + height;
     frame.render_widget(Paragraph::new(lines).scroll((scroll.min(u16::MAX as usize) as u16, 0)), inner);
+    if more && height > 0 {
+        // The walkthrough goes on below: say so on its last row (↑↓ PgUp PgDn scroll).
+        let row = Rect { y: inner.bottom() - 1, height: 1, ..inner };
+        frame.render_widget(Clear, row);
+        frame.render_widget(Paragraph::new(Line::from(Span::styled("more ↓", th.key))), row);
+    }
 }
 
 fn draw_tree(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: PanelStyle) {

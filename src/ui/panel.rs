@@ -240,6 +240,38 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
     Panel { system, solution: out }
 }
 
+/// The panel's lines fitted to `height` rows: when they do not fit, the big banner becomes
+/// the one-word verdict and blank lines go; what still does not fit is cut with a "more ↓"
+/// row (`p` hides the panel, a taller terminal shows it all).
+pub fn fit_height(mut lines: Vec<Line<'static>>, height: u16, th: &Theme) -> Vec<Line<'static>> {
+    let height = height as usize;
+    if lines.len() <= height {
+        return lines;
+    }
+    let banner_rows: Vec<String> =
+        banner(true).iter().chain(banner(false).iter()).map(|r| r.to_string()).collect();
+    let text = |l: &Line| l.spans.iter().map(|s| s.content.as_ref()).collect::<String>();
+    let mut out: Vec<Line<'static>> = Vec::with_capacity(lines.len());
+    for l in lines.drain(..) {
+        let t = text(&l);
+        match banner_rows.iter().position(|r| *r == t) {
+            Some(0) | Some(3) => {
+                let word = if t == banner_rows[0] { "HIT" } else { "MISS" };
+                let style = l.spans.first().map(|s| s.style).unwrap_or_default();
+                out.push(Line::from(Span::styled(word, style)));
+            }
+            Some(_) => {}
+            None if t.trim().is_empty() => {}
+            None => out.push(l),
+        }
+    }
+    if out.len() > height && height > 0 {
+        out.truncate(height - 1);
+        out.push(Line::from(Span::styled("more ↓", th.key)));
+    }
+    out
+}
+
 /// The banner, or the verdict as a word when the banner does not fit.
 fn banner_lines(hit: bool, st: Style, width: usize) -> Vec<Line<'static>> {
     let rows = banner(hit);

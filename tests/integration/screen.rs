@@ -366,3 +366,31 @@ fn the_hint_line_keeps_help_and_quit() {
         }
     }
 }
+
+/// Below 40×12 a notice says what is needed instead of a broken layout (and `q` still quits);
+/// from 40×12 on the layout is drawn, and a panel taller than the screen shows the verdict as
+/// a word and ends with "more ↓" rather than stopping mid-way.
+#[test]
+fn small_terminals_get_a_notice_or_a_fitted_panel() {
+    for (w, h) in [(39, 12), (40, 11), (20, 5), (30, 4)] {
+        let (frames, _) = run("@assignment", "<dump>", (w, h));
+        let text: String = frames[0].split_whitespace().collect::<Vec<_>>().join(" ");
+        assert!(text.contains("terminal too small: need 40×12"), "{w}x{h}: {text}");
+        assert!(!text.contains("Triangle"), "{w}x{h}: no layout under the notice");
+    }
+    let (frames, _) = run("@assignment", "<dump>", (40, 12));
+    assert!(frames[0].contains("Triangle 0"), "40x12 is laid out:\n{}", frames[0]);
+    for (w, h) in [(40, 12), (60, 16), (80, 20)] {
+        let (frames, states) = run("@assignment", "a:ray 0,0.5,5 0,0,-1<Enter><dump>", (w, h));
+        assert_eq!(states[0]["hit"], true);
+        let panel: Vec<&str> =
+            frames[0].lines().filter_map(|l| l.split_once('│').map(|(_, p)| p.trim())).collect();
+        let shows_verdict = panel.iter().any(|l| *l == "HIT" || l.starts_with("█ █ █"));
+        let last = panel.iter().rev().find(|l| !l.is_empty()).copied().unwrap_or("");
+        assert!(
+            shows_verdict || last == "more ↓",
+            "{w}x{h}: neither the verdict nor 'more ↓'\n{}",
+            frames[0]
+        );
+    }
+}
