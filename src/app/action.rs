@@ -64,6 +64,10 @@ pub enum Setting {
 pub enum Action {
     /// Quit the viewer.
     Quit,
+    /// Show the load's warnings (in the help overlay, at its top).
+    ShowWarnings,
+    /// Tab (+1) / Shift-Tab (−1) on the command line: complete the word typed.
+    CommandComplete(i32),
     /// Suspend the viewer (Ctrl-Z): the terminal is restored, the shell's `fg` resumes it.
     Suspend,
     /// Rotate d about the world Y axis by one step (positive = counter-clockwise seen from +Y),

@@ -34,6 +34,40 @@ fn on_off(arg: Option<&str>, what: &str) -> Result<Option<bool>, String> {
     }
 }
 
+/// What Tab completes at the end of `line` (without ':'): where the word being typed starts
+/// (a byte index) and the words that may stand there, sorted — command names first, then
+/// the closed sets of their arguments (from [`super::keymap::COMMANDS`]), scene and camera numbers, node
+/// names after `find node`.
+pub fn completions(line: &str, scenes: usize, cameras: usize, nodes: &[String]) -> (usize, Vec<String>) {
+    let start = line.rfind(char::is_whitespace).map_or(0, |i| i + 1);
+    let (done, partial) = (&line[..start], &line[start..]);
+    let words: Vec<&str> = done.split_whitespace().collect();
+    let numbers = |n: usize| (0..n).map(|i| i.to_string()).collect::<Vec<_>>();
+    let mut out: Vec<String> = match words.as_slice() {
+        [] => super::keymap::COMMANDS
+            .iter()
+            .filter_map(|(syntax, _)| syntax.split_whitespace().next())
+            .map(|n| n[1..].to_string())
+            .collect(),
+        ["scene"] => numbers(scenes).into_iter().chain(["next".into(), "prev".into()]).collect(),
+        ["view" | "ray", "camera"] => numbers(cameras),
+        ["find", "node"] => nodes.iter().filter(|n| !n.is_empty()).cloned().collect(),
+        [name] => super::keymap::COMMANDS
+            .iter()
+            .filter(|(syntax, _)| syntax.split_whitespace().next() == Some(&format!(":{name}")))
+            .filter_map(|(syntax, _)| syntax.split_whitespace().nth(1))
+            .flat_map(|arg| arg.trim_matches(['[', ']']).split('|'))
+            .filter(|w| !w.is_empty() && w.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit()))
+            .map(str::to_string)
+            .collect(),
+        _ => Vec::new(),
+    };
+    out.retain(|c| c.starts_with(partial));
+    out.sort();
+    out.dedup();
+    (start, out)
+}
+
 /// Parses one command line (without the leading ':') into the actions it asks for, in order.
 pub fn parse(line: &str) -> Result<Vec<Action>, String> {
     let line = line.trim();
@@ -196,6 +230,7 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
             let c = one("color")?;
             act(Action::SetColorMode(c.parse::<ColorMode>().map_err(|e| format!(":color {e}"))?))
         }
+        "warnings" => act(Action::ShowWarnings),
         "theme" => {
             let t = one("theme")?;
             let bg = crate::render::color::Background::parse(t)
@@ -345,5 +380,25 @@ mod tests {
         assert_eq!(parse("find node").unwrap_err(), ":find node NAME: give a node's name (or part of it)");
         assert!(parse("view camera").is_ok(), "without a number it lists the cameras");
         assert!(parse("hide 1 2").is_err());
+    }
+
+    #[test]
+    fn tab_completes_names_then_closed_arguments() {
+        let c = |line: &str| completions(line, 2, 3, &["Cube".into(), "Camera rig".into()]);
+        assert_eq!(c("th"), (0, vec!["theme".to_string()]));
+        assert_eq!(c("co"), (0, vec!["collapse".to_string(), "color".to_string()]));
+        assert_eq!(c("color "), (6, vec!["16".into(), "256".into(), "mono".into(), "truecolor".into()]));
+        assert_eq!(c("grid o").1, vec!["off".to_string(), "on".to_string()]);
+        assert_eq!(c("tree ").1, vec!["keys".to_string(), "off".to_string(), "on".to_string()]);
+        assert_eq!(c("scene ").1, vec!["0".to_string(), "1".into(), "next".into(), "prev".into()]);
+        assert_eq!(c("view camera ").1, vec!["0".to_string(), "1".into(), "2".into()]);
+        assert_eq!(c("view ").1, vec!["camera".to_string(), "free".into(), "next".into(), "ray".into()]);
+        assert_eq!(c("find node C").1, vec!["Camera rig".to_string(), "Cube".into()]);
+        assert_eq!(c("ray 0,0,5 ").1, Vec::<String>::new(), "numbers are typed, not completed");
+        // Every completed name is a command the parser knows.
+        for name in c("").1 {
+            let err = parse(&name).err().unwrap_or_default();
+            assert!(!err.contains("unknown command"), "{name}: {err}");
+        }
     }
 }

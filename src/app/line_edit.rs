@@ -15,6 +15,19 @@ pub struct LineEdit {
     pub history: Vec<String>,
     /// Position while browsing the history.
     recalled: Option<usize>,
+    /// The completions Tab cycles through, while the text is what the last Tab left.
+    completion: Option<Completion>,
+}
+
+/// A Tab completion in progress.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Completion {
+    /// The text before the word completed.
+    base: String,
+    candidates: Vec<String>,
+    index: usize,
+    /// The text the last Tab left (another edit ends the cycle).
+    shown: String,
 }
 
 impl LineEdit {
@@ -23,6 +36,59 @@ impl LineEdit {
         self.text.clear();
         self.cursor = 0;
         self.recalled = None;
+        self.completion = None;
+    }
+
+    /// Tab (`step` 1) or Shift-Tab (−1) at the end of the line: completes the word being typed
+    /// from `candidates(text)`, which gives the words that may stand there and where that
+    /// word starts (a byte index). One candidate is taken with a space after it; several
+    /// are gone through one per press. Returns how many there are.
+    pub fn complete(&mut self, step: i32, candidates: impl Fn(&str) -> (usize, Vec<String>)) -> usize {
+        if let Some(c) = &mut self.completion
+            && c.shown == self.text
+            && c.candidates.len() > 1
+        {
+            let n = c.candidates.len() as i64;
+            c.index = match c.index {
+                usize::MAX if step < 0 => c.candidates.len() - 1,
+                usize::MAX => 0,
+                i => (i as i64 + step as i64).rem_euclid(n) as usize,
+            };
+            self.text = format!("{}{}", c.base, c.candidates[c.index]);
+            c.shown = self.text.clone();
+            let n = c.candidates.len();
+            self.cursor = self.len();
+            return n;
+        }
+        let (start, found) = candidates(&self.text);
+        let base = self.text[..start.min(self.text.len())].to_string();
+        match found.len() {
+            0 => self.completion = None,
+            1 => {
+                self.text = format!("{base}{} ", found[0]);
+                self.completion = None;
+            }
+            _ => {
+                // First what they all begin with; the next Tab goes through them.
+                let typed = self.text.len() - base.len();
+                let common = found.iter().skip(1).fold(found[0].as_str(), |p, c| {
+                    let n = p.char_indices().zip(c.chars()).take_while(|((_, a), b)| a == b).count();
+                    &p[..p.char_indices().nth(n).map_or(p.len(), |(i, _)| i)]
+                });
+                let index = if common.len() > typed {
+                    self.text = format!("{base}{common}");
+                    usize::MAX
+                } else {
+                    let i = if step < 0 { found.len() - 1 } else { 0 };
+                    self.text = format!("{base}{}", found[i]);
+                    i
+                };
+                self.completion =
+                    Some(Completion { base, candidates: found.clone(), index, shown: self.text.clone() });
+            }
+        }
+        self.cursor = self.len();
+        found.len()
     }
 
     fn byte_at(&self, chars: usize) -> usize {
@@ -137,5 +203,30 @@ mod tests {
         assert_eq!(l.text, "", "past the newest: an empty line");
         l.submit();
         assert_eq!(l.history, vec!["ray1", "x"], "a blank line is not remembered");
+    }
+
+    #[test]
+    fn tab_takes_one_candidate_and_cycles_through_several() {
+        let cands = |t: &str| {
+            let start = t.rfind(' ').map_or(0, |i| i + 1);
+            let all = ["collapse", "color", "colour"];
+            (start, all.iter().filter(|c| c.starts_with(&t[start..])).map(|c| c.to_string()).collect())
+        };
+        let mut l = LineEdit::default();
+        "co".chars().for_each(|c| l.insert(c));
+        assert_eq!(l.complete(1, cands), 3);
+        assert_eq!(l.text, "col", "first what they share");
+        l.complete(1, cands);
+        assert_eq!(l.text, "collapse");
+        l.complete(1, cands);
+        assert_eq!(l.text, "color");
+        l.complete(-1, cands);
+        assert_eq!(l.text, "collapse");
+        l.insert('x');
+        assert_eq!(l.complete(1, cands), 0, "an edit ends the cycle");
+        let mut l = LineEdit::default();
+        "colou".chars().for_each(|c| l.insert(c));
+        assert_eq!(l.complete(1, cands), 1);
+        assert_eq!((l.text.as_str(), l.cursor), ("colour ", 7));
     }
 }

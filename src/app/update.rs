@@ -81,7 +81,10 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
             return display(app, action);
         }
         A::ToggleGrid | A::TogglePanel | A::Resize(..) => return display(app, action),
-        A::ToggleHelp | A::Scroll(_) | A::OpenCommand | A::CommandCancel => keyboard(app, action),
+        A::ToggleHelp | A::ShowWarnings | A::Scroll(_) | A::OpenCommand | A::CommandCancel => {
+            keyboard(app, action)
+        }
+        A::CommandComplete(_) => keyboard(app, action),
         A::CommandInsert(_) | A::CommandBackspace | A::CommandDelete | A::CommandCursor(_) => {
             keyboard(app, action)
         }
@@ -190,6 +193,10 @@ fn keyboard(app: &mut App, action: Action) {
             input.mode = if input.mode == Mode::Help { Mode::Normal } else { Mode::Help };
             input.help_scroll = 0;
         }
+        Action::ShowWarnings => {
+            input.mode = Mode::Help;
+            input.help_scroll = 0;
+        }
         Action::Scroll(n) if input.mode == Mode::Help => {
             input.help_scroll = (input.help_scroll as i64 + n as i64).clamp(0, 10_000) as usize;
         }
@@ -210,6 +217,18 @@ fn keyboard(app: &mut App, action: Action) {
         Action::CommandCursor(d) => input.line.move_by(d),
         Action::CommandHomeEnd(end) => input.line.home_end(end),
         Action::CommandHistory(d) => input.line.recall(d),
+        Action::CommandComplete(step) => {
+            let scene = app.world.scene();
+            let (scenes, cameras) = (scene.document.scenes.len(), scene.document.cameras.len());
+            let nodes: Vec<String> = scene
+                .document
+                .nodes
+                .iter()
+                .filter_map(|n| n.name.as_deref().map(crate::safe::safe_text))
+                .collect();
+            let line = &mut app.input.line;
+            line.complete(step, |text| super::command::completions(text, scenes, cameras, &nodes));
+        }
         other => unreachable!("not a keyboard action: {other:?}"),
     }
 }

@@ -279,6 +279,10 @@ pub fn status_line(app: &App, th: &Theme, width: usize) -> Line<'static> {
     }
     parts.push((4, vec![Span::raw(format!("  {}", plural(scene.len(), "triangle")))]));
     parts.extend(state.into_iter().map(|p| (1, p)));
+    let warnings = scene.warnings.len();
+    if warnings > 0 {
+        parts.push((1, vec![Span::styled(format!("  {} (:warnings)", plural(warnings, "warning")), th.bad)]));
+    }
     if app.view.clock
         && let Some(t) = app.aim.query_time
     {
@@ -375,11 +379,23 @@ fn hints(app: &App, th: &Theme, width: usize) -> Line<'static> {
 }
 
 /// The help text, generated from the keymap table itself.
-pub fn help_lines(th: &Theme) -> Vec<Line<'static>> {
-    let mut out = vec![
-        Line::from(Span::styled("trisect — keys (generated from the keymap)", th.heading)),
-        Line::default(),
-    ];
+pub fn help_lines(th: &Theme, warnings: &[String], width: usize) -> Vec<Line<'static>> {
+    let mut out = Vec::new();
+    if !warnings.is_empty() {
+        out.push(Line::from(Span::styled(
+            format!("Loading the scene: {} (as `trisect inspect` lists)", plural(warnings.len(), "warning")),
+            th.heading,
+        )));
+        for w in warnings {
+            let text = format!("- {}", crate::safe::safe(w));
+            out.extend(
+                panel::wrap(&text, width.max(20)).into_iter().map(|l| Line::from(Span::styled(l, th.bad))),
+            );
+        }
+        out.push(Line::default());
+    }
+    out.push(Line::from(Span::styled("trisect — keys (generated from the keymap)", th.heading)));
+    out.push(Line::default());
     let mut groups: Vec<(&str, Vec<(String, &str)>)> = Vec::new();
     for b in keymap::normal().into_iter().chain(keymap::nodes()).chain(keymap::walkthrough()) {
         let g = match groups.iter_mut().find(|(name, _)| *name == b.group) {
@@ -431,7 +447,7 @@ fn draw_help(frame: &mut Frame, app: &App, th: &Theme, area: Rect) {
     let rect =
         Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     frame.render_widget(Clear, rect);
-    let lines = help_lines(th);
+    let lines = help_lines(th, &app.world.scene().warnings, w.saturating_sub(2) as usize);
     let max_scroll = lines.len().saturating_sub(h.saturating_sub(2) as usize);
     let scroll = app.input.help_scroll.min(max_scroll);
     let block = Block::default()

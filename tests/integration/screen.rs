@@ -394,3 +394,47 @@ fn small_terminals_get_a_notice_or_a_fitted_panel() {
         );
     }
 }
+
+/// The load's warnings reach the viewer (once MeshPrimitiveModes, SimpleInstancing and an
+/// empty scene opened silently): a count in the status line and the list, as `inspect` gives
+/// it, under `:warnings` (at the top of help).
+#[test]
+fn load_warnings_reach_the_viewer() {
+    let empty = common::scratch("screen").join("empty.gltf");
+    std::fs::write(&empty, r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[]}],"scene":0}"#).unwrap();
+    let mut scenes = vec![empty.display().to_string()];
+    if let Some(dir) = samples_dir() {
+        for m in
+            ["MeshPrimitiveModes/glTF/MeshPrimitiveModes.gltf", "SimpleInstancing/glTF/SimpleInstancing.gltf"]
+        {
+            scenes.push(dir.join(m).display().to_string());
+        }
+    }
+    for scene in &scenes {
+        let loaded = trisect::scene::load(scene, &LoadOptions::default()).unwrap();
+        assert!(!loaded.warnings.is_empty(), "{scene} loads with warnings");
+        let (frames, _) = run(scene, "<dump>:warnings<Enter><dump>", (120, 40));
+        let (status, _) = bottom(&frames[0]);
+        let n = loaded.warnings.len();
+        let count = if n == 1 { "1 warning".to_string() } else { format!("{n} warnings") };
+        assert!(status.contains(&count), "{scene}: '{count}' not in {status}");
+        for w in &loaded.warnings {
+            let start: String = w.chars().take(40).collect();
+            assert!(frames[1].contains(&start), "{scene}: '{start}' not listed\n{}", frames[1]);
+        }
+    }
+    let (frames, _) = run("@assignment", "<dump>", (120, 40));
+    assert!(!frames[0].contains("warning"), "the assignment has none");
+}
+
+/// Tab completes the command line through the real keys: a command name, then its argument
+/// (`:sce<Tab>1<Enter>` switches scene; `:col<Tab><Tab> 16`'s name is completed).
+#[test]
+fn tab_completes_the_command_line() {
+    let (frames, _) = run("@assignment", ":th<Tab>l<Tab><dump>", (100, 30));
+    assert_eq!(bottom(&frames[0]).1.trim_end(), ":theme light", "{}", bottom(&frames[0]).1);
+    let Some(dir) = samples_dir() else { return };
+    let scenes = dir.join("MultipleScenes/glTF/MultipleScenes.gltf").display().to_string();
+    let (_, states) = run(&scenes, ":sce<Tab>1<Enter><dump>", (100, 30));
+    assert_eq!(states[0]["scene"]["index"], 1);
+}
