@@ -194,7 +194,10 @@ where
     let opened = open_beside(terminal, events, &name, &opts, |terminal, phase, fraction| {
         let pct = if fraction > 0.0 { format!(" {:.0} %", fraction * 100.0) } else { String::new() };
         app.input.message = Some(crate::app::Message {
-            text: format!("opening scene {n} of {count}: {phase}{pct}… (q, Esc or Ctrl-C cancels)"),
+            text: format!(
+                "opening scene {n} ({}): {phase}{pct}… (q, Esc or Ctrl-C cancels)",
+                crate::fmt::range(count, "scenes")
+            ),
             error: false,
         });
         terminal.draw(|f| crate::ui::draw(f, app)).map(|_| ()).map_err(io::Error::other)

@@ -2,6 +2,20 @@
 
 use glam::DVec3;
 
+/// A count and its noun, singular for one: `1 triangle`, `2 triangles`, `1 mesh`, `3 meshes`.
+pub fn count(n: impl std::fmt::Display + PartialEq<u64> + Copy, one: &str, many: &str) -> String {
+    if n == 1 { format!("{n} {one}") } else { format!("{n} {many}") }
+}
+
+/// Where indices run in a collection of `len` (`scenes 0–2`, or `no scenes`).
+pub fn range(len: usize, many: &str) -> String {
+    match len {
+        0 => format!("no {many}"),
+        1 => format!("only {many} 0"),
+        n => format!("{many} 0–{}", n - 1),
+    }
+}
+
 /// Normalises −0.0 to 0.0 (so that snapshots and JSON never show `-0`).
 pub fn unsign_zero(x: f64) -> f64 {
     if x == 0.0 { 0.0 } else { x }
@@ -91,6 +105,16 @@ pub fn json_vec(v: DVec3) -> serde_json::Value {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counts_and_ranges_read_right() {
+        assert_eq!(count(1u64, "triangle", "triangles"), "1 triangle");
+        assert_eq!(count(0u64, "triangle", "triangles"), "0 triangles");
+        assert_eq!(count(3u64, "mesh", "meshes"), "3 meshes");
+        assert_eq!(range(0, "scenes"), "no scenes");
+        assert_eq!(range(1, "scenes"), "only scenes 0");
+        assert_eq!(range(3, "scenes"), "scenes 0–2");
+    }
 
     #[test]
     fn negative_zero_never_shows() {

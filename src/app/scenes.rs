@@ -29,7 +29,7 @@ pub(super) fn apply(app: &mut App, action: Action) -> (Change, Option<Effect>) {
         error(app, &format!(":scene {n}: the file has {have}"));
         return (Change::NONE, None);
     }
-    info(app, &format!("opening scene {n} of {count}…"));
+    info(app, &format!("opening scene {n} ({})…", crate::fmt::range(count, "scenes")));
     (Change::NONE, Some(Effect::OpenScene(n)))
 }
 
@@ -68,7 +68,8 @@ impl App {
             .as_deref()
             .map(|s| format!(" \"{}\"", crate::safe::safe(s)))
             .unwrap_or_default();
-        info(self, &format!("scene {n}{name} of {count}: {} triangles", self.world.scene().len()));
+        let tris = crate::fmt::count(self.world.scene().len() as u64, "triangle", "triangles");
+        info(self, &format!("scene {n}{name} ({}): {tris}", crate::fmt::range(count, "scenes")));
         super::update::refresh(self, Change::QUERY);
     }
 }

@@ -93,9 +93,9 @@ pub fn run(args: CastArgs, opts: &LoadOptions) -> Result<()> {
         && t >= scene.len()
     {
         return Err(Error::Usage(format!(
-            "--triangle {t}: the scene has {} triangles (0..{})",
-            scene.len(),
-            scene.len()
+            "--triangle {t}: the scene has {} ({})",
+            crate::fmt::count(scene.len() as u64, "triangle", "triangles"),
+            crate::fmt::range(scene.len(), "triangles")
         )));
     }
     let report = CastReport::new(&world, ray, args.triangle, rules);

@@ -234,7 +234,10 @@ pub fn to_text(scene: &Scene) -> String {
         let node = &d.nodes[n];
         let mut what = Vec::new();
         if let Some(m) = node.mesh {
-            what.push(format!("mesh {m} → {} triangles", node.triangles));
+            what.push(format!(
+                "mesh {m} → {}",
+                crate::fmt::count(node.triangles as u64, "triangle", "triangles")
+            ));
         }
         if let Some(c) = node.camera {
             what.push(format!("camera {c}"));
@@ -258,7 +261,11 @@ pub fn to_text(scene: &Scene) -> String {
     }
     line("meshes".into());
     for (i, m) in d.meshes.iter().enumerate() {
-        line(format!("  {i}{}: {} primitives", name(&m.name), m.primitives.len()));
+        line(format!(
+            "  {i}{}: {}",
+            name(&m.name),
+            crate::fmt::count(m.primitives.len() as u64, "primitive", "primitives")
+        ));
         for (p, prim) in m.primitives.iter().enumerate() {
             let idx = match (prim.indices, &prim.index_type) {
                 (Some(n), Some(t)) => format!("{n} indices {t}"),
@@ -269,7 +276,10 @@ pub fn to_text(scene: &Scene) -> String {
                 prim.attributes.iter().map(|(k, v)| format!("{} {v}", safe(k))).collect();
             let tail = match &prim.skipped {
                 Some(why) => format!("skipped: {why}"),
-                None => format!("{} triangles per instance", prim.triangles),
+                None => format!(
+                    "{} per instance",
+                    crate::fmt::count(prim.triangles as u64, "triangle", "triangles")
+                ),
             };
             let targets =
                 if prim.targets > 0 { format!(", {} morph targets", prim.targets) } else { String::new() };

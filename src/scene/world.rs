@@ -53,7 +53,10 @@ impl World {
 
     /// Builds, reporting to `progress`; `Err` when it is cancelled.
     pub fn build(mut scene: Scene, quality: BuildQuality, progress: &Progress) -> Result<World, Cancelled> {
-        progress.phase(&format!("building the BVH over {} triangles", scene.len()));
+        progress.phase(&format!(
+            "building the BVH over {}",
+            crate::fmt::count(scene.len() as u64, "triangle", "triangles")
+        ));
         let bvh = Bvh::build_localized(&mut scene, quality, progress)?;
         Ok(World { scene, bvh })
     }

@@ -310,7 +310,7 @@ fn fit_parts(parts: Vec<(u8, Vec<Span<'static>>)>, width: usize) -> Vec<Span<'st
 
 /// `1 triangle`, `2 triangles`.
 pub fn plural(n: usize, what: &str) -> String {
-    if n == 1 { format!("1 {what}") } else { format!("{n} {what}s") }
+    crate::fmt::count(n as u64, what, &format!("{what}s"))
 }
 
 /// How a number is written on screen: fixed decimals, or exponent notation with that many

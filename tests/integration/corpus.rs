@@ -417,7 +417,7 @@ fn multiple_scenes_default_and_chosen() {
         compare_with_oracle(&s0, &g, &g.instances(0)).unwrap();
         compare_with_oracle(&s, &g, &g.instances(1)).unwrap();
         let e = scene::load_path(&path, &LoadOptions { scene: Some(2), ..Default::default() }).unwrap_err();
-        assert!(e.to_string().contains("scene 2 does not exist (the file has 2 scenes)"), "{e}");
+        assert!(e.to_string().contains("scene 2 does not exist (the file has scenes 0–1)"), "{e}");
     }
 }
 

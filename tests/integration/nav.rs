@@ -662,7 +662,7 @@ fn a_hidden_focus_triangle_is_not_a_hit() {
     assert_eq!(trisect::headless::state_json(&app)["hit"].as_bool(), Some(true));
 }
 
-/// A scene switch is an effect: `update` says "opening scene n of m…" and asks the driver to
+/// A scene switch is an effect: `update` says "opening scene n (scenes 0–k)…" and asks the driver to
 /// open it (a load that may take seconds and be cancelled); the scene shown stays until the
 /// new one is installed. A script's next frame shows the new scene.
 #[test]
@@ -671,11 +671,11 @@ fn a_scene_switch_shows_that_it_is_opening_before_it_loads() {
     let effect = trisect::app::update(&mut app, Action::Run("scene 0".into()));
     assert_eq!(effect, Some(trisect::app::Effect::OpenScene(0)));
     assert_eq!(app.scene().document.scene, Some(1), "not loaded yet");
-    assert!(message(&app).contains("opening scene 0 of 2"), "{}", message(&app));
+    assert!(message(&app).contains("opening scene 0 (scenes 0–1)"), "{}", message(&app));
     let mut terminal = Terminal::new(TestBackend::new(100, 30)).unwrap();
     terminal.draw(|f| trisect::ui::draw(f, &app)).unwrap();
     let screen = trisect::headless::frames::buffer_text(terminal.backend().buffer());
-    assert!(screen.contains("opening scene 0 of 2"), "{screen}");
+    assert!(screen.contains("opening scene 0 (scenes 0–1)"), "{screen}");
     let (name, opts) = trisect::app::scenes::request(&app, 0);
     let (world, _) = scene::open(&name, &opts, &scene::Progress::new()).unwrap();
     app.install_scene(world, 0);

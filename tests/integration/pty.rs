@@ -940,7 +940,7 @@ fn a_slow_scene_switch_is_cancelled_and_the_viewer_goes_on() {
     let mut p = Pty::spawn_args((120, 30), &[], true, &args);
     p.wait_for_text("20480 triangles", "scene 0");
     p.write(b"S");
-    p.wait_for_text("opening scene 1 of 2", "the switch's progress");
+    p.wait_for_text("opening scene 1 (scenes 0–1)", "the switch's progress");
     p.wait_for_text(" %… (q", "the phase and how far it is");
     let start = Instant::now();
     p.write(b"q");

@@ -438,3 +438,22 @@ fn tab_completes_the_command_line() {
     let (_, states) = run(&scenes, ":sce<Tab>1<Enter><dump>", (100, 30));
     assert_eq!(states[0]["scene"]["index"], 1);
 }
+
+/// Numbers mean indices everywhere and counts agree with their nouns: a scene switch says
+/// which index it opened among which (`scenes 0–1`, not "1 of 2"), and one triangle is "1
+/// triangle".
+#[test]
+fn messages_number_from_zero_and_count_right() {
+    let Some(dir) = samples_dir() else { return };
+    let scenes = dir.join("MultipleScenes/glTF/MultipleScenes.gltf").display().to_string();
+    let (frames, states) = run(&scenes, "S<dump>", (120, 40));
+    let (status, message) = bottom(&frames[0]);
+    let n = states[0]["scene"]["index"].as_u64().unwrap();
+    let tris = states[0]["scene"]["triangles"].as_u64().unwrap();
+    let noun = if tris == 1 { "triangle" } else { "triangles" };
+    assert!(message.contains(&format!("scene {n}")) && message.contains("(scenes 0–1)"), "{message}");
+    assert!(message.ends_with(&format!(": {tris} {noun}")), "{message}");
+    assert!(status.contains(&format!("  {tris} {noun}")), "{status}");
+    let (frames, _) = run("@assignment", "<dump>", (120, 40));
+    assert!(bottom(&frames[0]).0.contains("  1 triangle  "), "{}", bottom(&frames[0]).0);
+}

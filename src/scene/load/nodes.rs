@@ -61,7 +61,10 @@ pub(super) fn walk(
 ) -> Result<Walk, String> {
     let scene = match opts.scene {
         Some(s) if s >= root.scenes.len() => {
-            return Err(format!("scene {s} does not exist (the file has {} scenes)", root.scenes.len()));
+            return Err(format!(
+                "scene {s} does not exist (the file has {})",
+                crate::fmt::range(root.scenes.len(), "scenes")
+            ));
         }
         Some(s) => Some(s),
         None => match root.scene {
