@@ -292,5 +292,25 @@ impl<W: Write> Backend for Wire<W> {
     }
 }
 
+/// What each action's frame costs on the wire: the viewer drawn through [`Wire`] into
+/// memory at its size, a first full frame, then one frame per action, and the bytes each
+/// took. The byte budgets of a slow link are measured with it (tests, `cargo bench --bench
+/// wire`).
+pub fn frame_costs(app: &mut crate::app::App, actions: &[crate::app::Action]) -> io::Result<Vec<u64>> {
+    use ratatui::{Terminal, TerminalOptions, Viewport};
+    let area = ratatui::layout::Rect::new(0, 0, app.view.size.0, app.view.size.1);
+    let mut term =
+        Terminal::with_options(Wire::new(io::sink()), TerminalOptions { viewport: Viewport::Fixed(area) })?;
+    term.draw(|f| crate::ui::draw(f, app))?;
+    let mut out = Vec::with_capacity(actions.len());
+    for a in actions {
+        let before = term.backend().written();
+        crate::app::update(app, a.clone());
+        term.draw(|f| crate::ui::draw(f, app))?;
+        out.push(term.backend().written() - before);
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests;

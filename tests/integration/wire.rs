@@ -5,40 +5,21 @@
 //! nothing changed nothing, and the assignment's animation at 120×40 (10 frames a second, 3
 //! ticks each) at most 15 KB a second.
 
-use ratatui::layout::Rect;
-use ratatui::{Terminal, TerminalOptions, Viewport};
 use trisect::app::action::Action;
 use trisect::app::{App, AppOptions, update};
 use trisect::render::ColorMode;
 use trisect::scene::{self, LoadOptions, Progress};
-use trisect::wire::Wire;
 
 use crate::support as common;
 
-/// The viewer on `scene` at `size` in true colour, drawing through the viewer's backend into
-/// memory.
-fn viewer(scene: &str, size: (u16, u16)) -> (App, Terminal<Wire<Vec<u8>>>) {
+/// The viewer on `scene` at `size` in true colour.
+fn viewer(scene: &str, size: (u16, u16)) -> App {
     let (world, _) = scene::open(scene, &LoadOptions::default(), &Progress::new()).expect("opens");
-    let app = App::new(world, AppOptions { color: ColorMode::TrueColor, ..AppOptions::sized(size) });
-    let area = Rect::new(0, 0, size.0, size.1);
-    let term =
-        Terminal::with_options(Wire::new(Vec::new()), TerminalOptions { viewport: Viewport::Fixed(area) })
-            .expect("terminal");
-    (app, term)
+    App::new(world, AppOptions { color: ColorMode::TrueColor, ..AppOptions::sized(size) })
 }
 
-/// The bytes each action's frame costs.
-fn costs(app: &mut App, term: &mut Terminal<Wire<Vec<u8>>>, actions: &[Action]) -> Vec<u64> {
-    term.draw(|f| trisect::ui::draw(f, app)).unwrap();
-    actions
-        .iter()
-        .map(|a| {
-            let before = term.backend().written();
-            update(app, a.clone());
-            term.draw(|f| trisect::ui::draw(f, app)).unwrap();
-            term.backend().written() - before
-        })
-        .collect()
+fn costs(app: &mut App, actions: &[Action]) -> Vec<u64> {
+    trisect::wire::frame_costs(app, actions).expect("draws")
 }
 
 fn orbits() -> Vec<Action> {
@@ -52,17 +33,18 @@ fn aims() -> Vec<Action> {
 }
 
 fn check(scene: &str, what: &str) {
-    let (mut app, mut term) = viewer(scene, (200, 60));
+    let mut app = viewer(scene, (200, 60));
     if app.aim.animating {
         update(&mut app, Action::ToggleAnimation);
     }
-    let orbit = costs(&mut app, &mut term, &orbits());
-    let aim = costs(&mut app, &mut term, &aims());
-    let idle = costs(&mut app, &mut term, &[Action::Tick(0)]);
+    let orbit = costs(&mut app, &orbits());
+    let aim = costs(&mut app, &aims());
+    // After a first frame, one with nothing changed.
+    let idle = costs(&mut app, &[Action::Tick(0)])[0];
     eprintln!("{what} at 200x60: orbit keys {orbit:?} bytes, aiming keys {aim:?}");
     assert!(orbit.iter().all(|&b| b > 1000 && b <= 24_000), "{what}: orbit keys cost {orbit:?} bytes");
     assert!(aim.iter().all(|&b| b > 0 && b <= 4_000), "{what}: aiming keys cost {aim:?} bytes");
-    assert_eq!(idle, [0], "{what}: a frame with nothing changed");
+    assert_eq!(idle, 0, "{what}: a frame with nothing changed");
 }
 
 #[test]
@@ -74,13 +56,13 @@ fn an_orbit_key_costs_at_most_24_kb_at_200x60() {
 
 #[test]
 fn the_animation_costs_at_most_15_kb_a_second_at_120x40() {
-    let (mut app, mut term) = viewer("@assignment", (120, 40));
+    let mut app = viewer("@assignment", (120, 40));
     assert!(app.aim.animating, "the assignment starts animating");
     // Four seconds at 10 frames a second, each frame the 3 ticks that came since the last
     // (the live viewer's pace, `term::ANIMATION_FPS`).
     let fps = trisect::term::ANIMATION_FPS as usize;
     let per_frame = (trisect::app::TICKS_PER_SECOND as usize / fps) as u32;
-    let frames = costs(&mut app, &mut term, &vec![Action::Tick(per_frame); 4 * fps]);
+    let frames = costs(&mut app, &vec![Action::Tick(per_frame); 4 * fps]);
     let per_second = frames.iter().sum::<u64>() / 4;
     eprintln!("the animation at 120x40: {per_second} bytes a second ({frames:?})");
     assert!(per_second <= 15_000, "the animation costs {per_second} bytes a second");
