@@ -50,6 +50,40 @@ impl Cli {
     }
 }
 
+/// The subcommand `arg` is probably a typo of (`insepct` → `inspect`): it is no file, and
+/// within two edits of a subcommand's name.
+fn mistyped_subcommand(arg: &str) -> Option<String> {
+    use clap::CommandFactory;
+    if arg.starts_with('@') || arg.contains(['/', '.']) || std::path::Path::new(arg).exists() {
+        return None;
+    }
+    Cli::command()
+        .get_subcommands()
+        .flat_map(|c| {
+            std::iter::once(c.get_name().to_string()).chain(c.get_all_aliases().map(str::to_string))
+        })
+        .map(|name| (edit_distance(arg, &name), name))
+        .filter(|(d, _)| *d <= 2)
+        .min()
+        .map(|(_, name)| name)
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions; a swap of neighbours is two).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for j in 0..b.len() {
+            let here = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != b[j])).min(row[j] + 1).min(here + 1);
+            prev = here;
+        }
+    }
+    row[b.len()]
+}
+
 /// clap's multi-line error as one line: the message, then its hints and the usage, joined
 /// with "; " (the "For more information" pointer is dropped).
 fn one_line(text: &str) -> String {
@@ -99,11 +133,16 @@ impl Cli {
             max_triangles: self.max_triangles,
         };
         match self.command {
-            None => crate::term::run_interactive(
-                self.scene.as_deref().unwrap_or("@assignment"),
-                &opts,
-                self.theme,
-            ),
+            None => {
+                let scene = self.scene.as_deref().unwrap_or("@assignment");
+                if let Some(name) = mistyped_subcommand(scene) {
+                    return Err(crate::error::Error::Usage(format!(
+                        "{}: no such file; did you mean `trisect {name}`?",
+                        crate::safe::safe(scene)
+                    )));
+                }
+                crate::term::run_interactive(scene, &opts, self.theme)
+            }
             Some(Command::Cast(args)) => commands::cast::run(args, &opts),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &opts),
             Some(Command::Gen(args)) => commands::generate::run(args),

@@ -62,6 +62,12 @@ impl Error {
         }
     }
 
+    /// Standard output was closed by its reader (`trisect cast … | head -1`): not a failure,
+    /// the reader has what it wanted; the process ends quietly with 0, as `cat` and `rg` do.
+    pub fn is_broken_pipe(&self) -> bool {
+        matches!(self, Error::Io { source, .. } if source.kind() == std::io::ErrorKind::BrokenPipe)
+    }
+
     /// An I/O error on `path`.
     pub fn io(path: impl fmt::Display, source: std::io::Error) -> Error {
         Error::Io { path: path.to_string(), source }

@@ -7,6 +7,8 @@ use crate::batch::{self, BatchFormat};
 use clap::ValueEnum;
 
 use crate::error::{Error, Result};
+use glam::DVec3;
+
 use crate::geom::{Ray, Rules, parse_vec3};
 use crate::report::CastReport;
 use crate::scene::{self, LoadOptions, Progress, World};
@@ -17,11 +19,11 @@ pub struct CastArgs {
     /// The scene: a .gltf/.glb path or @assignment.
     pub scene: String,
     /// Ray origin r as X,Y,Z.
-    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, required_unless_present = "rays")]
-    pub origin: Option<String>,
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, required_unless_present = "rays", value_parser = vector)]
+    pub origin: Option<DVec3>,
     /// Ray direction d as X,Y,Z (kept as given, never normalised: t is in units of d).
-    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, required_unless_present = "rays")]
-    pub dir: Option<String>,
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, required_unless_present = "rays", value_parser = vector)]
+    pub dir: Option<DVec3>,
     /// Report on this triangle (global index) instead of the closest hit.
     #[arg(long, value_name = "N", conflicts_with = "rays")]
     pub triangle: Option<usize>,
@@ -69,14 +71,21 @@ impl CastFormat {
 /// The most threads `--threads` takes.
 const MAX_THREADS: usize = 256;
 
+/// `--origin` and `--dir`: three numbers `X,Y,Z` (clap says which option and value).
+fn vector(s: &str) -> std::result::Result<DVec3, String> {
+    parse_vec3(s, "").map_err(|_| "expected three numbers X,Y,Z".to_string())
+}
+
 pub fn run(args: CastArgs, opts: &LoadOptions) -> Result<()> {
     let rules = Rules { assignment: args.assignment_rules };
     if let Some(rays_file) = &args.rays {
         return many(&args, rays_file, rules, opts);
     }
-    let vec = |s: Option<&str>, what: &str| parse_vec3(s.unwrap_or_default(), what).map_err(Error::Usage);
-    let origin = vec(args.origin.as_deref(), "--origin")?;
-    let dir = vec(args.dir.as_deref(), "--dir")?;
+    let need = |v: Option<DVec3>, what: &str| {
+        v.ok_or_else(|| Error::Usage(format!("{what} is needed without --rays")))
+    };
+    let origin = need(args.origin, "--origin")?;
+    let dir = need(args.dir, "--dir")?;
     let ray = Ray::new(origin, dir).map_err(|e| Error::Usage(format!("--origin/--dir: {e}")))?;
     let format = args.format.unwrap_or(CastFormat::Text);
     if format.is_batch() {

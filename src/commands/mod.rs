@@ -26,7 +26,7 @@ fn stdout() -> std::io::BufWriter<std::io::StdoutLock<'static>> {
     std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock())
 }
 
-/// Writes `text` to standard output.
+/// Writes `text` to standard output (a closed pipe is [`Error::is_broken_pipe`]).
 fn print(text: &str) -> Result<()> {
     let mut out = stdout();
     out.write_all(text.as_bytes()).map_err(|e| Error::io("stdout", e))?;

@@ -18,15 +18,15 @@ pub struct ScriptArgs {
     /// The scene (a .gltf/.glb path or @assignment; default @assignment, or the one a
     /// snapshot being checked names).
     pub scene: Option<String>,
-    /// The script inline, e.g. ':ray 0,0,5 0,0,-1<Enter><dump>'.
+    /// The script inline, e.g. `:ray 0,0,5 0,0,-1<Enter><dump>`.
     #[arg(long, conflicts_with = "script", allow_hyphen_values = true)]
     pub keys: Option<String>,
     /// The script in a file ('#' lines are comments; line breaks are not keys).
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// Terminal size, COLSxROWS (default 100x30).
-    #[arg(long, value_name = "COLSxROWS")]
-    pub size: Option<String>,
+    #[arg(long, value_name = "COLSxROWS", value_parser = input::parse_size)]
+    pub size: Option<(u16, u16)>,
     /// Output: the screen as text, with ANSI colours, or the state as JSON.
     #[arg(long, value_enum)]
     pub format: Option<ScriptFormat>,
@@ -68,10 +68,7 @@ pub fn run(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
     let run_spec = ScriptRun {
         scene: args.scene.clone().unwrap_or_else(|| "@assignment".into()),
         items,
-        size: match &args.size {
-            Some(s) => input::parse_size(s).map_err(|e| Error::Usage(format!("--size {s}: {e}")))?,
-            None => (100, 30),
-        },
+        size: args.size.unwrap_or((100, 30)),
         format: args.format.unwrap_or(ScriptFormat::Text),
         color: args.color.unwrap_or(ColorMode::TrueColor),
     };
@@ -137,10 +134,11 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
         } else {
             // The stored body is foreign text (an ANSI snapshot holds escapes by design):
             // the diff shows its control characters escaped.
-            print!(
-                "{}",
-                crate::safe::safe_text(&snapshot::diff(&snap.output, &actual, &safe(&name).to_string()))
-            );
+            super::print(&crate::safe::safe_text(&snapshot::diff(
+                &snap.output,
+                &actual,
+                &safe(&name).to_string(),
+            )))?;
             eprintln!("DIFFERS {}", safe(&name));
             failed.push(name);
         }

@@ -169,7 +169,7 @@ fn random_buffer(rng: &mut SplitMix64, area: Rect) -> Buffer {
             let cell = &mut buf[(x, y)];
             let sym = ["▀", " ", "a", "·", "█", "▄"][(rng.next_u64() % 6) as usize];
             cell.set_symbol(sym).set_fg(random_color(rng)).set_bg(random_color(rng));
-            if rng.next_u64() % 8 == 0 {
+            if rng.next_u64().is_multiple_of(8) {
                 let m = [
                     Modifier::BOLD,
                     Modifier::REVERSED,
@@ -196,7 +196,7 @@ fn a_diff_leaves_the_terminal_showing_the_next_frame() {
         let mut next = prev.clone();
         let fresh = random_buffer(&mut rng, area);
         for i in 0..next.content.len() {
-            if rng.next_u64() % 3 == 0 {
+            if rng.next_u64().is_multiple_of(3) {
                 next.content[i] = fresh.content[i].clone();
             }
         }

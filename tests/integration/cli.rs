@@ -229,7 +229,7 @@ fn exit_codes_and_one_line_errors() {
     let e = fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,0"], None, 2);
     assert!(e.contains("zero"), "{e}");
     let e = fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "1,2"], None, 2);
-    assert_eq!(e, "trisect: --dir: expected three numbers X,Y,Z, got '1,2'");
+    assert_eq!(e, "trisect: invalid value '1,2' for '--dir <X,Y,Z>': expected three numbers X,Y,Z");
     let e =
         fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1", "--format", "yaml"], None, 2);
     // clap refuses it and lists the formats.
@@ -589,4 +589,54 @@ fn inspect_describes_what_cast_refuses() {
     assert_eq!(j["triangles"].as_u64(), Some(0));
     let e = fails(&["cast", draco, "--origin", "0,0,5", "--dir", "0,0,-1"], None, 1);
     assert!(e.contains("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported"), "{e}");
+}
+
+/// A reader that stops early (`trisect … | head -1`) is not a failure: every command that
+/// writes to stdout ends quietly with 0 when the pipe closes (once `trisect: stdout: Broken
+/// pipe`, exit 1; `script --check`'s diff panicked in `print!`).
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::{BufRead, BufReader};
+    let dir = scratch("pipe");
+    let rays = dir.join("rays.txt");
+    let mut text = String::new();
+    for i in 0..200_000 {
+        let x = (i % 997) as f64 / 997.0 - 0.5;
+        text.push_str(&format!("{x} 0.1 5 0 0 -1\n"));
+    }
+    std::fs::write(&rays, text).unwrap();
+    let rays = rays.display().to_string();
+    for args in [
+        vec!["cast", "@assignment", "--rays", rays.as_str()],
+        vec!["cast", "@assignment", "--rays", rays.as_str(), "--format", "csv"],
+        vec!["script", "@assignment", "--keys", &"<Left><dump>".repeat(400), "--size", "200x60"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_trisect"))
+            .args(&args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+        assert!(!first.is_empty(), "{args:?}: a first line");
+        // The reader is dropped: the pipe is closed with most of the output unwritten.
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(stderr.is_empty(), "{args:?} wrote to stderr: {stderr}");
+    }
+}
+
+/// A mistyped subcommand gets a suggestion instead of "cannot open" (`trisect insepct`); a
+/// word far from every subcommand, or a real file of that name, does not.
+#[test]
+fn a_mistyped_subcommand_is_suggested() {
+    for (typo, want) in [("insepct", "inspect"), ("scirpt", "script"), ("cats", "cast")] {
+        let e = fails(&[typo], None, 2);
+        assert_eq!(e, format!("trisect: {typo}: no such file; did you mean `trisect {want}`?"));
+    }
+    let e = fails(&["zzzzzzzz"], None, 2);
+    assert!(!e.contains("did you mean"), "{e}");
 }

@@ -614,7 +614,7 @@ fn unpadded_glb_and_projective_matrices_load_with_a_word() {
         "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
         "bufferViews": [{"buffer": 0, "byteLength": 36}], "buffers": [{"byteLength": 36}]}))
     .unwrap();
-    if json.len() % 4 == 0 {
+    if json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let bin: Vec<u8> =

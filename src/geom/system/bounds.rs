@@ -79,7 +79,7 @@ pub(super) fn others(k: usize) -> (usize, usize) {
 }
 
 /// κ∞ of A with its columns scaled to unit length, for any system: what
-/// [`Solution::condition`] holds for a solvable one, and for a singular one the estimate
+/// [`super::Solution::condition`] holds for a solvable one, and for a singular one the estimate
 /// the walkthrough shows beside its stop (infinite when a column is zero or the scaled matrix
 /// is exactly singular).
 pub fn condition_number(sys: &System) -> f64 {

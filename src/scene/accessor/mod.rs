@@ -1,4 +1,4 @@
-//! Reading accessors: buffer views (plain, strided or meshopt-compressed: [`views`]),
+//! Reading accessors: buffer views (plain, strided or meshopt-compressed: `views`),
 //! component types (float and normalised or plain integers, as KHR_mesh_quantization allows)
 //! and sparse substitution. Every offset and length is checked before it is used; nothing is
 //! allocated from a count in the file until the data behind it has been found to be there.

@@ -12,7 +12,7 @@ const GROUP: usize = 32;
 impl Bvh {
     /// Casts many rays in parallel; results in input order. The rays are cast sorted by a
     /// Morton key of their origin and direction, so that neighbours in the order visit
-    /// similar nodes and the caches stay warm, in groups of [`GROUP`] whose walks each
+    /// similar nodes and the caches stay warm, in groups of `GROUP` whose walks each
     /// thread interleaves (one waits for memory while the others work); each result is the
     /// same as `closest_hit`'s.
     pub fn cast_many(&self, scene: &Scene, rays: &[Ray], rules: Rules) -> Vec<Option<Hit>> {
