@@ -10,7 +10,7 @@ use crate::scene::LoadOptions;
 
 /// trisect: aim a ray at a glTF scene and see the 3×3 system that decides the hit.
 #[derive(Debug, Parser)]
-#[command(name = "trisect", version, about, subcommand_precedence_over_arg = true)]
+#[command(name = "trisect", version, about, subcommand_precedence_over_arg = true, after_help = EXAMPLES)]
 pub struct Cli {
     /// A .gltf or .glb file to open in the interactive viewer; none opens the built-in
     /// assignment scene (@assignment).
@@ -114,14 +114,55 @@ fn one_line(text: &str) -> String {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Cast one ray (--origin/--dir) or many (--rays FILE) and report the hit and its system.
+    #[command(after_help = CAST_EXAMPLES)]
     Cast(commands::cast::CastArgs),
     /// Describe a scene: nodes, meshes, primitives, triangle count, bounds, warnings.
+    #[command(after_help = INSPECT_EXAMPLES)]
     Inspect(commands::inspect::InspectArgs),
     /// Write a generated scene (.glb, or .gltf with an embedded buffer).
+    #[command(after_help = GEN_EXAMPLES)]
     Gen(commands::generate::GenArgs),
-    /// Run the viewer headless on a script of keys and print frames (see the README).
+    /// Run the viewer headless on a script of keys and print frames, or check and update
+    /// snapshots of them.
+    #[command(after_help = SCRIPT_EXAMPLES)]
     Script(commands::script::ScriptArgs),
 }
+
+// Examples for `--help` (the README is not installed with the binary). A test parses every
+// line that starts with `trisect`.
+
+/// `trisect --help`'s examples.
+pub const EXAMPLES: &str = "Examples:
+  trisect                                  the built-in assignment scene (animated)
+  trisect model.glb                        a file; ? shows the keys, q quits
+  trisect model.gltf --scene 1 --theme light
+  trisect script --keys 'w<Space><dump>'   a frame without a terminal";
+
+/// `trisect cast --help`'s examples.
+pub const CAST_EXAMPLES: &str = "Examples:
+  trisect cast @assignment --origin 0,0,5 --dir 0,0,-1
+  trisect cast model.glb --origin 0,1,5 --dir 0,0,-1 --format json
+  trisect cast model.glb --rays rays.txt --format csv --threads 2
+  trisect cast model.glb --rays - --format summary        (rays on stdin: ox oy oz dx dy dz a line)";
+
+/// `trisect inspect --help`'s examples.
+pub const INSPECT_EXAMPLES: &str = "Examples:
+  trisect inspect model.glb
+  trisect inspect model.gltf --format json
+  trisect inspect model.gltf --scene 1 --format markdown";
+
+/// `trisect gen --help`'s examples.
+pub const GEN_EXAMPLES: &str = "Examples:
+  trisect gen icosphere --subdivisions 8 --out ico.glb     1.3 million triangles
+  trisect gen terrain --cells 500 --out terrain.gltf --separate-bin
+  trisect gen soup --count 100000 --out soup.glb --force";
+
+/// `trisect script --help`'s examples.
+pub const SCRIPT_EXAMPLES: &str = "Examples:
+  trisect script --keys ':ray 0,0.5,5 0,0,-1<Enter><dump>' --size 100x30
+  trisect script model.glb --keys 'hh<dump>' --format json
+  trisect script --script session.keys --update snaps/start.snap
+  trisect script --check snaps/                             exit 1 on a difference";
 
 impl Cli {
     /// Runs the command line.
@@ -145,7 +186,20 @@ impl Cli {
             }
             Some(Command::Cast(args)) => commands::cast::run(args, &opts),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &opts),
-            Some(Command::Gen(args)) => commands::generate::run(args),
+            Some(Command::Gen(args)) => {
+                // gen writes a scene and reads none: the reading options would do nothing.
+                let given = [
+                    (self.scene_index.is_some(), "--scene"),
+                    (self.allow_outside_uris, "--allow-outside-uris"),
+                    (self.max_triangles.is_some(), "--max-triangles"),
+                ];
+                if let Some((_, flag)) = given.iter().find(|(on, _)| *on) {
+                    return Err(crate::error::Error::Usage(format!(
+                        "gen: {flag} does nothing here (gen writes a scene, it reads none)"
+                    )));
+                }
+                commands::generate::run(args)
+            }
             Some(Command::Script(args)) => commands::script::run(args, &opts),
         }
     }

@@ -38,7 +38,7 @@ pub struct CastArgs {
     #[arg(long, value_enum)]
     pub format: Option<CastFormat>,
     /// Threads for --rays (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", requires = "rays")]
     pub threads: Option<usize>,
 }
 

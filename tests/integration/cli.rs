@@ -640,3 +640,59 @@ fn a_mistyped_subcommand_is_suggested() {
     let e = fails(&["zzzzzzzz"], None, 2);
     assert!(!e.contains("did you mean"), "{e}");
 }
+
+/// Every `--help` ends with examples (the README is not installed with the binary), and every
+/// example parses as the command line it shows.
+#[test]
+fn help_has_examples_that_parse() {
+    use clap::Parser;
+    use trisect::cli::{self, Cli};
+    for (sub, examples) in [
+        (None, cli::EXAMPLES),
+        (Some("cast"), cli::CAST_EXAMPLES),
+        (Some("inspect"), cli::INSPECT_EXAMPLES),
+        (Some("gen"), cli::GEN_EXAMPLES),
+        (Some("script"), cli::SCRIPT_EXAMPLES),
+    ] {
+        let mut args: Vec<&str> = sub.into_iter().collect();
+        args.push("--help");
+        let help = trisect(&args, None);
+        assert_eq!(help.code, 0);
+        assert!(help.stdout.contains(examples), "{sub:?} --help shows its examples:\n{}", help.stdout);
+        let lines: Vec<&str> = examples.lines().filter(|l| l.trim_start().starts_with("trisect")).collect();
+        assert!(lines.len() >= 3, "{sub:?}: {} examples", lines.len());
+        for line in lines {
+            // The command, before the two spaces that start its explanation; single quotes
+            // group as in a shell.
+            let command = line.trim_start().split("  ").next().unwrap();
+            let mut words = Vec::new();
+            for (i, part) in command.split('\'').enumerate() {
+                if i % 2 == 1 {
+                    words.push(part.to_string());
+                } else {
+                    words.extend(part.split_whitespace().map(str::to_string));
+                }
+            }
+            if let Err(e) = Cli::try_parse_from(&words) {
+                panic!("{line}: {e}");
+            }
+        }
+    }
+}
+
+/// A flag that would do nothing is refused, not ignored: `cast --threads` without `--rays`,
+/// and the scene-reading options on `gen`.
+#[test]
+fn flags_that_do_nothing_are_refused() {
+    let e = fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1", "--threads", "2"], None, 2);
+    assert!(e.contains("--rays"), "{e}");
+    let dir = scratch("gen-flags");
+    let out = dir.join("x.glb").display().to_string();
+    for flag in [vec!["--scene", "1"], vec!["--allow-outside-uris"], vec!["--max-triangles", "5"]] {
+        let mut args = vec!["gen", "cube", "--out", out.as_str()];
+        args.extend(flag.iter().copied());
+        let e = fails(&args, None, 2);
+        assert!(e.contains(&format!("gen: {} does nothing here", flag[0])), "{e}");
+        assert!(!std::path::Path::new(&out).exists(), "nothing written");
+    }
+}
