@@ -323,6 +323,11 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions, theme: Option<Backgr
         Some(t) => Some(t),
         None => theme_from_env()?,
     };
+    if name == "-" {
+        return Err(Error::Usage(
+            "the viewer reads its keys from the terminal: give it a file, not stdin (-); `trisect inspect -` and `trisect script -` read a scene from stdin".into(),
+        ));
+    }
     if !io::stdout().is_terminal() || !io::stdin().is_terminal() {
         return Err(Error::Usage(
             "the viewer needs a terminal; use `trisect script` for headless frames or `trisect cast` for numbers".into(),

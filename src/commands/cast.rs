@@ -154,8 +154,11 @@ fn many(args: &CastArgs, rays_file: &str, rules: Rules, opts: &LoadOptions) -> R
         None => None,
     };
     let pool = pool.as_ref();
+    if args.scene == "-" && rays_file == "-" {
+        return Err(Error::Usage("cast: the scene and --rays cannot both be stdin (-)".into()));
+    }
     // A scene that is not there is said before the rays are read (stdin may never end).
-    if !args.scene.starts_with('@') {
+    if !args.scene.starts_with('@') && args.scene != "-" {
         std::fs::metadata(&args.scene).map_err(|e| Error::load(&args.scene, format!("cannot open: {e}")))?;
     }
     let read_rays = || -> Result<(Vec<Ray>, Duration)> {

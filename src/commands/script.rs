@@ -49,6 +49,19 @@ pub fn run(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
     let items = match (&args.keys, &args.script) {
         (Some(k), _) => input::parse_script(k)
             .map_err(|e| Error::BadInput { location: "--keys".into(), message: e.to_string() })?,
+        (None, Some(f)) if f.as_os_str() == "-" => {
+            if args.scene.as_deref() == Some("-") {
+                return Err(Error::Usage("script: the scene and --script cannot both be stdin (-)".into()));
+            }
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut std::io::stdin().lock(), &mut text).map_err(|e| {
+                Error::BadInput { location: "stdin".into(), message: format!("cannot read: {e}") }
+            })?;
+            input::parse_script(&text).map_err(|e| Error::BadInput {
+                location: format!("stdin:{}:{}", e.line, e.column),
+                message: e.message.clone(),
+            })?
+        }
         (None, Some(f)) => {
             let text = std::fs::read_to_string(f).map_err(|e| Error::BadInput {
                 location: f.display().to_string(),

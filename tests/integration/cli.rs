@@ -684,7 +684,8 @@ fn help_has_examples_that_parse() {
 /// and the scene-reading options on `gen`.
 #[test]
 fn flags_that_do_nothing_are_refused() {
-    let e = fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1", "--threads", "2"], None, 2);
+    let e =
+        fails(&["cast", "@assignment", "--origin", "0,0,5", "--dir", "0,0,-1", "--threads", "2"], None, 2);
     assert!(e.contains("--rays"), "{e}");
     let dir = scratch("gen-flags");
     let out = dir.join("x.glb").display().to_string();
@@ -695,4 +696,31 @@ fn flags_that_do_nothing_are_refused() {
         assert!(e.contains(&format!("gen: {} does nothing here", flag[0])), "{e}");
         assert!(!std::path::Path::new(&out).exists(), "nothing written");
     }
+}
+
+/// `-` is stdin where a file is read: a scene for `inspect`, `cast` and `script` (a .glb, or
+/// a .gltf with embedded buffers), a script for `script --script -`; stdin cannot be two
+/// things at once.
+#[test]
+fn a_dash_reads_stdin() {
+    let gltf =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/assignment.gltf")).unwrap();
+    let run = trisect(&["inspect", "-", "--format", "json"], Some(&gltf));
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let v: Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(v["triangles"], 1, "{v}");
+    let run =
+        trisect(&["cast", "-", "--origin", "0,0,5", "--dir", "0,0,-1", "--format", "json"], Some(&gltf));
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("\"hit\": true"), "{}", run.stdout);
+    let run = trisect(
+        &["script", "@assignment", "--script", "-", "--format", "json"],
+        Some(":ray 0,0,5 0,0,-1<Enter><dump>\n"),
+    );
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("\"hit\": true"), "{}", run.stdout);
+    let e = fails(&["cast", "-", "--rays", "-"], Some(&gltf), 2);
+    assert!(e.contains("cannot both be stdin"), "{e}");
+    let e = fails(&["script", "-", "--script", "-"], Some(&gltf), 2);
+    assert!(e.contains("cannot both be stdin"), "{e}");
 }

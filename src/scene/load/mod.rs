@@ -61,6 +61,15 @@ pub fn load_with(name: &str, opts: &LoadOptions, progress: &Progress) -> Result<
         let origin = Origin { name: name.to_string(), dir: None };
         return load_bytes_with(origin, builtin.to_vec(), opts, progress);
     }
+    if name == "-" {
+        // A scene on stdin (`… | trisect inspect -`): a .glb, or a .gltf whose buffers are
+        // embedded; it has no folder, so relative URIs are refused.
+        progress.phase("reading stdin");
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes)
+            .map_err(|e| Error::load("stdin", format!("cannot read: {e}")))?;
+        return load_bytes_with(Origin { name: "stdin".into(), dir: None }, bytes, opts, progress);
+    }
     if name.starts_with('@') {
         return Err(Error::load(
             name,
