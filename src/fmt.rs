@@ -3,8 +3,8 @@
 use glam::DVec3;
 
 /// A count and its noun, singular for one: `1 triangle`, `2 triangles`, `1 mesh`, `3 meshes`.
-pub fn count(n: impl std::fmt::Display + PartialEq<u64> + Copy, one: &str, many: &str) -> String {
-    if n == 1 { format!("{n} {one}") } else { format!("{n} {many}") }
+pub fn count(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
 }
 
 /// Where indices run in a collection of `len` (`scenes 0–2`, or `no scenes`).
@@ -108,9 +108,9 @@ mod tests {
 
     #[test]
     fn counts_and_ranges_read_right() {
-        assert_eq!(count(1u64, "triangle", "triangles"), "1 triangle");
-        assert_eq!(count(0u64, "triangle", "triangles"), "0 triangles");
-        assert_eq!(count(3u64, "mesh", "meshes"), "3 meshes");
+        assert_eq!(count(1, "triangle", "triangles"), "1 triangle");
+        assert_eq!(count(0, "triangle", "triangles"), "0 triangles");
+        assert_eq!(count(3, "mesh", "meshes"), "3 meshes");
         assert_eq!(range(0, "scenes"), "no scenes");
         assert_eq!(range(1, "scenes"), "only scenes 0");
         assert_eq!(range(3, "scenes"), "scenes 0–2");

@@ -33,8 +33,9 @@ pub struct Wire<W: Write> {
 enum Pacing {
     /// Never (tests writing to a buffer).
     Off,
-    /// Yes, once the terminal has answered a first query; `answered` says whether it has.
-    On { answered: bool, frames: u64 },
+    /// Yes: `sent` once a frame has gone out (the first has nothing to wait for),
+    /// `answered` once the terminal has answered a query.
+    On { sent: bool, answered: bool },
 }
 
 impl<W: Write> Wire<W> {
@@ -51,15 +52,14 @@ impl<W: Write> Wire<W> {
     /// frame after frame and the screen falls seconds behind the keys). A terminal that
     /// never answers turns pacing off after one timeout.
     pub fn paced(mut self) -> Wire<W> {
-        self.pacing = Pacing::On { answered: false, frames: 0 };
+        self.pacing = Pacing::On { sent: false, answered: false };
         self
     }
 
     /// Waits (at most crossterm's two seconds) until the terminal has shown what was sent.
     fn wait_for_terminal(&mut self) {
-        let Pacing::On { answered, frames } = &mut self.pacing else { return };
-        *frames += 1;
-        if *frames == 1 {
+        let Pacing::On { sent, answered } = &mut self.pacing else { return };
+        if !std::mem::replace(sent, true) {
             return; // nothing sent yet
         }
         match ratatui::crossterm::cursor::position() {

@@ -25,7 +25,8 @@ struct Completion {
     /// The text before the word completed.
     base: String,
     candidates: Vec<String>,
-    index: usize,
+    /// The candidate shown; `None` while the text shows only what they all begin with.
+    index: Option<usize>,
     /// The text the last Tab left (another edit ends the cycle).
     shown: String,
 }
@@ -48,15 +49,15 @@ impl LineEdit {
             && c.shown == self.text
             && c.candidates.len() > 1
         {
-            let n = c.candidates.len() as i64;
-            c.index = match c.index {
-                usize::MAX if step < 0 => c.candidates.len() - 1,
-                usize::MAX => 0,
-                i => (i as i64 + step as i64).rem_euclid(n) as usize,
-            };
-            self.text = format!("{}{}", c.base, c.candidates[c.index]);
-            c.shown = self.text.clone();
             let n = c.candidates.len();
+            let i = match c.index {
+                Some(i) => (i as i64 + step as i64).rem_euclid(n as i64) as usize,
+                None if step < 0 => n - 1,
+                None => 0,
+            };
+            c.index = Some(i);
+            self.text = format!("{}{}", c.base, c.candidates[i]);
+            c.shown = self.text.clone();
             self.cursor = self.len();
             return n;
         }
@@ -77,11 +78,11 @@ impl LineEdit {
                 });
                 let index = if common.len() > typed {
                     self.text = format!("{base}{common}");
-                    usize::MAX
+                    None
                 } else {
                     let i = if step < 0 { found.len() - 1 } else { 0 };
                     self.text = format!("{base}{}", found[i]);
-                    i
+                    Some(i)
                 };
                 self.completion =
                     Some(Completion { base, candidates: found.clone(), index, shown: self.text.clone() });

@@ -68,7 +68,7 @@ impl App {
             .as_deref()
             .map(|s| format!(" \"{}\"", crate::safe::safe(s)))
             .unwrap_or_default();
-        let tris = crate::fmt::count(self.world.scene().len() as u64, "triangle", "triangles");
+        let tris = crate::fmt::count(self.world.scene().len(), "triangle", "triangles");
         info(self, &format!("scene {n}{name} ({}): {tris}", crate::fmt::range(count, "scenes")));
         super::update::refresh(self, Change::QUERY);
     }

@@ -81,10 +81,12 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
             return display(app, action);
         }
         A::ToggleGrid | A::TogglePanel | A::Resize(..) => return display(app, action),
-        A::ToggleHelp | A::ShowWarnings | A::Scroll(_) | A::OpenCommand | A::CommandCancel => {
-            keyboard(app, action)
-        }
-        A::CommandComplete(_) => keyboard(app, action),
+        A::ToggleHelp
+        | A::ShowWarnings
+        | A::Scroll(_)
+        | A::OpenCommand
+        | A::CommandCancel
+        | A::CommandComplete(_) => keyboard(app, action),
         A::CommandInsert(_) | A::CommandBackspace | A::CommandDelete | A::CommandCursor(_) => {
             keyboard(app, action)
         }

@@ -103,7 +103,7 @@ pub fn run(args: CastArgs, opts: &LoadOptions) -> Result<()> {
     {
         return Err(Error::Usage(format!(
             "--triangle {t}: the scene has {} ({})",
-            crate::fmt::count(scene.len() as u64, "triangle", "triangles"),
+            crate::fmt::count(scene.len(), "triangle", "triangles"),
             crate::fmt::range(scene.len(), "triangles")
         )));
     }

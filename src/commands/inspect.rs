@@ -234,10 +234,7 @@ pub fn to_text(scene: &Scene) -> String {
         let node = &d.nodes[n];
         let mut what = Vec::new();
         if let Some(m) = node.mesh {
-            what.push(format!(
-                "mesh {m} → {}",
-                crate::fmt::count(node.triangles as u64, "triangle", "triangles")
-            ));
+            what.push(format!("mesh {m} → {}", crate::fmt::count(node.triangles, "triangle", "triangles")));
         }
         if let Some(c) = node.camera {
             what.push(format!("camera {c}"));
@@ -264,7 +261,7 @@ pub fn to_text(scene: &Scene) -> String {
         line(format!(
             "  {i}{}: {}",
             name(&m.name),
-            crate::fmt::count(m.primitives.len() as u64, "primitive", "primitives")
+            crate::fmt::count(m.primitives.len(), "primitive", "primitives")
         ));
         for (p, prim) in m.primitives.iter().enumerate() {
             let idx = match (prim.indices, &prim.index_type) {
@@ -276,10 +273,9 @@ pub fn to_text(scene: &Scene) -> String {
                 prim.attributes.iter().map(|(k, v)| format!("{} {v}", safe(k))).collect();
             let tail = match &prim.skipped {
                 Some(why) => format!("skipped: {why}"),
-                None => format!(
-                    "{} per instance",
-                    crate::fmt::count(prim.triangles as u64, "triangle", "triangles")
-                ),
+                None => {
+                    format!("{} per instance", crate::fmt::count(prim.triangles, "triangle", "triangles"))
+                }
             };
             let targets =
                 if prim.targets > 0 { format!(", {} morph targets", prim.targets) } else { String::new() };

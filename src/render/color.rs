@@ -92,13 +92,9 @@ impl Background {
         }
     }
 
-    /// From `dark` or `light`.
+    /// From `dark` or `light`, in any case (as `--theme` parses it).
     pub fn parse(s: &str) -> Option<Background> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "dark" => Some(Background::Dark),
-            "light" => Some(Background::Light),
-            _ => None,
-        }
+        <Background as clap::ValueEnum>::from_str(s.trim(), true).ok()
     }
 
     /// The kind of a background colour: light when its relative luminance is above that of
@@ -235,19 +231,30 @@ impl Mapper {
 
 /// The palette entry 16..=255 whose xterm value is exactly `c`, if any (the first 16 are
 /// never used: terminals theme them).
+/// Arithmetic, not a lookup: true colour maps every pixel's colour through it.
 pub fn exact_256(c: Rgb) -> Option<u8> {
-    static TABLE: OnceLock<HashMap<Rgb, u8>> = OnceLock::new();
-    TABLE.get_or_init(|| (16..=255u8).rev().map(|i| (xterm_rgb(i), i)).collect()).get(&c).copied()
+    let level = |v: u8| CUBE_LEVELS.iter().position(|&l| l == v).map(|i| i as u8);
+    if let (Some(r), Some(g), Some(b)) = (level(c.0), level(c.1), level(c.2)) {
+        return Some(16 + 36 * r + 6 * g + b);
+    }
+    let Rgb(r, g, b) = c;
+    (r == g && g == b && (8..=238).contains(&r) && (r - 8).is_multiple_of(10)).then(|| 232 + (r - 8) / 10)
 }
+
+/// The six levels of each channel of the 6×6×6 cube (entries 16..=231).
+const CUBE_LEVELS: [u8; 6] = [0, 95, 135, 175, 215, 255];
 
 /// The xterm value of palette entry 16..=255.
 pub fn xterm_rgb(index: u8) -> Rgb {
-    const LEVELS: [u8; 6] = [0, 95, 135, 175, 215, 255];
     match index {
         0..=15 => ANSI16[index as usize].1,
         16..=231 => {
             let i = index - 16;
-            Rgb(LEVELS[(i / 36) as usize], LEVELS[(i / 6 % 6) as usize], LEVELS[(i % 6) as usize])
+            Rgb(
+                CUBE_LEVELS[(i / 36) as usize],
+                CUBE_LEVELS[(i / 6 % 6) as usize],
+                CUBE_LEVELS[(i % 6) as usize],
+            )
         }
         _ => {
             let g = 8 + 10 * (index - 232);
@@ -380,6 +387,21 @@ mod tests {
             let exact = if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
             let got = linear_table()[i];
             assert!((got - exact).abs() < 1e-12, "linear({i}) = {got} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn exact_entries_are_found_and_nothing_else() {
+        // The oracle: search the palette.
+        for r in (0..=255u8).step_by(5).chain([8, 18, 28, 238, 95, 135, 175, 215]) {
+            for (g, b) in [(r, r), (0, 0), (95, 255), (r, 0), (255, r)] {
+                let c = Rgb(r, g, b);
+                let want = (16..=255u8).find(|&i| xterm_rgb(i) == c);
+                assert_eq!(exact_256(c), want, "{c:?}");
+            }
+        }
+        for i in 16..=255u8 {
+            assert_eq!(exact_256(xterm_rgb(i)), Some(i));
         }
     }
 

@@ -55,7 +55,7 @@ impl World {
     pub fn build(mut scene: Scene, quality: BuildQuality, progress: &Progress) -> Result<World, Cancelled> {
         progress.phase(&format!(
             "building the BVH over {}",
-            crate::fmt::count(scene.len() as u64, "triangle", "triangles")
+            crate::fmt::count(scene.len(), "triangle", "triangles")
         ));
         let bvh = Bvh::build_localized(&mut scene, quality, progress)?;
         Ok(World { scene, bvh })

@@ -50,10 +50,14 @@ fn draw_too_small(frame: &mut Frame, th: &Theme) {
         "terminal too small: need {}×{}, have {}×{} · q quits",
         MIN_SIZE.0, MIN_SIZE.1, area.width, area.height
     );
-    let lines: Vec<Line<'static>> = panel::wrap(&text, area.width as usize)
-        .into_iter()
-        .map(|l| Line::from(Span::styled(l, th.bad)))
-        .collect();
+    let lines =
+        panel::wrap(&text, area.width as usize).into_iter().map(|l| Line::from(Span::styled(l, th.bad)));
+    centred(frame, lines.collect());
+}
+
+/// `lines` alone on a cleared screen, centred both ways.
+fn centred(frame: &mut Frame, lines: Vec<Line<'static>>) {
+    let area = frame.area();
     let y = area.y + area.height.saturating_sub(lines.len() as u16) / 2;
     let rect = Rect { y, height: (lines.len() as u16).min(area.height), ..area };
     Clear.render(area, frame.buffer_mut());
@@ -63,7 +67,6 @@ fn draw_too_small(frame: &mut Frame, th: &Theme) {
 /// The screen while a scene opens, before the viewer has it: what is opened, the phase and
 /// how far it is, and how to cancel.
 pub fn draw_opening(frame: &mut Frame, name: &str, phase: &str, fraction: f64) {
-    let area = frame.area();
     let th = Theme::for_mode(crate::render::ColorMode::Mono);
     let pct = if fraction > 0.0 { format!(" {:.0} %", fraction * 100.0) } else { String::new() };
     let lines = vec![
@@ -71,10 +74,7 @@ pub fn draw_opening(frame: &mut Frame, name: &str, phase: &str, fraction: f64) {
         Line::from(Span::raw(format!("{phase}{pct}…"))),
         Line::from(Span::styled("q, Esc or Ctrl-C cancels", th.dim)),
     ];
-    let y = area.y + area.height.saturating_sub(lines.len() as u16) / 2;
-    let rect = Rect { y, height: (lines.len() as u16).min(area.height), ..area };
-    Clear.render(area, frame.buffer_mut());
-    Paragraph::new(lines).alignment(ratatui::layout::Alignment::Center).render(rect, frame.buffer_mut());
+    centred(frame, lines);
 }
 
 /// The viewport: the cells `update` encoded.
@@ -119,7 +119,7 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
             );
             return;
         }
-        None => panel::fit_height(panel::lines(app, th, inner.width, style).into_lines(), inner.height, th),
+        None => panel::lines_within(app, th, inner.width, inner.height, style),
     };
     // Never past the end of the page: the last line stays at the bottom.
     let height = inner.height as usize;
@@ -277,11 +277,18 @@ pub fn status_line(app: &App, th: &Theme, width: usize) -> Line<'static> {
     if let Some(g) = app.view.gltf() {
         parts.push((2, vec![Span::styled(format!("  camera {}", g.camera), th.key)]));
     }
-    parts.push((4, vec![Span::raw(format!("  {}", plural(scene.len(), "triangle")))]));
+    parts
+        .push((4, vec![Span::raw(format!("  {}", crate::fmt::count(scene.len(), "triangle", "triangles")))]));
     parts.extend(state.into_iter().map(|p| (1, p)));
     let warnings = scene.warnings.len();
     if warnings > 0 {
-        parts.push((1, vec![Span::styled(format!("  {} (:warnings)", plural(warnings, "warning")), th.bad)]));
+        parts.push((
+            1,
+            vec![Span::styled(
+                format!("  {} (:warnings)", crate::fmt::count(warnings, "warning", "warnings")),
+                th.bad,
+            )],
+        ));
     }
     if app.view.clock
         && let Some(t) = app.aim.query_time
@@ -306,11 +313,6 @@ fn fit_parts(parts: Vec<(u8, Vec<Span<'static>>)>, width: usize) -> Vec<Span<'st
         }
     }
     parts.into_iter().zip(keep).filter(|(_, k)| *k).flat_map(|((_, p), _)| p).collect()
-}
-
-/// `1 triangle`, `2 triangles`.
-pub fn plural(n: usize, what: &str) -> String {
-    crate::fmt::count(n as u64, what, &format!("{what}s"))
 }
 
 /// How a number is written on screen: fixed decimals, or exponent notation with that many
@@ -358,9 +360,6 @@ pub fn fitted(
     ladder.iter().map(|d| make(*d)).find(|lines| lines.iter().all(|l| l.width() <= width)).unwrap_or_default()
 }
 
-/// Decimals of numbers on screen (the walkthrough has its own precision).
-pub const DECIMALS: usize = 3;
-
 /// The key hints, fitted to `width`: help and quit always stay (last), the others are dropped
 /// from the end first.
 fn hints(app: &App, th: &Theme, width: usize) -> Line<'static> {
@@ -383,7 +382,10 @@ pub fn help_lines(th: &Theme, warnings: &[String], width: usize) -> Vec<Line<'st
     let mut out = Vec::new();
     if !warnings.is_empty() {
         out.push(Line::from(Span::styled(
-            format!("Loading the scene: {} (as `trisect inspect` lists)", plural(warnings.len(), "warning")),
+            format!(
+                "Loading the scene: {} (as `trisect inspect` lists)",
+                crate::fmt::count(warnings.len(), "warning", "warnings")
+            ),
             th.heading,
         )));
         for w in warnings {

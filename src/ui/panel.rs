@@ -41,7 +41,33 @@ impl Panel {
 /// The panel for the given width and style. Every line fits `width`: numbers get fewer digits
 /// (or exponent notation) before a line is dropped, and no number is ever cut.
 pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
+    lines_with(app, th, width, style, false)
+}
+
+/// The panel fitted to `height` rows as well: when it does not fit, the big banner becomes
+/// the one-word verdict and blank lines go; what still does not fit is cut with a "more ↓"
+/// row (`p` hides the panel, a taller terminal shows it all).
+pub fn lines_within(app: &App, th: &Theme, width: u16, height: u16, style: PanelStyle) -> Vec<Line<'static>> {
+    let height = height as usize;
+    let full = lines(app, th, width, style).into_lines();
+    if full.len() <= height {
+        return full;
+    }
+    let blank = |l: &Line| l.spans.iter().all(|s| s.content.trim().is_empty());
+    let mut out: Vec<Line<'static>> =
+        lines_with(app, th, width, style, true).into_lines().into_iter().filter(|l| !blank(l)).collect();
+    if out.len() > height && height > 0 {
+        out.truncate(height - 1);
+        out.push(Line::from(Span::styled("more ↓", th.key)));
+    }
+    out
+}
+
+/// [`lines`], with the verdict as a word instead of the banner when `tight`.
+fn lines_with(app: &App, th: &Theme, width: u16, style: PanelStyle, tight: bool) -> Panel {
     let width = width as usize;
+    // The banner needs its width; a tight panel gives it none (the verdict is a word).
+    let banner_width = if tight { 0 } else { width };
     let compact = style == PanelStyle::Compact;
     let mut out: Vec<Line<'static>> = Vec::new();
     let text = |s: String| Span::styled(s, th.text);
@@ -56,7 +82,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
             th.dim,
         ));
         out.push(Line::default());
-        out.extend(banner_lines(false, th.bad, width));
+        out.extend(banner_lines(false, th.bad, banner_width));
         return Panel { system: out, solution: Vec::new() };
     };
     let scene = app.world.scene();
@@ -91,7 +117,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
             format!("triangle {} of the primitive", o.local),
         ]
     };
-    out.extend(pack(&parts, " · ", width).into_iter().map(|l| Line::from(dim(l))));
+    out.extend(pack(parts.into_iter().map(|p| vec![dim(p)]).collect(), &dim(" · ".into()), width));
     let tri = scene.triangle(focus);
     out.extend(fitted(width, &LADDER, |d| {
         [("a", tri.a), ("b", tri.b), ("c", tri.c)]
@@ -111,7 +137,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
     match s.status {
         Status::Singular(why) => {
             out.push(Line::default());
-            out.extend(banner_lines(false, th.bad, width));
+            out.extend(banner_lines(false, th.bad, banner_width));
             out.extend(wrapped("singular: det A ≈ 0", th.bad));
             out.extend(wrapped(why.explain(), th.text));
             return Panel { system: out, solution: Vec::new() };
@@ -177,7 +203,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
                 vec![Span::styled(head, cond_style(i, cond.holds)), Span::raw(" ")]
             })
             .collect();
-        out.extend(pack_spans(parts, width));
+        out.extend(pack(parts, &Span::raw(""), width));
     } else {
         for (i, (label, cond)) in conds.iter().enumerate() {
             let ignored = i == 3 && rules;
@@ -197,7 +223,7 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
     let hit = c.hit(rules) && !hidden;
     out.push(Line::default());
     let st = if hit { th.good } else { th.bad };
-    out.extend(banner_lines(hit, st, width));
+    out.extend(banner_lines(hit, st, banner_width));
     let at = app.query.ray.at(x[2]);
     let explain = match c.first_failure(rules) {
         _ if hidden => format!(
@@ -240,38 +266,6 @@ pub fn lines(app: &App, th: &Theme, width: u16, style: PanelStyle) -> Panel {
     Panel { system, solution: out }
 }
 
-/// The panel's lines fitted to `height` rows: when they do not fit, the big banner becomes
-/// the one-word verdict and blank lines go; what still does not fit is cut with a "more ↓"
-/// row (`p` hides the panel, a taller terminal shows it all).
-pub fn fit_height(mut lines: Vec<Line<'static>>, height: u16, th: &Theme) -> Vec<Line<'static>> {
-    let height = height as usize;
-    if lines.len() <= height {
-        return lines;
-    }
-    let banner_rows: Vec<String> =
-        banner(true).iter().chain(banner(false).iter()).map(|r| r.to_string()).collect();
-    let text = |l: &Line| l.spans.iter().map(|s| s.content.as_ref()).collect::<String>();
-    let mut out: Vec<Line<'static>> = Vec::with_capacity(lines.len());
-    for l in lines.drain(..) {
-        let t = text(&l);
-        match banner_rows.iter().position(|r| *r == t) {
-            Some(0) | Some(3) => {
-                let word = if t == banner_rows[0] { "HIT" } else { "MISS" };
-                let style = l.spans.first().map(|s| s.style).unwrap_or_default();
-                out.push(Line::from(Span::styled(word, style)));
-            }
-            Some(_) => {}
-            None if t.trim().is_empty() => {}
-            None => out.push(l),
-        }
-    }
-    if out.len() > height && height > 0 {
-        out.truncate(height - 1);
-        out.push(Line::from(Span::styled("more ↓", th.key)));
-    }
-    out
-}
-
 /// The banner, or the verdict as a word when the banner does not fit.
 fn banner_lines(hit: bool, st: Style, width: usize) -> Vec<Line<'static>> {
     let rows = banner(hit);
@@ -291,31 +285,20 @@ fn det_num(x: f64, d: Digits) -> String {
     }
 }
 
-/// Text parts joined by `sep`, packed greedily into lines of at most `width` columns.
-fn pack(parts: &[String], sep: &str, width: usize) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for p in parts {
-        match out.last_mut() {
-            Some(l) if l.chars().count() + sep.chars().count() + p.chars().count() <= width => {
-                l.push_str(sep);
-                l.push_str(p);
-            }
-            _ => out.push(p.clone()),
-        }
-    }
-    out
-}
-
-/// Groups of spans packed greedily into lines of at most `width` columns.
-fn pack_spans(parts: Vec<Vec<Span<'static>>>, width: usize) -> Vec<Line<'static>> {
+/// Groups of spans packed greedily into lines of at most `width` columns, `sep` between two
+/// groups on one line.
+fn pack(parts: Vec<Vec<Span<'static>>>, sep: &Span<'static>, width: usize) -> Vec<Line<'static>> {
     let mut out: Vec<Vec<Span<'static>>> = Vec::new();
     let mut used = 0;
     for p in parts {
         let w: usize = p.iter().map(Span::width).sum();
         match out.last_mut() {
-            Some(l) if used + w <= width => {
+            Some(l) if used + sep.width() + w <= width => {
+                if !sep.content.is_empty() {
+                    l.push(sep.clone());
+                }
                 l.extend(p);
-                used += w;
+                used += sep.width() + w;
             }
             _ => {
                 out.push(p);

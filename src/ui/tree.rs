@@ -32,11 +32,6 @@ fn quoted(name: Option<&str>) -> String {
     }
 }
 
-/// "1 node", "2 nodes".
-fn plural(n: usize, one: &str, many: &str) -> String {
-    format!("{n} {}", if n == 1 { one } else { many })
-}
-
 /// Pads or cuts `s` to exactly `w` characters.
 fn fit(s: &str, w: usize) -> String {
     let n = s.chars().count();
@@ -61,11 +56,11 @@ pub fn lines(app: &App, th: &Theme, width: u16, height: usize) -> Vec<Line<'stat
     out.push(Line::from(Span::styled(heading, th.heading)));
     let mut counts = format!(
         "{} · {}",
-        plural(nav.tree.order.len(), "node", "nodes"),
-        plural(app.world.scene().len(), "triangle", "triangles")
+        crate::fmt::count(nav.tree.order.len(), "node", "nodes"),
+        crate::fmt::count(app.world.scene().len(), "triangle", "triangles")
     );
     if !d.cameras.is_empty() {
-        counts.push_str(&format!(" · {}", plural(d.cameras.len(), "camera", "cameras")));
+        counts.push_str(&format!(" · {}", crate::fmt::count(d.cameras.len(), "camera", "cameras")));
     }
     out.push(Line::from(Span::styled(counts, th.dim)));
     let hidden = nav.hidden_count();
@@ -178,8 +173,8 @@ fn details_lines(app: &App, th: &Theme, width: usize) -> Vec<Line<'static>> {
         (Some(m), _) => {
             let prims = d.meshes.get(m).map_or(0, |m| m.primitives.len());
             let mesh_name = quoted(d.meshes.get(m).and_then(|m| m.name.as_deref()));
-            let tris = plural(nav.tree.triangles[n].len(), "tri", "tris");
-            format!("mesh {m}{mesh_name} · {} · {tris}", plural(prims, "prim", "prims"))
+            let tris = crate::fmt::count(nav.tree.triangles[n].len(), "tri", "tris");
+            format!("mesh {m}{mesh_name} · {} · {tris}", crate::fmt::count(prims, "prim", "prims"))
         }
         (None, Some(c)) => match d.cameras.get(c).map(|c| c.projection) {
             Some(CameraProjection::Perspective { yfov, .. }) => {
@@ -190,7 +185,9 @@ fn details_lines(app: &App, th: &Theme, width: usize) -> Vec<Line<'static>> {
             }
             None => format!("camera {c}"),
         },
-        (None, None) => format!("no mesh · {} below", plural(nav.tree.subtree_triangles[n], "tri", "tris")),
+        (None, None) => {
+            format!("no mesh · {} below", crate::fmt::count(nav.tree.subtree_triangles[n], "tri", "tris"))
+        }
     };
     out.push(Line::from(Span::styled(what, th.text)));
     out.extend(transform_lines(&node.world, th, width));

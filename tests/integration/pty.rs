@@ -510,6 +510,14 @@ impl Pty {
 
     /// Waits (pumping output) for the child to exit; kills it and fails after `bound`.
     /// Returns its exit code (128 + N for a signal) and the CPU time it used.
+    /// `q`, then the exit, which must be 0; the CPU time the child used.
+    fn quit(&mut self, what: &str) -> Duration {
+        self.write(b"q");
+        let (code, cpu) = self.wait_exit(BOUND, what);
+        assert_eq!(code, 0, "{what}: {}", self.stderr());
+        cpu
+    }
+
     fn wait_exit(&mut self, bound: Duration, what: &str) -> (i32, Duration) {
         let deadline = Instant::now() + bound;
         let pid = self.child.id() as libc::pid_t;
@@ -584,9 +592,7 @@ fn rfind(hay: &[u8], needle: &[u8]) -> Option<usize> {
 fn q_restores_the_terminal() {
     let mut p = Pty::spawn((100, 30), &[]);
     p.wait_until_up();
-    p.write(b"q");
-    let (code, _) = p.wait_exit(BOUND, "q");
-    assert_eq!(code, 0, "{}", p.stderr());
+    p.quit("q");
     p.assert_restored("q");
 }
 
@@ -652,9 +658,7 @@ fn a_burst_of_a_thousand_keys() {
     let want = expected_frame(&keys, 100, 30);
     p.wait_for_frame(&want, "after 1,000 keys");
     assert_eq!(p.screen.extent, (30, 100), "the frame fills the terminal, no more");
-    p.write(b"q");
-    let (code, _) = p.wait_exit(BOUND, "q after the burst");
-    assert_eq!(code, 0, "{}", p.stderr());
+    p.quit("q after the burst");
     p.assert_restored("burst");
 }
 
@@ -680,9 +684,7 @@ fn a_burst_of_a_thousand_arrow_keys() {
     p.write(&bytes);
     let want = expected_frame(&script, 100, 30);
     p.wait_for_frame(&want, "after 1,000 arrow keys");
-    p.write(b"q");
-    let (code, _) = p.wait_exit(BOUND, "q after the arrows");
-    assert_eq!(code, 0, "{}", p.stderr());
+    p.quit("q after the arrows");
     p.assert_restored("arrows");
 }
 
@@ -702,9 +704,7 @@ fn a_resize_storm_ends_at_the_final_size() {
     // Still responsive, at the new size.
     p.write(b"hh");
     p.wait_for_frame(&expected_frame("hh", 90, 28), "keys after the resizes");
-    p.write(b"q");
-    let (code, _) = p.wait_exit(BOUND, "q after the resizes");
-    assert_eq!(code, 0, "{}", p.stderr());
+    p.quit("q after the resizes");
     p.assert_restored("resizes");
 }
 
@@ -734,9 +734,7 @@ fn idle_sends_nothing_and_a_nudge_a_few_kib() {
         assert!(sent > 0 && sent <= 8 << 10, "{what} sent {sent} bytes");
     }
     assert_eq!(quiet(&mut p, Duration::from_secs(1)), 0, "idle after the keys");
-    p.write(b"q");
-    let (code, cpu) = p.wait_exit(BOUND, "q");
-    assert_eq!(code, 0, "{}", p.stderr());
+    let cpu = p.quit("q");
     // Start, three keys and about 3 s of idling: far below a spinning loop's second.
     assert!(cpu < Duration::from_millis(1500), "the viewer used {cpu:?} of CPU");
 }
@@ -790,9 +788,7 @@ fn a_slow_link_gets_the_newest_frame_not_every_frame() {
     p.link = None;
     let want = expected_frame(&format!("h{}", "l".repeat(30)), 200, 60);
     p.wait_for_frame(&want, "after the burst");
-    p.write(b"q");
-    let (code, _) = p.wait_exit(BOUND, "q");
-    assert_eq!(code, 0, "{}", p.stderr());
+    p.quit("q");
 }
 
 /// Esc never quits (as in helix, gitui, htop): at the top level it says how to quit, and the
@@ -805,9 +801,7 @@ fn esc_never_quits() {
     p.wait_for_text("q or Ctrl-C quits", "Esc at the top level");
     p.pump(Duration::from_millis(300));
     assert!(p.child.try_wait().unwrap().is_none(), "Esc ended the viewer");
-    p.write(b"q");
-    let (code, _) = p.wait_exit(BOUND, "q");
-    assert_eq!(code, 0, "{}", p.stderr());
+    p.quit("q");
     p.assert_restored("q after Esc");
 }
 
@@ -867,9 +861,7 @@ fn the_theme_follows_the_terminal_background() {
         if env.is_none() {
             assert!(start.elapsed() < Duration::from_millis(900), "the query waited for its timeout");
         }
-        p.write(b"q");
-        let (code, _) = p.wait_exit(BOUND, "q");
-        assert_eq!(code, 0, "{}", p.stderr());
+        p.quit("q");
     }
 }
 
@@ -949,8 +941,6 @@ fn a_slow_scene_switch_is_cancelled_and_the_viewer_goes_on() {
     assert!(start.elapsed() < Duration::from_secs(1), "cancelling took {:?}", start.elapsed());
     let rows = p.screen.text(30, 120);
     assert!(rows.iter().any(|r| r.contains("20480 triangles")), "still scene 0:\n{}", rows.join("\n"));
-    p.write(b"q");
-    let (code, _) = p.wait_exit(BOUND, "quit after the cancel");
-    assert_eq!(code, 0);
+    p.quit("quit after the cancel");
     p.assert_restored("quit after a cancelled switch");
 }

@@ -349,20 +349,12 @@ fn the_hint_line_keeps_help_and_quit() {
         assert!(hints.trim_end().ends_with("? help  q quit"), "{w} columns: {hints}");
         // Every hint before them is whole: a key then its word, two spaces apart.
         let words: Vec<&str> = hints.trim().split("  ").collect();
-        let all = [
-            "←→↑↓ aim",
-            "S-←→↑↓ move r",
-            "hjkl orbit",
-            "+- zoom",
-            "Tab focus",
-            "w walk",
-            "a anim",
-            ": cmd",
-            "? help",
-            "q quit",
-        ];
+        let all: Vec<String> = trisect::app::keymap::status_hints(false, false)
+            .iter()
+            .map(|(k, l)| format!("{k} {l}"))
+            .collect();
         for word in &words {
-            assert!(all.contains(word), "{w} columns: '{word}' is not a whole hint in {hints}");
+            assert!(all.iter().any(|h| h == word), "{w} columns: '{word}' is not a whole hint in {hints}");
         }
     }
 }
