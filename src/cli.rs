@@ -2,7 +2,7 @@
 //! subcommand shares, and [`Cli::run`], which hands each subcommand to its module in
 //! [`crate::commands`] (where its own options are defined, beside what it does).
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 use crate::commands;
 use crate::error::Result;
@@ -29,6 +29,9 @@ pub struct Cli {
     /// terminal with OSC 11, else TRISECT_THEME, else COLORFGBG, else dark).
     #[arg(long, value_enum, value_name = "THEME")]
     pub theme: Option<crate::render::color::Background>,
+    /// Keep stderr to errors: no progress line, no "wrote …" or "ok" lines.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -53,7 +56,6 @@ impl Cli {
 /// The subcommand `arg` is probably a typo of (`insepct` → `inspect`): it is no file, and
 /// within two edits of a subcommand's name.
 fn mistyped_subcommand(arg: &str) -> Option<String> {
-    use clap::CommandFactory;
     if arg.starts_with('@') || arg.contains(['/', '.']) || std::path::Path::new(arg).exists() {
         return None;
     }
@@ -126,6 +128,12 @@ pub enum Command {
     /// snapshots of them.
     #[command(after_help = SCRIPT_EXAMPLES)]
     Script(commands::script::ScriptArgs),
+    /// Print a completion script for a shell (see the README for where it goes).
+    #[command(after_help = COMPLETIONS_EXAMPLES)]
+    Completions(commands::shell::CompletionsArgs),
+    /// Print the man page, or write one per subcommand into a folder.
+    #[command(after_help = MAN_EXAMPLES)]
+    Man(commands::shell::ManArgs),
 }
 
 // Examples for `--help` (the README is not installed with the binary). A test parses every
@@ -164,15 +172,27 @@ pub const SCRIPT_EXAMPLES: &str = "Examples:
   trisect script --script session.keys --update snaps/start.snap
   trisect script --check snaps/                             exit 1 on a difference";
 
+/// `trisect completions --help`'s examples.
+pub const COMPLETIONS_EXAMPLES: &str = "Examples:
+  trisect completions bash > ~/.local/share/bash-completion/completions/trisect
+  trisect completions zsh > ~/.zfunc/_trisect              (with fpath+=~/.zfunc before compinit)
+  trisect completions fish > ~/.config/fish/completions/trisect.fish";
+
+/// `trisect man --help`'s examples.
+pub const MAN_EXAMPLES: &str = "Examples:
+  trisect man | man -l -
+  trisect man --out-dir ~/.local/share/man/man1             then: man trisect-cast";
+
 impl Cli {
     /// Runs the command line.
     pub fn run(self) -> Result<()> {
-        let opts = LoadOptions {
+        let load = LoadOptions {
             allow_outside_uris: self.allow_outside_uris,
             scene: self.scene_index,
             describe: false,
             max_triangles: self.max_triangles,
         };
+        let ctx = commands::Context { load, quiet: self.quiet };
         match self.command {
             None => {
                 let scene = self.scene.as_deref().unwrap_or("@assignment");
@@ -182,10 +202,12 @@ impl Cli {
                         crate::safe::safe(scene)
                     )));
                 }
-                crate::term::run_interactive(scene, &opts, self.theme)
+                crate::term::run_interactive(scene, &ctx.load, self.theme)
             }
-            Some(Command::Cast(args)) => commands::cast::run(args, &opts),
-            Some(Command::Inspect(args)) => commands::inspect::run(args, &opts),
+            Some(Command::Cast(args)) => commands::cast::run(args, &ctx),
+            Some(Command::Inspect(args)) => commands::inspect::run(args, &ctx),
+            Some(Command::Completions(args)) => commands::shell::completions(args, Cli::command()),
+            Some(Command::Man(args)) => commands::shell::man(args, Cli::command(), &ctx),
             Some(Command::Gen(args)) => {
                 // gen writes a scene and reads none: the reading options would do nothing.
                 let given = [
@@ -198,9 +220,9 @@ impl Cli {
                         "gen: {flag} does nothing here (gen writes a scene, it reads none)"
                     )));
                 }
-                commands::generate::run(args)
+                commands::generate::run(args, &ctx)
             }
-            Some(Command::Script(args)) => commands::script::run(args, &opts),
+            Some(Command::Script(args)) => commands::script::run(args, &ctx),
         }
     }
 }
@@ -225,7 +247,6 @@ mod tests {
 
     #[test]
     fn the_cli_definition_is_consistent() {
-        use clap::CommandFactory;
         Cli::command().debug_assert();
     }
 }

@@ -11,7 +11,9 @@ use glam::DVec3;
 
 use crate::geom::{Ray, Rules, parse_vec3};
 use crate::report::CastReport;
-use crate::scene::{self, LoadOptions, Progress, World};
+use crate::scene::{self, World};
+
+use super::Context;
 
 /// `trisect cast`.
 #[derive(Debug, clap::Args)]
@@ -76,10 +78,11 @@ fn vector(s: &str) -> std::result::Result<DVec3, String> {
     parse_vec3(s, "").map_err(|_| "expected three numbers X,Y,Z".to_string())
 }
 
-pub fn run(args: CastArgs, opts: &LoadOptions) -> Result<()> {
+/// Runs `cast`.
+pub fn run(args: CastArgs, ctx: &Context) -> Result<()> {
     let rules = Rules { assignment: args.assignment_rules };
     if let Some(rays_file) = &args.rays {
-        return many(&args, rays_file, rules, opts);
+        return many(&args, rays_file, rules, ctx);
     }
     let need = |v: Option<DVec3>, what: &str| {
         v.ok_or_else(|| Error::Usage(format!("{what} is needed without --rays")))
@@ -96,7 +99,7 @@ pub fn run(args: CastArgs, opts: &LoadOptions) -> Result<()> {
     if args.threads.is_some() {
         return Err(Error::Usage("--threads is for --rays: one ray is cast on one thread".into()));
     }
-    let (world, _) = super::open_with_progress(&args.scene, opts)?;
+    let (world, _) = super::open_with_progress(&args.scene, ctx)?;
     let scene = world.scene();
     if let Some(t) = args.triangle
         && t >= scene.len()
@@ -129,7 +132,7 @@ fn within<R: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> R + Sen
     }
 }
 
-fn many(args: &CastArgs, rays_file: &str, rules: Rules, opts: &LoadOptions) -> Result<()> {
+fn many(args: &CastArgs, rays_file: &str, rules: Rules, ctx: &Context) -> Result<()> {
     let format = match args.format.unwrap_or(CastFormat::Jsonl) {
         CastFormat::Jsonl => BatchFormat::Jsonl,
         CastFormat::Csv => BatchFormat::Csv,
@@ -173,13 +176,7 @@ fn many(args: &CastArgs, rays_file: &str, rules: Rules, opts: &LoadOptions) -> R
         };
         Ok((rays, t0.elapsed()))
     };
-    let open = || -> Result<(World, scene::Timings)> {
-        let p = Progress::new();
-        let line = super::progress::ProgressLine::start(&args.scene, &p);
-        let opened = scene::open(&args.scene, opts, &p);
-        line.finish();
-        opened
-    };
+    let open = || -> Result<(World, scene::Timings)> { super::open_with_progress(&args.scene, ctx) };
     // The rays are read and parsed while the scene opens; a bad rays file is still the
     // error reported first. Neither waits inside the pool for the other (a pool of one
     // thread would deadlock).

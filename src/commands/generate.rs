@@ -50,9 +50,13 @@ pub struct GenArgs {
     /// Soup triangle count.
     #[arg(long, default_value_t = 1_000_000)]
     pub count: u32,
-    /// Soup triangle size.
-    #[arg(long, default_value_t = 0.01)]
-    pub size: f64,
+    /// Soup triangle size (edge length scale). `--size` is script's COLSxROWS: here it is
+    /// refused with a pointer to this option.
+    #[arg(long, value_name = "LENGTH", default_value_t = 0.01)]
+    pub triangle_size: f64,
+    /// Refused: see --triangle-size.
+    #[arg(long, hide = true, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub size: Option<String>,
     /// Seed for terrain and soup.
     #[arg(long, default_value_t = 20240601)]
     pub seed: u64,
@@ -65,14 +69,20 @@ pub struct GenArgs {
 }
 
 /// Runs `gen`.
-pub fn run(args: GenArgs) -> Result<()> {
+pub fn run(args: GenArgs, ctx: &super::Context) -> Result<()> {
+    if args.size.is_some() {
+        return Err(Error::Usage(
+            "gen: --size is script's terminal size (COLSxROWS); a soup's triangle size is --triangle-size"
+                .into(),
+        ));
+    }
     let kind = match args.kind {
         GenKindArg::Assignment => GenKind::Assignment,
         GenKindArg::SharedEdge => GenKind::SharedEdge,
         GenKindArg::Cube => GenKind::Cube,
         GenKindArg::Icosphere => GenKind::Icosphere { subdivisions: args.subdivisions, radius: args.radius },
         GenKindArg::Terrain => GenKind::Terrain { cells: args.cells, extent: args.extent, seed: args.seed },
-        GenKindArg::Soup => GenKind::Soup { count: args.count, size: args.size, seed: args.seed },
+        GenKindArg::Soup => GenKind::Soup { count: args.count, size: args.triangle_size, seed: args.seed },
         GenKindArg::Nested => GenKind::Nested,
     };
     let container = match Container::from_path(&args.out).map_err(|e| Error::Usage(e.to_string()))? {
@@ -86,12 +96,12 @@ pub fn run(args: GenArgs) -> Result<()> {
         generate::GenError::Io { source, .. } => Error::io(args.out.display(), source),
         e => Error::Usage(e.to_string()),
     })?;
-    eprintln!(
+    ctx.note(format_args!(
         "wrote {}: {} triangles and {} vertices in its meshes (instances not counted), {} bytes",
         crate::safe::safe(&args.out.display().to_string()),
         summary.triangles,
         summary.vertices,
         summary.bytes
-    );
+    ));
     Ok(())
 }

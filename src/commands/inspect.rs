@@ -32,9 +32,9 @@ pub enum InspectFormat {
 }
 
 /// Runs `inspect`.
-pub fn run(args: InspectArgs, opts: &LoadOptions) -> Result<()> {
+pub fn run(args: InspectArgs, ctx: &super::Context) -> Result<()> {
     // Describing a file needs no triangle of it: what cannot be decoded is a warning.
-    let opts = LoadOptions { describe: true, ..*opts };
+    let opts = LoadOptions { describe: true, ..ctx.load };
     let scene = crate::scene::load(&args.scene, &opts)?;
     let text = match args.format {
         InspectFormat::Text => to_text(&scene),

@@ -5,18 +5,39 @@ pub mod generate;
 pub mod inspect;
 mod progress;
 pub mod script;
+pub mod shell;
 
 use std::io::Write;
 
 use crate::error::{Error, Result};
 use crate::scene::{self, LoadOptions, Progress, Timings, World};
 
+/// What every subcommand is given besides its own options: how to read scenes, and
+/// whether to keep stderr to errors alone.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Context {
+    /// How scenes are read (the shared options `--scene`, `--allow-outside-uris`, …).
+    pub load: LoadOptions,
+    /// `--quiet`: no progress line and no "wrote …" or "ok" lines; errors and failures
+    /// are still said.
+    pub quiet: bool,
+}
+
+impl Context {
+    /// Says `line` on stderr unless `--quiet` (a note for a person, not an error).
+    pub fn note(&self, line: std::fmt::Arguments<'_>) {
+        if !self.quiet {
+            eprintln!("{line}");
+        }
+    }
+}
+
 /// Opens a scene with its BVH, showing progress on stderr when that takes longer than a
-/// moment (a quarter of a second).
-pub fn open_with_progress(name: &str, opts: &LoadOptions) -> Result<(World, Timings)> {
+/// moment (a quarter of a second) and stderr is a terminal, unless `--quiet`.
+pub fn open_with_progress(name: &str, ctx: &Context) -> Result<(World, Timings)> {
     let p = Progress::new();
-    let line = progress::ProgressLine::start(name, &p);
-    let opened = scene::open(name, opts, &p);
+    let line = progress::ProgressLine::start(name, &p, !ctx.quiet);
+    let opened = scene::open(name, &ctx.load, &p);
     line.finish();
     opened
 }

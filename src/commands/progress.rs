@@ -19,11 +19,11 @@ pub struct ProgressLine {
 
 impl ProgressLine {
     /// Starts reporting what `progress` says about opening `name`; nothing is printed unless
-    /// it is still running after a quarter of a second.
-    pub fn start(name: &str, progress: &Progress) -> ProgressLine {
+    /// it is still running after a quarter of a second, nor ever unless `show`.
+    pub fn start(name: &str, progress: &Progress, show: bool) -> ProgressLine {
         let done = Arc::new((Mutex::new(false), Condvar::new()));
         let (d, p, name) = (Arc::clone(&done), progress.clone(), crate::safe::safe(name).to_string());
-        let thread = if std::io::stderr().is_terminal() {
+        let thread = if show && std::io::stderr().is_terminal() {
             std::thread::Builder::new().name("progress".into()).spawn(move || report(&name, &p, &d)).ok()
         } else {
             None

@@ -3,15 +3,14 @@
 
 use std::path::PathBuf;
 
+use super::Context;
 use crate::error::{Error, Result};
 use crate::headless::snapshot::{self, Snapshot};
 use crate::headless::{self, ScriptFormat, ScriptRun};
 use crate::input;
 use crate::render::ColorMode;
 use crate::safe::safe;
-use crate::scene::LoadOptions;
 
-/// `trisect script …`.
 /// `trisect script`.
 #[derive(Debug, clap::Args)]
 pub struct ScriptArgs {
@@ -42,9 +41,10 @@ pub struct ScriptArgs {
 }
 
 /// Runs `script`.
-pub fn run(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
+pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
+    let opts = &ctx.load;
     if !args.check.is_empty() {
-        return check(&args, opts);
+        return check(&args, ctx);
     }
     let items = match (&args.keys, &args.script) {
         (Some(k), _) => input::parse_script(k)
@@ -94,7 +94,7 @@ pub fn run(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
             let snap = Snapshot { run: run_spec, output, scene_beside: true };
             crate::fsx::write_atomic(path, snap.to_text().as_bytes(), true)
                 .map_err(|e| Error::io(path.display(), e))?;
-            eprintln!("wrote {}", crate::safe::safe(&path.display().to_string()));
+            ctx.note(format_args!("wrote {}", crate::safe::safe(&path.display().to_string())));
             Ok(())
         }
         None => {
@@ -107,7 +107,8 @@ pub fn run(args: ScriptArgs, opts: &LoadOptions) -> Result<()> {
     }
 }
 
-fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
+fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
+    let opts = &ctx.load;
     let files = snapshot::snapshot_files(&args.check)?;
     if files.is_empty() {
         return Err(Error::Usage("--check: no snapshot files found".into()));
@@ -143,7 +144,7 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
             }
         };
         if actual == snap.output {
-            eprintln!("ok      {}", safe(&name));
+            ctx.note(format_args!("ok      {}", safe(&name)));
         } else {
             // The stored body is foreign text (an ANSI snapshot holds escapes by design):
             // the diff shows its control characters escaped.
@@ -156,7 +157,7 @@ fn check(args: &ScriptArgs, opts: &LoadOptions) -> Result<()> {
             failed.push(name);
         }
     }
-    if files.len() > 1 || !failed.is_empty() {
+    if (files.len() > 1 && !ctx.quiet) || !failed.is_empty() {
         eprintln!(
             "checked {} snapshots: {} ok, {} differ, {broken} could not run",
             files.len(),
