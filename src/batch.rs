@@ -240,7 +240,7 @@ pub fn write_results(
             let rate = rays.len() as f64 / timings.cast.as_secs_f64().max(1e-9) / 1e6;
             writeln!(out, "rays      {}", rays.len()).map_err(io)?;
             writeln!(out, "hits      {n_hits}").map_err(io)?;
-            writeln!(out, "sum_t     {}", ryu::Buffer::new().format(unsign_zero(sum_t))).map_err(io)?;
+            writeln!(out, "sum_t     {}", zmij::Buffer::new().format(unsign_zero(sum_t))).map_err(io)?;
             writeln!(out, "triangles {}", scene.len()).map_err(io)?;
             writeln!(out, "read_ms   {:.1}", ms(timings.read)).map_err(io)?;
             writeln!(out, "load_ms   {:.1}", ms(timings.load)).map_err(io)?;
@@ -311,18 +311,20 @@ fn cpu_time() -> Duration {
 }
 
 fn num(s: &mut String, x: f64) {
-    let mut b = ryu::Buffer::new();
+    let mut b = zmij::Buffer::new();
     s.push_str(b.format(unsign_zero(x)));
 }
 
 fn json_line(s: &mut String, h: &Option<Hit>, r: &Ray) {
+    // Each line is a JSON document of its own, so each says its version.
+    const _: () = assert!(crate::fmt::JSON_VERSION == 1, "the JSONL lines below spell version 1");
     match h {
         None => s.push_str(
-            "{\"hit\":false,\"triangle\":null,\"t\":null,\"beta\":null,\"gamma\":null,\"point\":null}\n",
+            "{\"version\":1,\"hit\":false,\"triangle\":null,\"t\":null,\"beta\":null,\"gamma\":null,\"point\":null}\n",
         ),
         Some(h) => {
             let p = r.at(h.t);
-            s.push_str("{\"hit\":true,\"triangle\":");
+            s.push_str("{\"version\":1,\"hit\":true,\"triangle\":");
             s.push_str(itoa(h.triangle).as_str());
             for (key, v) in [("t", h.t), ("beta", h.beta), ("gamma", h.gamma)] {
                 s.push_str(",\"");

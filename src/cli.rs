@@ -131,6 +131,9 @@ pub enum Command {
     /// Print a completion script for a shell (see the README for where it goes).
     #[command(after_help = COMPLETIONS_EXAMPLES)]
     Completions(commands::shell::CompletionsArgs),
+    /// Print the JSON Schema of a JSON output (cast, rays, inspect, script).
+    #[command(after_help = SCHEMA_EXAMPLES)]
+    Schema(commands::schema::SchemaArgs),
     /// Print the man page, or write one per subcommand into a folder.
     #[command(after_help = MAN_EXAMPLES)]
     Man(commands::shell::ManArgs),
@@ -178,6 +181,11 @@ pub const COMPLETIONS_EXAMPLES: &str = "Examples:
   trisect completions zsh > ~/.zfunc/_trisect              (with fpath+=~/.zfunc before compinit)
   trisect completions fish > ~/.config/fish/completions/trisect.fish";
 
+/// `trisect schema --help`'s examples.
+pub const SCHEMA_EXAMPLES: &str = "Examples:
+  trisect schema cast > cast.schema.json
+  trisect schema rays                                       one line of cast --rays --format jsonl";
+
 /// `trisect man --help`'s examples.
 pub const MAN_EXAMPLES: &str = "Examples:
   trisect man | man -l -
@@ -207,6 +215,7 @@ impl Cli {
             Some(Command::Cast(args)) => commands::cast::run(args, &ctx),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &ctx),
             Some(Command::Completions(args)) => commands::shell::completions(args, Cli::command()),
+            Some(Command::Schema(args)) => commands::schema::run(args),
             Some(Command::Man(args)) => commands::shell::man(args, Cli::command(), &ctx),
             Some(Command::Gen(args)) => {
                 // gen writes a scene and reads none: the reading options would do nothing.

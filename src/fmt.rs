@@ -90,6 +90,12 @@ pub fn vec_fixed(v: DVec3, decimals: usize) -> String {
     format!("({}, {}, {})", fixed(v.x, decimals), fixed(v.y, decimals), fixed(v.z, decimals))
 }
 
+/// The version of the shape of every JSON output (`cast --format json`, `cast --rays`'s
+/// `jsonl`, `inspect --format json`, `script --format json|jsonl`), written in each document
+/// as `"version"`. It goes up when a field is removed, renamed or changes meaning; new fields
+/// do not change it. `trisect schema NAME` prints each shape as a JSON Schema.
+pub const JSON_VERSION: u64 = 1;
+
 /// A JSON number with full round-trip precision; −0 as 0; non-finite as null.
 pub fn json_num(x: f64) -> serde_json::Value {
     serde_json::Number::from_f64(unsign_zero(x))

@@ -74,6 +74,7 @@ impl CastReport {
         let (point, point_barycentric) = point;
         let occluded_by = self.occluded_by().map(Value::from).unwrap_or(Value::Null);
         json!({
+            "version": crate::fmt::JSON_VERSION,
             "ray": {"origin": json_vec(self.ray.origin), "direction": json_vec(self.ray.dir)},
             "rules": if self.rules.assignment { "assignment" } else { "standard" },
             "hit": self.hit(),

@@ -160,17 +160,26 @@ pub fn md(s: &str) -> String {
 /// [`needs_escape`] are written as `\u00XX` / `\uXXXX` escapes too. The value read back is the
 /// same.
 pub fn json_pretty(v: &serde_json::Value) -> String {
+    json_with(v, serde_json::ser::PrettyFormatter::new())
+}
+
+/// [`json_pretty`] on one line, without spaces (JSON Lines).
+pub fn json_compact(v: &serde_json::Value) -> String {
+    json_with(v, serde_json::ser::CompactFormatter)
+}
+
+fn json_with<F: serde_json::ser::Formatter>(v: &serde_json::Value, formatter: F) -> String {
     let mut out = Vec::with_capacity(256);
-    let mut ser =
-        serde_json::Serializer::with_formatter(&mut out, SafeJson(serde_json::ser::PrettyFormatter::new()));
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, SafeJson(formatter));
     serde::Serialize::serialize(v, &mut ser).expect("JSON values serialise");
     String::from_utf8(out).expect("serde_json writes UTF-8")
 }
 
-/// A serde_json formatter that escapes what [`needs_escape`] names, around PrettyFormatter.
-struct SafeJson<'a>(serde_json::ser::PrettyFormatter<'a>);
+/// A serde_json formatter that escapes what [`needs_escape`] names, around another one
+/// (pretty or compact) that does the layout.
+struct SafeJson<F>(F);
 
-impl serde_json::ser::Formatter for SafeJson<'_> {
+impl<F: serde_json::ser::Formatter> serde_json::ser::Formatter for SafeJson<F> {
     fn write_string_fragment<W: ?Sized + std::io::Write>(
         &mut self,
         w: &mut W,

@@ -136,6 +136,7 @@ pub fn to_json(scene: &Scene) -> Value {
         })
         .collect();
     json!({
+        "version": crate::fmt::JSON_VERSION,
         "file": scene.name,
         "generator": d.generator,
         "triangles": scene.len(),

@@ -4,6 +4,7 @@ pub mod cast;
 pub mod generate;
 pub mod inspect;
 mod progress;
+pub mod schema;
 pub mod script;
 pub mod shell;
 

@@ -7,7 +7,7 @@ use super::{ScriptFormat, state_json};
 use crate::app::App;
 
 pub(super) fn join_frames(frames: &[String], format: ScriptFormat) -> String {
-    if frames.len() == 1 || format == ScriptFormat::Json {
+    if frames.len() == 1 || matches!(format, ScriptFormat::Json | ScriptFormat::Jsonl) {
         return frames.concat();
     }
     let mut out = String::new();
@@ -22,10 +22,13 @@ pub(super) fn frame(buf: &Buffer, app: &App, format: ScriptFormat, n: usize) -> 
     match format {
         ScriptFormat::Text => buffer_text(buf),
         ScriptFormat::Ansi => buffer_ansi(buf),
-        ScriptFormat::Json => {
+        ScriptFormat::Json | ScriptFormat::Jsonl => {
             let mut v = state_json(app);
             v["frame"] = serde_json::json!(n);
-            let mut s = crate::safe::json_pretty(&v);
+            let mut s = match format {
+                ScriptFormat::Json => crate::safe::json_pretty(&v),
+                _ => crate::safe::json_compact(&v),
+            };
             s.push('\n');
             s
         }

@@ -26,6 +26,8 @@ pub enum ScriptFormat {
     Ansi,
     /// The state at each dump, in the shape of `cast --format json`.
     Json,
+    /// The same states, one per line (JSON Lines), for tools rather than people.
+    Jsonl,
 }
 
 impl std::fmt::Display for ScriptFormat {

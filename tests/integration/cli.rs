@@ -655,6 +655,7 @@ fn help_has_examples_that_parse() {
         (Some("script"), cli::SCRIPT_EXAMPLES),
         (Some("completions"), cli::COMPLETIONS_EXAMPLES),
         (Some("man"), cli::MAN_EXAMPLES),
+        (Some("schema"), cli::SCHEMA_EXAMPLES),
     ] {
         let mut args: Vec<&str> = sub.into_iter().collect();
         args.push("--help");
@@ -788,7 +789,7 @@ fn man_pages_describe_every_subcommand() {
     }
     let dir = scratch("man");
     let r = ok(&["man", "--out-dir", dir.to_str().unwrap()]);
-    assert!(r.stderr.starts_with("wrote 7 man pages"), "{}", r.stderr);
+    assert!(r.stderr.starts_with("wrote 8 man pages"), "{}", r.stderr);
     for (sub, option) in [
         ("cast", "\\-\\-origin"),
         ("inspect", "\\-\\-format"),

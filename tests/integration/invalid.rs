@@ -207,11 +207,10 @@ const FIXTURES: &[(&str, Expect)] = &[
         "shared_child.gltf",
         Expect::Ok(1, "nodes[2] is a child of both nodes[0] and nodes[1]; the link from nodes[1] is ignored"),
     ),
-    ("matrix_overflows_f32.gltf", Expect::Err("nodes[0].matrix has a non-finite entry")),
-    (
-        "translation_overflows_f32.gltf",
-        Expect::Err("nodes[0] has a non-finite translation, rotation or scale"),
-    ),
+    // glTF's f32 fields: a number past f32's range is refused where it is written (serde_json
+    // parses correctly rounded, float_roundtrip).
+    ("matrix_overflows_f32.gltf", Expect::Err("invalid glTF JSON: number out of range at line 29 column 9")),
+    ("translation_overflows_f32.gltf", Expect::Err("invalid glTF JSON: number out of range at line 18 column 10")),
     (
         "nan_vertex.gltf",
         Expect::Err("meshes[0].primitives[0]: attributes.POSITION (accessors[0]): vertex 1 is not finite"),

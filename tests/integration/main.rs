@@ -17,6 +17,7 @@ mod invalid;
 mod nav;
 mod numeric;
 mod pty;
+mod schema;
 mod screen;
 mod script_cli;
 mod snapshots;
