@@ -29,6 +29,10 @@ pub struct Cli {
     /// terminal with OSC 11, else TRISECT_THEME, else COLORFGBG, else dark).
     #[arg(long, value_enum, value_name = "THEME")]
     pub theme: Option<crate::render::color::Background>,
+    /// The viewer's config file (default: $TRISECT_CONFIG, else
+    /// $XDG_CONFIG_HOME/trisect/config.toml); `script` reads one only when given this.
+    #[arg(long, value_name = "FILE", global = true)]
+    pub config: Option<std::path::PathBuf>,
     /// Keep stderr to errors: no progress line, no "wrote …" or "ok" lines.
     #[arg(long, short, global = true)]
     pub quiet: bool,
@@ -200,7 +204,7 @@ impl Cli {
             describe: false,
             max_triangles: self.max_triangles,
         };
-        let ctx = commands::Context { load, quiet: self.quiet };
+        let ctx = commands::Context { load, quiet: self.quiet, config: self.config.clone() };
         match self.command {
             None => {
                 let scene = self.scene.as_deref().unwrap_or("@assignment");
@@ -210,7 +214,7 @@ impl Cli {
                         crate::safe::safe(scene)
                     )));
                 }
-                crate::term::run_interactive(scene, &ctx.load, self.theme)
+                crate::term::run_interactive(scene, &ctx.load, self.theme, ctx.config.as_deref())
             }
             Some(Command::Cast(args)) => commands::cast::run(args, &ctx),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &ctx),

@@ -26,6 +26,7 @@ pub mod app;
 pub mod batch;
 pub mod cli;
 pub mod commands;
+pub mod config;
 pub mod driver;
 pub mod error;
 pub mod fmt;

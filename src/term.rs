@@ -318,10 +318,28 @@ pub fn detect_color() -> ColorMode {
 
 /// Takes the terminal, opens the scene (its progress on screen; `q`, Esc or Ctrl-C cancel and
 /// leave) and runs the viewer until quit.
-pub fn run_interactive(name: &str, load_opts: &LoadOptions, theme: Option<Background>) -> Result<()> {
+pub fn run_interactive(
+    name: &str,
+    load_opts: &LoadOptions,
+    theme: Option<Background>,
+    config: Option<&std::path::Path>,
+) -> Result<()> {
+    // A config that cannot be used is said (here, and on the status line) and the viewer
+    // starts with the defaults.
+    let (config, config_error) = match crate::config::for_viewer(config) {
+        Ok(c) => (c, None),
+        Err(e) => {
+            eprintln!("trisect: config {e}; starting with the defaults");
+            // The status line puts what is wrong first: the path may not fit.
+            (
+                crate::config::Config::default(),
+                Some(format!("config: {} ({}); defaults used", e.message, e.place)),
+            )
+        }
+    };
     let configured = match theme {
         Some(t) => Some(t),
-        None => theme_from_env()?,
+        None => theme_from_env()?.or(config.theme),
     };
     if name == "-" {
         return Err(Error::Usage(
@@ -370,12 +388,17 @@ pub fn run_interactive(name: &str, load_opts: &LoadOptions, theme: Option<Backgr
         let size = terminal.size()?;
         let opts = AppOptions {
             size: (size.width, size.height),
-            color: detect_color(),
+            color: config.color.unwrap_or_else(detect_color),
             theme,
             clock: true,
             load: *load_opts,
+            cells: config.cells,
         };
         let mut app = App::new(world, opts);
+        app.keymap = config.keymap.clone();
+        if let Some(line) = &config_error {
+            app.input.message = Some(crate::app::Message { text: line.clone(), error: true });
+        }
         if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
             // A hidden trigger for the terminal-restore tests, after a first frame (which
             // hides the cursor) as a panic in the loop would be.

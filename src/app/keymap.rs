@@ -6,7 +6,7 @@ use super::action::{Action, Axis, CamDir};
 use crate::input::{Key, KeyCode};
 
 /// One key binding.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Binding {
     /// The key.
     pub key: Key,
@@ -56,14 +56,7 @@ pub const ESC_AT_TOP: &str = "nothing to close: q or Ctrl-C quits";
 /// The status line's hints in the app's state: the scene panel's keys, the walkthrough's, or
 /// the viewer's; help (`?`) is in every one.
 pub fn status_hints(node_keys: bool, walk: bool) -> Vec<(String, &'static str)> {
-    let normal = normal();
-    let table = match (node_keys, walk) {
-        (true, _) => nodes(),
-        (false, true) => walkthrough(),
-        (false, false) => return hints(&[&normal]),
-    };
-    let help: Vec<Binding> = normal.into_iter().filter(|b| b.action == Action::ToggleHelp).collect();
-    hints(&[&table, &help])
+    Keymap::default().status_hints(node_keys, walk)
 }
 
 /// A key as the status line writes it: arrows as arrows, a few names shortened.
@@ -269,23 +262,121 @@ pub fn nodes() -> Vec<Binding> {
     ]
 }
 
-/// The action a key triggers in normal mode (with the walkthrough open when `walk`).
+/// The action a key triggers in normal mode (with the walkthrough open when `walk`), in the
+/// default keymap.
 pub fn lookup(key: &Key, walk: bool) -> Option<Action> {
-    let first = if walk { walkthrough() } else { Vec::new() };
-    first.iter().chain(normal().iter()).find(|b| b.key == *key).map(|b| b.action.clone())
+    Keymap::default().lookup(key, walk)
 }
 
-/// The action a key triggers in the app's current mode.
+/// The action a key triggers in the app's current mode, in the app's keymap.
 pub fn action_for(app: &super::App, key: &Key) -> Option<Action> {
     match app.input.mode {
         super::Mode::Command => command_line(key),
         super::Mode::Help => help(key),
-        super::Mode::Normal if app.nav.keys => nodes()
-            .iter()
-            .find(|b| b.key == *key)
-            .map(|b| b.action.clone())
-            .or_else(|| lookup(key, app.walk.is_some())),
-        super::Mode::Normal => lookup(key, app.walk.is_some()),
+        super::Mode::Normal if app.nav.keys => {
+            find(&app.keymap.nodes, key).or_else(|| app.keymap.lookup(key, app.walk.is_some()))
+        }
+        super::Mode::Normal => app.keymap.lookup(key, app.walk.is_some()),
+    }
+}
+
+fn find(table: &[Binding], key: &Key) -> Option<Action> {
+    table.iter().find(|b| b.key == *key).map(|b| b.action.clone())
+}
+
+/// The viewer's three tables (normal, walkthrough, scene panel), the defaults or remapped by
+/// a config file; help and the status line's hints are drawn from them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Keymap {
+    /// The normal-mode bindings.
+    pub normal: Vec<Binding>,
+    /// The walkthrough's (checked first while it is open).
+    pub walkthrough: Vec<Binding>,
+    /// The scene panel's (checked first while it has the keys).
+    pub nodes: Vec<Binding>,
+}
+
+impl Default for Keymap {
+    fn default() -> Keymap {
+        Keymap { normal: normal(), walkthrough: walkthrough(), nodes: nodes() }
+    }
+}
+
+/// Why a remapping cannot be applied: which move (its index in the list) and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RemapError {
+    /// The move at fault.
+    pub index: usize,
+    /// What is wrong, as a sentence.
+    pub message: String,
+}
+
+impl Keymap {
+    /// The default keymap with each `(new, old)` move applied: in every table, what `old`
+    /// does is done by `new` instead, and `old` is free. The moves happen at once, so two
+    /// keys can swap. A key that is no key of the viewer, a key moved twice, or a new key that
+    /// would do two things in one table is an error naming the move.
+    pub fn remapped(moves: &[(Key, Key)]) -> Result<Keymap, RemapError> {
+        let mut map = Keymap::default();
+        let err = |index, message| Err(RemapError { index, message });
+        for (i, (new, old)) in moves.iter().enumerate() {
+            if !map.tables().iter().any(|t| t.iter().any(|b| b.key == *old)) {
+                return err(i, format!("{old} is no key of the viewer (see ? for the keys)"));
+            }
+            if let Some(j) = moves[..i].iter().position(|(_, o)| o == old) {
+                return err(i, format!("{old} is moved twice (also to {})", moves[j].0));
+            }
+            if let Some(j) = moves[..i].iter().position(|(n, _)| n == new) {
+                return err(i, format!("{new} is given two jobs (also {}'s)", moves[j].1));
+            }
+        }
+        for table in [&mut map.normal, &mut map.walkthrough, &mut map.nodes] {
+            for b in table.iter_mut() {
+                if let Some((new, _)) = moves.iter().find(|(_, old)| *old == b.key) {
+                    b.key = *new;
+                } else if moves.iter().any(|(new, _)| *new == b.key) {
+                    // Bound here and not moved away: the new key would do two things.
+                    let (i, (new, old)) =
+                        moves.iter().enumerate().find(|(_, (n, _))| *n == b.key).expect("found");
+                    return err(
+                        i,
+                        format!(
+                            "{new} already does \"{}\" here: move it first (to take {old}'s job)",
+                            b.help
+                        ),
+                    );
+                }
+            }
+        }
+        Ok(map)
+    }
+
+    fn tables(&self) -> [&[Binding]; 3] {
+        [&self.normal, &self.walkthrough, &self.nodes]
+    }
+
+    /// The action `key` triggers in normal mode (with the walkthrough open when `walk`).
+    pub fn lookup(&self, key: &Key, walk: bool) -> Option<Action> {
+        let first = if walk { find(&self.walkthrough, key) } else { None };
+        first.or_else(|| find(&self.normal, key))
+    }
+
+    /// The status line's hints: the scene panel's keys, the walkthrough's, or the viewer's;
+    /// help (`?`) is in every one.
+    pub fn status_hints(&self, node_keys: bool, walk: bool) -> Vec<(String, &'static str)> {
+        let table = match (node_keys, walk) {
+            (true, _) => &self.nodes,
+            (false, true) => &self.walkthrough,
+            (false, false) => return hints(&[&self.normal]),
+        };
+        let help: Vec<Binding> =
+            self.normal.iter().filter(|b| b.action == Action::ToggleHelp).cloned().collect();
+        hints(&[table, &help])
+    }
+
+    /// Every binding, in help order (normal, scene panel, walkthrough).
+    pub fn all(&self) -> impl Iterator<Item = &Binding> {
+        self.normal.iter().chain(&self.nodes).chain(&self.walkthrough)
     }
 }
 

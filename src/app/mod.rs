@@ -193,6 +193,8 @@ pub struct App {
     pub walk: Option<Walkthrough>,
     /// The viewport as drawn.
     pub cache: Cache,
+    /// What the keys do (the defaults, or remapped by a config file).
+    pub keymap: keymap::Keymap,
 }
 
 /// Options for a new viewer.
@@ -208,6 +210,8 @@ pub struct AppOptions {
     pub clock: bool,
     /// How the world was loaded (a scene switch loads the file again with these).
     pub load: LoadOptions,
+    /// The cell mode to start in (default: half blocks, ASCII in monochrome).
+    pub cells: Option<CellMode>,
 }
 
 impl AppOptions {
@@ -219,6 +223,7 @@ impl AppOptions {
             theme: Default::default(),
             clock: false,
             load: LoadOptions::default(),
+            cells: None,
         }
     }
 }
@@ -230,7 +235,11 @@ impl App {
         let assignment = builtin::is_assignment(&world.scene().name);
         let (ray, camera, grid, scale) = initial_view(&world, assignment);
         let nav = Nav::new(world.scene());
-        let cells = if opts.color == ColorMode::Mono { CellMode::Ascii } else { CellMode::HalfBlock };
+        let cells = opts.cells.unwrap_or(if opts.color == ColorMode::Mono {
+            CellMode::Ascii
+        } else {
+            CellMode::HalfBlock
+        });
         let focus = (world.scene().len() == 1).then_some(0);
         let mut app = App {
             world,
@@ -270,6 +279,7 @@ impl App {
             nav,
             walk: None,
             cache: Cache::default(),
+            keymap: keymap::Keymap::default(),
         };
         update::refresh(&mut app, update::Change::QUERY);
         app

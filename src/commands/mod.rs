@@ -15,13 +15,16 @@ use crate::scene::{self, LoadOptions, Progress, Timings, World};
 
 /// What every subcommand is given besides its own options: how to read scenes, and
 /// whether to keep stderr to errors alone.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct Context {
     /// How scenes are read (the shared options `--scene`, `--allow-outside-uris`, …).
     pub load: LoadOptions,
     /// `--quiet`: no progress line and no "wrote …" or "ok" lines; errors and failures
     /// are still said.
     pub quiet: bool,
+    /// `--config FILE`, when given (the viewer also looks in the default places; a script
+    /// reads only this).
+    pub config: Option<std::path::PathBuf>,
 }
 
 impl Context {

@@ -43,6 +43,19 @@ pub struct ScriptArgs {
 /// Runs `script`.
 pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
     let opts = &ctx.load;
+    // A script reads no config unless told to, and a snapshot none at all: it must replay
+    // the same on every machine.
+    let config = match &ctx.config {
+        Some(_) if !args.check.is_empty() || args.update.is_some() => {
+            let flag = if args.update.is_some() { "--update" } else { "--check" };
+            return Err(Error::Usage(format!(
+                "script: {flag} takes no --config (a snapshot replays without the user's config); drop --config"
+            )));
+        }
+        Some(path) => crate::config::load(path)
+            .map_err(|e| Error::BadInput { location: "--config".into(), message: e.to_string() })?,
+        None => crate::config::Config::default(),
+    };
     if !args.check.is_empty() {
         return check(&args, ctx);
     }
@@ -83,7 +96,7 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
         items,
         size: args.size.unwrap_or((100, 30)),
         format: args.format.unwrap_or(ScriptFormat::Text),
-        color: args.color.unwrap_or(ColorMode::TrueColor),
+        color: args.color.or(config.color).unwrap_or(ColorMode::TrueColor),
     };
     match &args.update {
         Some(path) => {
@@ -99,7 +112,7 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
         }
         None => {
             use std::io::Write;
-            let output = headless::run(&run_spec, opts)?;
+            let output = headless::run_configured(&run_spec, opts, &run_spec.scene, &config)?;
             let mut out = std::io::stdout().lock();
             out.write_all(output.as_bytes()).map_err(|e| Error::io("stdout", e))?;
             out.flush().map_err(|e| Error::io("stdout", e))

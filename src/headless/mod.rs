@@ -10,6 +10,7 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
 use crate::app::{App, AppOptions};
+use crate::config::Config;
 use crate::driver::{self, Event, EventSource};
 use crate::error::{Error, Result};
 use crate::input::ScriptItem;
@@ -86,10 +87,23 @@ pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
 /// `run.scene` (a snapshot's scene path is relative to the snapshot, not to where the check
 /// runs).
 pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
+    run_configured(run, opts, from, &Config::default())
+}
+
+/// [`run_loading`] with a config file's theme, cell mode and keys (`script --config`; its
+/// colour depth is already in `run.color`).
+pub fn run_configured(run: &ScriptRun, opts: &LoadOptions, from: &str, config: &Config) -> Result<String> {
     let (mut world, _) = crate::scene::open(from, opts, &Progress::new())?;
     world.rename(run.scene.clone());
-    let app_opts = AppOptions { color: run.color, load: *opts, ..AppOptions::sized(run.size) };
+    let app_opts = AppOptions {
+        color: run.color,
+        load: *opts,
+        theme: config.theme.unwrap_or_default(),
+        cells: config.cells,
+        ..AppOptions::sized(run.size)
+    };
     let mut app = App::new(world, app_opts);
+    app.keymap = config.keymap.clone();
     let mut terminal = Terminal::new(TestBackend::new(run.size.0, run.size.1))
         .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
     let mut frames: Vec<String> = Vec::new();

@@ -363,7 +363,7 @@ pub fn fitted(
 /// The key hints, fitted to `width`: help and quit always stay (last), the others are dropped
 /// from the end first.
 fn hints(app: &App, th: &Theme, width: usize) -> Line<'static> {
-    let items = keymap::status_hints(app.nav.keys, app.walk.is_some());
+    let items = app.keymap.status_hints(app.nav.keys, app.walk.is_some());
     let part = |(k, what): &(String, &str)| {
         vec![Span::styled(k.to_string(), th.key), Span::raw(format!(" {what}  "))]
     };
@@ -378,7 +378,12 @@ fn hints(app: &App, th: &Theme, width: usize) -> Line<'static> {
 }
 
 /// The help text, generated from the keymap table itself.
-pub fn help_lines(th: &Theme, warnings: &[String], width: usize) -> Vec<Line<'static>> {
+pub fn help_lines(
+    th: &Theme,
+    keys: &keymap::Keymap,
+    warnings: &[String],
+    width: usize,
+) -> Vec<Line<'static>> {
     let mut out = Vec::new();
     if !warnings.is_empty() {
         out.push(Line::from(Span::styled(
@@ -399,7 +404,7 @@ pub fn help_lines(th: &Theme, warnings: &[String], width: usize) -> Vec<Line<'st
     out.push(Line::from(Span::styled("trisect — keys (generated from the keymap)", th.heading)));
     out.push(Line::default());
     let mut groups: Vec<(&str, Vec<(String, &str)>)> = Vec::new();
-    for b in keymap::normal().into_iter().chain(keymap::nodes()).chain(keymap::walkthrough()) {
+    for b in keys.all() {
         let g = match groups.iter_mut().find(|(name, _)| *name == b.group) {
             Some(g) => g,
             None => {
@@ -449,7 +454,7 @@ fn draw_help(frame: &mut Frame, app: &App, th: &Theme, area: Rect) {
     let rect =
         Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     frame.render_widget(Clear, rect);
-    let lines = help_lines(th, &app.world.scene().warnings, w.saturating_sub(2) as usize);
+    let lines = help_lines(th, &app.keymap, &app.world.scene().warnings, w.saturating_sub(2) as usize);
     let max_scroll = lines.len().saturating_sub(h.saturating_sub(2) as usize);
     let scroll = app.input.help_scroll.min(max_scroll);
     let block = Block::default()

@@ -844,3 +844,55 @@ fn size_means_the_terminal_size() {
     let e = fails(&["script", "--keys", "<dump>", "--size", "0.5"], None, 2);
     assert!(e.contains("COLSxROWS"), "{e}");
 }
+
+/// `script` reads a config only when `--config` names one: its moved keys, cell mode and
+/// colour depth apply (`--color` still wins); `$TRISECT_CONFIG` and the default place are
+/// ignored, a bad `--config` is exit 2 naming the place, and a snapshot takes none.
+#[test]
+fn script_reads_a_config_only_when_told() {
+    let dir = scratch("script-config");
+    let good = dir.join("good.toml");
+    std::fs::write(&good, "cells = \"ascii\"\ncolor = \"mono\"\n[keys]\n\"ö\" = \"h\"\n").unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[keys]\nq = \"h\"\n").unwrap();
+    let config = good.display().to_string();
+    let state = |args: &[&str]| -> Value {
+        let r = ok(args);
+        serde_json::from_str(&r.stdout).unwrap()
+    };
+    // ö orbits as h did; h does nothing now.
+    let moved = state(&["script", "--config", &config, "--keys", "ö<dump>", "--format", "json"]);
+    let plain = state(&["script", "--keys", "h<dump>", "--format", "json"]);
+    assert_eq!(moved["camera"], plain["camera"]);
+    let idle = state(&["script", "--keys", "<dump>", "--format", "json"]);
+    let h = state(&["script", "--config", &config, "--keys", "h<dump>", "--format", "json"]);
+    assert_eq!(h["camera"], idle["camera"], "h is free under the config");
+    assert_ne!(plain["camera"], idle["camera"], "h orbits by default");
+    // The cell mode: ASCII pixels, not half blocks.
+    let text = ok(&["script", "--config", &config, "--keys", "<dump>", "--size", "60x20"]).stdout;
+    let default = ok(&["script", "--keys", "<dump>", "--size", "60x20"]).stdout;
+    assert!(default.contains('▀') && !text.contains('▀'), "{text}");
+    // The colour depth: mono from the config, truecolor when --color says so.
+    let ansi = ok(&["script", "--config", &config, "--keys", "<dump>", "--format", "ansi"]).stdout;
+    assert!(!ansi.contains("38;2;"), "mono has no true colour");
+    let ansi =
+        ok(&["script", "--config", &config, "--keys", "<dump>", "--format", "ansi", "--color", "truecolor"])
+            .stdout;
+    assert!(ansi.contains("38;2;"), "--color wins over the config");
+    // The environment is not a script's business.
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
+    let out = cmd
+        .args(["script", "--keys", "h<dump>", "--format", "json"])
+        .env("TRISECT_CONFIG", &bad)
+        .env("XDG_CONFIG_HOME", &dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["camera"], plain["camera"]);
+    let e = fails(&["script", "--config", bad.to_str().unwrap(), "--keys", "<dump>"], None, 2);
+    assert!(e.contains("bad.toml:2:1: keys.\"q\": q already does \"quit\" here"), "{e}");
+    let snap = dir.join("s.snap").display().to_string();
+    let e = fails(&["script", "--config", &config, "--keys", "<dump>", "--update", &snap], None, 2);
+    assert!(e.contains("--update takes no --config"), "{e}");
+}

@@ -210,7 +210,10 @@ const FIXTURES: &[(&str, Expect)] = &[
     // glTF's f32 fields: a number past f32's range is refused where it is written (serde_json
     // parses correctly rounded, float_roundtrip).
     ("matrix_overflows_f32.gltf", Expect::Err("invalid glTF JSON: number out of range at line 29 column 9")),
-    ("translation_overflows_f32.gltf", Expect::Err("invalid glTF JSON: number out of range at line 18 column 10")),
+    (
+        "translation_overflows_f32.gltf",
+        Expect::Err("invalid glTF JSON: number out of range at line 18 column 10"),
+    ),
     (
         "nan_vertex.gltf",
         Expect::Err("meshes[0].primitives[0]: attributes.POSITION (accessors[0]): vertex 1 is not finite"),

@@ -318,7 +318,10 @@ impl Pty {
             .env("TERM", "xterm-256color")
             .env_remove("COLORTERM")
             .env_remove("NO_COLOR")
-            .env_remove("TRISECT_DEBUG_PANIC");
+            .env_remove("TRISECT_DEBUG_PANIC")
+            // The user's config stays out of the tests (those that want one say so).
+            .env_remove("TRISECT_CONFIG")
+            .env("XDG_CONFIG_HOME", "/nonexistent/trisect-tests");
         for (k, v) in env {
             cmd.env(k, v);
         }
@@ -943,4 +946,41 @@ fn a_slow_scene_switch_is_cancelled_and_the_viewer_goes_on() {
     assert!(rows.iter().any(|r| r.contains("20480 triangles")), "still scene 0:\n{}", rows.join("\n"));
     p.quit("quit after the cancel");
     p.assert_restored("quit after a cancelled switch");
+}
+
+/// A config file is the viewer's habits: found at `$XDG_CONFIG_HOME/trisect/config.toml`, its
+/// moved key works and `?` help lists it; a bad one is one line naming the place, on stderr
+/// and on the status line, and the viewer starts with the defaults.
+#[test]
+fn the_viewer_reads_its_config() {
+    let home = crate::support::scratch("pty-config");
+    std::fs::create_dir_all(home.join("trisect")).unwrap();
+    let file = home.join("trisect").join("config.toml");
+    std::fs::write(&file, "cells = \"ascii\"\n[keys]\n\"<F2>\" = \"?\"\n\"Q\" = \"q\"\n").unwrap();
+    let xdg = home.display().to_string();
+    let mut p = Pty::spawn((100, 30), &[("XDG_CONFIG_HOME", xdg.as_str())]);
+    p.wait_for_text(" r (", "the status line");
+    // The hints show the moved keys.
+    p.wait_for_text("Q quit", "the status line's hint for the moved quit key");
+    p.write(b"\x1bOQ"); // F2
+    p.wait_for_text("generated from the keymap", "help opened by F2");
+    p.wait_for_text("F2", "help lists F2");
+    p.write(b"\x1b");
+    p.write(b"q"); // q is free now: nothing happens
+    std::thread::sleep(Duration::from_millis(200));
+    p.pump(Duration::from_millis(100));
+    assert!(p.child.try_wait().unwrap().is_none(), "q no longer quits");
+    p.write(b"Q");
+    assert_eq!(p.wait_exit(BOUND, "Q quits").0, 0);
+
+    std::fs::write(&file, "theme = \"pink\"\n").unwrap();
+    let mut p = Pty::spawn((100, 30), &[("XDG_CONFIG_HOME", xdg.as_str())]);
+    p.wait_for_text("is not one of dark, light", "the config error on the status line");
+    p.quit("q");
+    let err = p.stderr();
+    let want = format!(
+        "trisect: config {}:1:9: theme: 'pink' is not one of dark, light; starting with the defaults\n",
+        file.display()
+    );
+    assert_eq!(err, want);
 }
