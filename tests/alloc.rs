@@ -175,6 +175,7 @@ fn limit_address_space() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn loads_allocate_in_proportion_to_the_data() {
     limit_address_space();
     let mut files = Vec::new();

@@ -421,6 +421,7 @@ fn inspect_json_has_the_spec_keys() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn inspect_follows_the_corpus() {
     let Some(dir) = common::samples_dir() else { return };
     let path = dir.join("MultipleScenes/glTF/MultipleScenes.gltf");
@@ -543,6 +544,7 @@ fn help_and_version_exit_zero() {
 
 /// The options every command shares may come before the command too, as the README shows.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn shared_options_go_before_or_after_the_command() {
     let uri = fixture("uri_parent.gltf");
     let uri = uri.to_str().unwrap();
@@ -574,6 +576,7 @@ fn a_rays_file_without_line_ends_is_refused() {
 /// `inspect` describes a Draco-compressed file, with a warning for each primitive it cannot
 /// decode, while `cast` (which needs the triangles) refuses it naming the primitive.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn inspect_describes_what_cast_refuses() {
     let Some(dir) = common::samples_dir() else { return };
     let draco = dir.join("Box/glTF-Draco/Box.gltf");

@@ -99,6 +99,7 @@ fn spec_differs_from_index(row: &Row) -> Option<&'static str> {
 use common::close;
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn index_lists_the_corpus() {
     let Some((dir, rows)) = corpus() else { return };
     assert!(rows.len() >= 60, "only {} rows parsed from INDEX.md", rows.len());
@@ -112,6 +113,7 @@ fn index_lists_the_corpus() {
 /// Counts, bounds, mesh-node counts and index types as INDEX.md gives them; Draco variants
 /// fail naming the primitive.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn every_model_loads_as_the_index_says() {
     let Some((dir, rows)) = corpus() else { return };
     let mut failures = Vec::new();
@@ -309,6 +311,7 @@ fn compare_with_oracle_as(
 /// same world vertices (to 1e-6 of the extent), including strips, fans, sparse accessors,
 /// quantised attributes, morph targets and skins.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn loader_agrees_with_the_oracle_triangle_for_triangle() {
     let Some((dir, rows)) = corpus() else { return };
     let mut failures = Vec::new();
@@ -330,6 +333,7 @@ fn loader_agrees_with_the_oracle_triangle_for_triangle() {
 /// SimpleMorph: the static pose applies the default weights [0.5, 0.5]: base + 0.5·t1 +
 /// 0.5·t2, computed here from the accessor data (INDEX gives the base mesh's bounds).
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn simple_morph_shows_the_default_weights() {
     let Some((dir, rows)) = corpus() else { return };
     for row in rows.iter().filter(|r| r.model() == "SimpleMorph") {
@@ -368,6 +372,7 @@ fn simple_morph_shows_the_default_weights() {
 /// straightforward blend of joint-world × inverse-bind matrices, and the skinned mesh nodes'
 /// own transforms are ignored.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn recursive_skeletons_are_skinned_at_rest() {
     let Some((dir, rows)) = corpus() else { return };
     let row =
@@ -400,6 +405,7 @@ fn recursive_skeletons_are_skinned_at_rest() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn multiple_scenes_default_and_chosen() {
     let Some(dir) = samples_dir() else { return };
     for file in
@@ -422,6 +428,7 @@ fn multiple_scenes_default_and_chosen() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn simple_meshes_instances_one_mesh_twice() {
     let Some(dir) = samples_dir() else { return };
     for file in ["SimpleMeshes/glTF/SimpleMeshes.gltf", "SimpleMeshes/glTF-Embedded/SimpleMeshes.gltf"] {
@@ -440,6 +447,7 @@ fn simple_meshes_instances_one_mesh_twice() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn negative_scale_instances_are_mirrored() {
     let Some(dir) = samples_dir() else { return };
     for file in [
@@ -482,6 +490,7 @@ fn area(s: &Scene) -> f64 {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn meshopt_samples_decode() {
     let Some(dir) = samples_dir() else { return };
     for file in ["BoxMeshopt/BoxMeshopt.glb", "BoxMeshopt/BoxMeshopt.gltf"] {
@@ -504,6 +513,7 @@ fn meshopt_samples_decode() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn gpu_instancing_is_not_expanded_with_a_warning() {
     let Some(dir) = samples_dir() else { return };
     for file in
@@ -517,6 +527,7 @@ fn gpu_instancing_is_not_expanded_with_a_warning() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn primitive_modes_skip_points_and_lines_once_each_and_expand_strips_and_fans() {
     let Some(dir) = samples_dir() else { return };
     for file in [
@@ -551,6 +562,7 @@ fn primitive_modes_skip_points_and_lines_once_each_and_expand_strips_and_fans() 
 /// SPEC §1 numbering on multi-node files: nodes depth-first in listed order, primitives in
 /// order, `local` restarting at 0 for each primitive instance.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn triangle_origins_follow_the_depth_first_walk() {
     let Some(dir) = samples_dir() else { return };
     for file in [

@@ -143,6 +143,7 @@ fn survey(files: &[PathBuf]) -> (Vec<String>, usize, usize) {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn every_invalid_sample_fails_cleanly_or_loads() {
     let Some(dir) = samples_dir() else { return };
     let files = model_files(&dir.join("invalid"));

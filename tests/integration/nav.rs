@@ -588,6 +588,7 @@ fn the_scene_panel_sits_beside_the_system_panel_on_a_wide_screen() {
 
 /// Everything the scene panel shows is in `inspect --format json` too, and agrees.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn inspect_json_has_what_the_panel_shows() {
     let Some(dir) = samples_dir() else { return };
     for path in [NEG, CAMERAS, SCENES, SKELETONS] {
@@ -666,6 +667,7 @@ fn a_hidden_focus_triangle_is_not_a_hit() {
 /// open it (a load that may take seconds and be cancelled); the scene shown stays until the
 /// new one is installed. A script's next frame shows the new scene.
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn a_scene_switch_shows_that_it_is_opening_before_it_loads() {
     let Some(mut app) = corpus(SCENES, (100, 30)) else { return };
     let effect = trisect::app::update(&mut app, Action::Run("scene 0".into()));
@@ -760,6 +762,7 @@ fn script_states(scene: &str, keys: &str, opts: &LoadOptions) -> Vec<serde_json:
 /// same as opening that scene directly — not the previous query (once: `MISS no hit`, `"system":
 /// null` where a fresh open says HIT).
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn a_scene_switch_shows_the_new_scenes_verdict_at_once() {
     let Some(dir) = samples_dir() else { return };
     let path = dir.join(SCENES).display().to_string();

@@ -60,7 +60,13 @@ fn cast_json_matches_its_schema() {
             assert_matches(&v, &doc, &format!("cast {o} {d} {rules:?}"));
         }
     }
-    let Some(dir) = common::samples_dir() else { return };
+}
+
+#[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
+fn cast_json_of_corpus_models_matches_its_schema() {
+    let v = validator("cast");
+    let dir = common::samples_dir().expect("the corpus");
     for (model, o, d, triangle) in [
         ("Fox/glTF-Binary/Fox.glb", "0,40,200", "0,0,-1", None),
         ("Fox/glTF-Binary/Fox.glb", "0,40,200", "0,0,-1", Some("3")),
@@ -103,6 +109,7 @@ fn rays_jsonl_lines_match_their_schema() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn inspect_json_matches_its_schema() {
     let v = validator("inspect");
     let scenes = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes");

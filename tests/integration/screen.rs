@@ -223,6 +223,7 @@ fn far_scene() -> String {
 /// back as the JSON state's value within the precision shown — never a cut number
 /// (`7.105427357601002e-1` for 7.1e-15 once).
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn every_number_on_screen_is_the_states_value_at_every_size() {
     let mut scenes = vec!["@assignment".to_string(), far_scene()];
     match samples_dir() {
@@ -296,6 +297,7 @@ fn the_walkthrough_appears_wherever_it_is_opened() {
 /// as the JSON does with `occluded_by` (once `MISS  tri 210` meant "the pinned focus missed and
 /// 210 is the closest hit", and a hidden focus read as a plain HIT).
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn the_status_line_says_which_triangle_is_which() {
     let Some(dir) = samples_dir() else { return };
     let helmet = dir.join("FlightHelmet/glTF/FlightHelmet.gltf").display().to_string();
@@ -391,6 +393,7 @@ fn small_terminals_get_a_notice_or_a_fitted_panel() {
 /// empty scene opened silently): a count in the status line and the list, as `inspect` gives
 /// it, under `:warnings` (at the top of help).
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn load_warnings_reach_the_viewer() {
     let empty = common::scratch("screen").join("empty.gltf");
     std::fs::write(&empty, r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[]}],"scene":0}"#).unwrap();
@@ -422,6 +425,7 @@ fn load_warnings_reach_the_viewer() {
 /// Tab completes the command line through the real keys: a command name, then its argument
 /// (`:sce<Tab>1<Enter>` switches scene; `:col<Tab><Tab> 16`'s name is completed).
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn tab_completes_the_command_line() {
     let (frames, _) = run("@assignment", ":th<Tab>l<Tab><dump>", (100, 30));
     assert_eq!(bottom(&frames[0]).1.trim_end(), ":theme light", "{}", bottom(&frames[0]).1);
@@ -435,6 +439,7 @@ fn tab_completes_the_command_line() {
 /// which index it opened among which (`scenes 0–1`, not "1 of 2"), and one triangle is "1
 /// triangle".
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn messages_number_from_zero_and_count_right() {
     let Some(dir) = samples_dir() else { return };
     let scenes = dir.join("MultipleScenes/glTF/MultipleScenes.gltf").display().to_string();

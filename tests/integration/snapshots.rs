@@ -109,6 +109,7 @@ fn sample_file(path: &str) -> Option<String> {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn scene_panel() {
     let Some(neg) = sample_file("NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb") else { return };
     insta::assert_snapshot!("scene_panel_negative_scale_100x30", text(&neg, "s", (100, 30)));
@@ -125,6 +126,7 @@ fn scene_panel() {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn scenes_and_cameras() {
     let Some(scenes) = sample_file("MultipleScenes/glTF/MultipleScenes.gltf") else { return };
     insta::assert_snapshot!("multiple_scenes_scene_0_100x30", text(&scenes, ":scene 0<Enter>s", (100, 30)));

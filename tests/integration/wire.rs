@@ -48,6 +48,7 @@ fn check(scene: &str, what: &str) {
 }
 
 #[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn an_orbit_key_costs_at_most_24_kb_at_200x60() {
     check("@assignment", "the assignment");
     let Some(dir) = common::samples_dir() else { return };

@@ -67,13 +67,16 @@ pub fn generated(file: &str, kind: GenKind) -> Scene {
     s
 }
 
-/// The sample corpus folder, if present.
+/// The sample corpus folder: `Some` when the tests were built with it (cfg `corpus`, set by
+/// the build script). A test that needs it is marked
+/// `#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]`, so
+/// without it the test is listed as ignored, never passed silently.
 pub fn samples_dir() -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
-    if dir.join("INDEX.md").is_file() {
+    if cfg!(corpus) {
+        assert!(dir.join("INDEX.md").is_file(), "the corpus was here when the tests were built and is gone");
         Some(dir)
     } else {
-        eprintln!("skipping: the sample corpus ../shared/gltf-samples is not here");
         None
     }
 }
