@@ -400,20 +400,13 @@ fn write_glb(path: &Path, mut json: Vec<u8>, bin: &[u8], replace: bool) -> Resul
     write_atomic(path, &[&header, &json, &bin_header, bin, bin_tail], replace)
 }
 
+/// What a relative URI keeps as it is: RFC 3986's unreserved characters.
+const URI_ESCAPED: &percent_encoding::AsciiSet =
+    &percent_encoding::NON_ALPHANUMERIC.remove(b'-').remove(b'.').remove(b'_').remove(b'~');
+
 /// Percent-encodes everything but RFC 3986 unreserved characters, for a relative URI.
 fn percent_encode(name: &str) -> String {
-    let mut out = String::with_capacity(name.len());
-    for b in name.bytes() {
-        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'.' | b'_' | b'~') {
-            out.push(char::from(b));
-        } else {
-            const HEX: &[u8; 16] = b"0123456789ABCDEF";
-            out.push('%');
-            out.push(char::from(HEX[usize::from(b >> 4)]));
-            out.push(char::from(HEX[usize::from(b & 0xF)]));
-        }
-    }
-    out
+    percent_encoding::utf8_percent_encode(name, URI_ESCAPED).to_string()
 }
 
 /// Writes `parts` to `path` through [`crate::fsx::write_parts`] (a temporary file renamed, or
