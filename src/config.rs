@@ -9,6 +9,10 @@
 //! color = "256"          # truecolor | 256 | 16 | mono (default: from COLORTERM/TERM/NO_COLOR)
 //! cells = "braille"      # halfblock | braille | ascii (default: halfblock; ascii in mono)
 //!
+//! [colors]               # the viewport's colours, #rrggbb (256/16 colours take the nearest)
+//! triangle = "#2846e6"
+//! hit = "#eb2828"
+//!
 //! [keys]                 # new key = the key whose job it takes (that key is then free)
 //! "ö" = "h"
 //! "<F2>" = "w"
@@ -23,7 +27,7 @@ use toml::Spanned;
 
 use crate::app::keymap::Keymap;
 use crate::input::{self, Key, ScriptItem};
-use crate::render::color::Background;
+use crate::render::color::{Background, Rgb, SceneColors};
 use crate::render::{CellMode, ColorMode};
 
 /// The largest config file read (a config is a few lines; a huge file is a mistake).
@@ -40,6 +44,8 @@ pub struct Config {
     pub color: Option<ColorMode>,
     /// The cell mode.
     pub cells: Option<CellMode>,
+    /// The viewport's colours (the defaults where the file says nothing).
+    pub colors: SceneColors,
     /// The keymap, with the file's moves applied.
     pub keymap: Keymap,
 }
@@ -62,7 +68,20 @@ struct Raw {
     color: Option<Spanned<String>>,
     cells: Option<Spanned<String>>,
     #[serde(default)]
+    colors: RawColors,
+    #[serde(default)]
     keys: BTreeMap<Spanned<String>, Spanned<String>>,
+}
+
+/// `[colors]` as written.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawColors {
+    triangle: Option<Spanned<String>>,
+    hit: Option<Spanned<String>>,
+    focus: Option<Spanned<String>>,
+    ray: Option<Spanned<String>>,
+    ray_hidden: Option<Spanned<String>>,
 }
 
 /// Where the config is looked for, and whether it must be there (`--config` and
@@ -137,6 +156,25 @@ pub fn parse(text: &str, name: &str) -> Result<Config, ConfigError> {
     let theme = value::<Background>(&raw.theme, "theme", &at)?;
     let color = value::<ColorMode>(&raw.color, "color", &at)?;
     let cells = value::<CellMode>(&raw.cells, "cells", &at)?;
+    let mut colors = SceneColors::default();
+    let c = &raw.colors;
+    for (field, key, slot) in [
+        (&c.triangle, "triangle", &mut colors.triangle),
+        (&c.hit, "hit", &mut colors.hit),
+        (&c.focus, "focus", &mut colors.focus),
+        (&c.ray, "ray", &mut colors.ray),
+        (&c.ray_hidden, "ray_hidden", &mut colors.ray_hidden),
+    ] {
+        if let Some(v) = field {
+            *slot = Rgb::parse_hex(v.get_ref()).ok_or_else(|| {
+                at(Some(v.span()), format!("colors.{key}: '{}' is not a colour #rrggbb", v.get_ref()))
+            })?;
+        }
+    }
+    // A custom ray colour, and no hidden one: the hidden part is the ray at 40 %.
+    if c.ray.is_some() && c.ray_hidden.is_none() {
+        colors.ray_hidden = colors.ray.scale(102);
+    }
     let mut moves = Vec::new();
     let mut spans = Vec::new();
     for (new, old) in &raw.keys {
@@ -150,7 +188,7 @@ pub fn parse(text: &str, name: &str) -> Result<Config, ConfigError> {
     let keymap = Keymap::remapped(&moves).map_err(|e| {
         at(Some(spans[e.index].clone()), format!("keys.\"{}\": {}", raw_key(&raw, e.index), e.message))
     })?;
-    Ok(Config { path: Some(PathBuf::from(name)), theme, color, cells, keymap })
+    Ok(Config { path: Some(PathBuf::from(name)), theme, color, cells, colors, keymap })
 }
 
 fn raw_key(raw: &Raw, index: usize) -> String {
@@ -192,6 +230,19 @@ mod tests {
         // In the scene panel, h (fold) moved to ö too.
         assert!(c.keymap.nodes.iter().any(|b| b.key == Key::char('ö')));
         assert_eq!(parse("", "c.toml").unwrap().keymap, Keymap::default());
+        assert_eq!(parse("", "c.toml").unwrap().colors, SceneColors::default());
+    }
+
+    #[test]
+    fn colours_are_hex_and_a_custom_ray_dims_behind_surfaces() {
+        let c = parse("[colors]\ntriangle = \"#00ff00\"\nray = \"ff00ff\"\n", "c.toml").unwrap();
+        assert_eq!(c.colors.triangle, Rgb(0, 255, 0));
+        assert_eq!((c.colors.ray, c.colors.ray_hidden), (Rgb(255, 0, 255), Rgb(102, 0, 102)));
+        assert_eq!(c.colors.hit, SceneColors::default().hit);
+        let e = parse("[colors]\nhit = \"red\"\n", "c.toml").unwrap_err().to_string();
+        assert_eq!(e, "c.toml:2:7: colors.hit: 'red' is not a colour #rrggbb");
+        let e = parse("[colors]\nsky = \"#000000\"\n", "c.toml").unwrap_err().to_string();
+        assert!(e.starts_with("c.toml:2:1: unknown field `sky`"), "{e}");
     }
 
     #[test]
@@ -207,7 +258,7 @@ mod tests {
             ("theme = \"pink\"\n", "c.toml:1:9: theme: 'pink' is not one of dark, light"),
             (
                 "\n\ncolour = \"256\"\n",
-                "c.toml:3:1: unknown field `colour`, expected one of `theme`, `color`, `cells`, `keys`",
+                "c.toml:3:1: unknown field `colour`, expected one of `theme`, `color`, `cells`, `colors`, `keys`",
             ),
             (
                 "[keys]\nq = \"h\"\n",

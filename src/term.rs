@@ -393,6 +393,7 @@ pub fn run_interactive(
             clock: true,
             load: *load_opts,
             cells: config.cells,
+            colors: config.colors,
         };
         let mut app = App::new(world, opts);
         app.keymap = config.keymap.clone();

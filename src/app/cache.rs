@@ -57,6 +57,7 @@ pub(super) fn refresh(app: &mut App) {
         focus: q.focus.map(|f| f as u32),
         color: app.view.color,
         mode: app.view.cells,
+        colors: app.view.colors,
     };
     cache.cells = render::encode(fb, &overlay, &palette);
 }

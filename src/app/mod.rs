@@ -139,6 +139,8 @@ pub struct View {
     pub color: ColorMode,
     /// The terminal's background, which the panels' colours are chosen for.
     pub theme: crate::render::color::Background,
+    /// The viewport's triangle, hit and ray colours.
+    pub colors: crate::render::color::SceneColors,
     /// Show the system panel.
     pub panel: bool,
     /// Terminal size (columns, rows).
@@ -212,6 +214,8 @@ pub struct AppOptions {
     pub load: LoadOptions,
     /// The cell mode to start in (default: half blocks, ASCII in monochrome).
     pub cells: Option<CellMode>,
+    /// The viewport's triangle, hit and ray colours.
+    pub colors: crate::render::color::SceneColors,
 }
 
 impl AppOptions {
@@ -224,6 +228,7 @@ impl AppOptions {
             clock: false,
             load: LoadOptions::default(),
             cells: None,
+            colors: Default::default(),
         }
     }
 }
@@ -270,6 +275,7 @@ impl App {
                 cells,
                 color: opts.color,
                 theme: opts.theme,
+                colors: opts.colors,
                 panel: true,
                 size: opts.size,
                 scale,

@@ -100,6 +100,7 @@ pub fn run_configured(run: &ScriptRun, opts: &LoadOptions, from: &str, config: &
         load: *opts,
         theme: config.theme.unwrap_or_default(),
         cells: config.cells,
+        colors: config.colors,
         ..AppOptions::sized(run.size)
     };
     let mut app = App::new(world, app_opts);

@@ -35,6 +35,40 @@ impl Rgb {
     }
 }
 
+/// The colours of what the viewport is about — the triangles, the hit, the focus, the ray —
+/// which a config file may change; the defaults are the constants below.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SceneColors {
+    /// Triangles other than the hit and the focus ([`TRIANGLE`]).
+    pub triangle: Rgb,
+    /// The hit triangle ([`HIT`]).
+    pub hit: Rgb,
+    /// The focus triangle when it is not the hit ([`FOCUS`]).
+    pub focus: Rgb,
+    /// The ray where it is visible ([`RAY`]).
+    pub ray: Rgb,
+    /// The ray behind a surface ([`RAY_HIDDEN`]; a custom ray colour at 40 % otherwise).
+    pub ray_hidden: Rgb,
+}
+
+impl Default for SceneColors {
+    fn default() -> SceneColors {
+        SceneColors { triangle: TRIANGLE, hit: HIT, focus: FOCUS, ray: RAY, ray_hidden: RAY_HIDDEN }
+    }
+}
+
+impl Rgb {
+    /// `#rrggbb` (or `rrggbb`), as config files write colours.
+    pub fn parse_hex(s: &str) -> Option<Rgb> {
+        let h = s.strip_prefix('#').unwrap_or(s);
+        if h.len() != 6 || !h.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return None;
+        }
+        let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
+        Some(Rgb(c(0)?, c(2)?, c(4)?))
+    }
+}
+
 /// Background: very dark grey (entry 233 of the 256-colour ramp, so that it costs a short
 /// escape in true colour too).
 pub const BACKGROUND: Rgb = Rgb(18, 18, 18);

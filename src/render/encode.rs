@@ -95,12 +95,17 @@ pub fn grid_level(coverage: u8) -> u8 {
     if coverage >= 40 { 255 } else { 0 }
 }
 
-/// The true colour of a mark.
+/// The true colour of a mark, with the default scene colours.
 pub fn mark_rgb(mark: Mark) -> Rgb {
+    mark_rgb_in(mark, &color::SceneColors::default())
+}
+
+/// The true colour of a mark with `colors` for the ray.
+fn mark_rgb_in(mark: Mark, colors: &color::SceneColors) -> Rgb {
     match mark {
         Mark::None => color::BACKGROUND,
-        Mark::RayVisible => color::RAY,
-        Mark::RayHidden => color::RAY_HIDDEN,
+        Mark::RayVisible => colors.ray,
+        Mark::RayHidden => colors.ray_hidden,
         Mark::Origin => color::ORIGIN,
         Mark::Arrow(_) => color::ARROW,
         Mark::HitPoint => color::HIT_POINT,
@@ -121,23 +126,23 @@ fn brightness(shade: u8, mode: ColorMode) -> u8 {
 }
 
 /// The base colour of a surface kind.
-fn kind_rgb(kind: Kind) -> Rgb {
+fn kind_rgb(kind: Kind, colors: &color::SceneColors) -> Rgb {
     match kind {
         Kind::Background => color::BACKGROUND,
-        Kind::Other => color::TRIANGLE,
-        Kind::Focus => color::FOCUS,
-        Kind::Hit => color::HIT,
+        Kind::Other => colors.triangle,
+        Kind::Focus => colors.focus,
+        Kind::Hit => colors.hit,
     }
 }
 
 /// The true colour of a pixel.
-fn px_rgb(p: &Px, mode: ColorMode) -> Rgb {
+fn px_rgb(p: &Px, pal: &Palette) -> Rgb {
     if p.mark != Mark::None {
-        return mark_rgb(p.mark);
+        return mark_rgb_in(p.mark, &pal.colors);
     }
     let surface = match p.kind {
         Kind::Background => color::BACKGROUND,
-        k => kind_rgb(k).scale(brightness(shade_level(p.shade), mode)),
+        k => kind_rgb(k, &pal.colors).scale(brightness(shade_level(p.shade), pal.color)),
     };
     if p.grid > 0 { surface.mix(color::GRID, p.grid) } else { surface }
 }
@@ -150,7 +155,7 @@ pub fn encode_pixel_grid(fb: &Framebuffer, overlay: &Overlay, palette: &Palette)
     let mut out = Vec::with_capacity(w * h);
     for y in 0..h {
         for x in 0..w {
-            out.push(px_rgb(&px.get(x, y), palette.color));
+            out.push(px_rgb(&px.get(x, y), palette));
         }
     }
     out
@@ -168,9 +173,9 @@ pub fn encode(fb: &Framebuffer, overlay: &Overlay, palette: &Palette) -> CellGri
     for row in 0..rows {
         for col in 0..cols {
             let cell = match palette.mode {
-                CellMode::HalfBlock => half_block(&px, col, row, palette.color, &mut map),
-                CellMode::Braille => braille(&px, col, row, palette.color, &mut map),
-                CellMode::Ascii => ascii(px.get(col, row), palette.color, &mut map),
+                CellMode::HalfBlock => half_block(&px, col, row, palette, &mut map),
+                CellMode::Braille => braille(&px, col, row, palette, &mut map),
+                CellMode::Ascii => ascii(px.get(col, row), palette, &mut map),
             };
             cells.push(cell);
         }
@@ -183,7 +188,8 @@ fn mono(ch: char) -> Cell {
     Cell { ch, fg: Color::Reset, bg: Color::Reset }
 }
 
-fn half_block(px: &Pixels, col: usize, row: usize, mode: ColorMode, map: &mut Mapper) -> Cell {
+fn half_block(px: &Pixels, col: usize, row: usize, pal: &Palette, map: &mut Mapper) -> Cell {
+    let mode = pal.color;
     let top = px.get(col, 2 * row);
     let bottom = px.get(col, 2 * row + 1);
     if mode == ColorMode::Mono {
@@ -193,7 +199,7 @@ fn half_block(px: &Pixels, col: usize, row: usize, mode: ColorMode, map: &mut Ma
         let bg = map.map(color::BACKGROUND);
         return Cell { ch: ' ', fg: bg, bg };
     }
-    let (t, b) = (map.map(px_rgb(&top, mode)), map.map(px_rgb(&bottom, mode)));
+    let (t, b) = (map.map(px_rgb(&top, pal)), map.map(px_rgb(&bottom, pal)));
     // The background stays the cell's background where it shows (a lower half on the
     // background is `▄`): across the background and the grid, the colours then stay the
     // same from cell to cell.
@@ -241,7 +247,8 @@ const DITHER: [[u8; 2]; 4] = [[16, 144], [208, 80], [48, 176], [240, 112]];
 /// The bit of each dot in U+2800.., `[row][column]`.
 const DOT: [[u32; 2]; 4] = [[0x01, 0x08], [0x02, 0x10], [0x04, 0x20], [0x40, 0x80]];
 
-fn braille(px: &Pixels, col: usize, row: usize, mode: ColorMode, map: &mut Mapper) -> Cell {
+fn braille(px: &Pixels, col: usize, row: usize, pal: &Palette, map: &mut Mapper) -> Cell {
+    let mode = pal.color;
     let mut bits = 0u32;
     // The most important inked content: (rank, mark, kind), and shade sums by kind.
     let mut best: Option<(u8, Mark, Kind)> = None;
@@ -281,13 +288,13 @@ fn braille(px: &Pixels, col: usize, row: usize, mode: ColorMode, map: &mut Mappe
         return mono(ch);
     }
     let rgb = if mark != Mark::None && rank >= 10 {
-        mark_rgb(mark)
+        mark_rgb_in(mark, &pal.colors)
     } else if rank == 1 {
         color::GRID
     } else {
         let k = kind as usize;
         let mean = (shade_sum[k] + shade_n[k] / 2) / shade_n[k].max(1);
-        kind_rgb(kind).scale(brightness(mean.min(255) as u8, mode))
+        kind_rgb(kind, &pal.colors).scale(brightness(mean.min(255) as u8, mode))
     };
     Cell { ch, fg: map.map(rgb), bg: map.map(color::BACKGROUND) }
 }
@@ -308,13 +315,13 @@ fn ascii_char(p: &Px) -> char {
     }
 }
 
-fn ascii(p: Px, mode: ColorMode, map: &mut Mapper) -> Cell {
+fn ascii(p: Px, pal: &Palette, map: &mut Mapper) -> Cell {
     let ch = ascii_char(&p);
-    if mode == ColorMode::Mono {
+    if pal.color == ColorMode::Mono {
         return mono(ch);
     }
     let bg = map.map(color::BACKGROUND);
-    let fg = if ch == ' ' { bg } else { map.map(px_rgb(&p, mode)) };
+    let fg = if ch == ' ' { bg } else { map.map(px_rgb(&p, pal)) };
     Cell { ch, fg, bg }
 }
 
@@ -338,8 +345,13 @@ mod tests {
         fb.shade[6] = 255;
         let mut ov = Overlay { width: 2, height: 4, marks: vec![Mark::None; 8] };
         ov.marks[2] = Mark::RayVisible; // (0,1)
-        let pal =
-            Palette { hit: Some(7), focus: Some(9), color: ColorMode::TrueColor, mode: CellMode::HalfBlock };
+        let pal = Palette {
+            hit: Some(7),
+            focus: Some(9),
+            color: ColorMode::TrueColor,
+            mode: CellMode::HalfBlock,
+            colors: Default::default(),
+        };
         let cells = encode(&fb, &ov, &pal);
         assert_eq!((cells.cols, cells.rows), (2, 2));
         let rgb = |c: Rgb| ColorMode::TrueColor.map(c);
@@ -388,7 +400,13 @@ mod tests {
                 fb.shade[i(x, y)] = 100;
             }
         }
-        let pal = Palette { hit: Some(1), focus: None, color: ColorMode::TrueColor, mode: CellMode::Braille };
+        let pal = Palette {
+            hit: Some(1),
+            focus: None,
+            color: ColorMode::TrueColor,
+            mode: CellMode::Braille,
+            colors: Default::default(),
+        };
         let cells = encode(&fb, &ov, &pal);
         assert_eq!((cells.cols, cells.rows), (2, 1));
         let c0 = cells.cells[0];
@@ -432,7 +450,13 @@ mod tests {
             fb.shade[row + 1 + k] = shade;
         }
         fb.grid[row + 5] = 255;
-        let pal = Palette { hit: Some(3), focus: Some(4), color: ColorMode::Mono, mode: CellMode::Ascii };
+        let pal = Palette {
+            hit: Some(3),
+            focus: Some(4),
+            color: ColorMode::Mono,
+            mode: CellMode::Ascii,
+            colors: Default::default(),
+        };
         let cells = encode(&fb, &ov, &pal);
         let line = |r: usize| cells.cells[r * w..(r + 1) * w].iter().map(|c| c.ch).collect::<String>();
         assert_eq!(line(0), "*'O>\\X~@xyz");
@@ -505,7 +529,13 @@ mod tests {
         fb.tri = vec![0, 0];
         fb.shade = vec![77, 255];
         let ov = Overlay { width: 1, height: 2, marks: vec![Mark::None; 2] };
-        let pal = Palette { hit: Some(0), focus: None, color: ColorMode::Ansi16, mode: CellMode::HalfBlock };
+        let pal = Palette {
+            hit: Some(0),
+            focus: None,
+            color: ColorMode::Ansi16,
+            mode: CellMode::HalfBlock,
+            colors: Default::default(),
+        };
         let cell = encode(&fb, &ov, &pal).cells[0];
         for c in [cell.fg, cell.bg] {
             assert!(matches!(c, Color::Red | Color::LightRed), "{c:?}");

@@ -319,6 +319,8 @@ pub struct Palette {
     pub color: ColorMode,
     /// How pixels become cells.
     pub mode: CellMode,
+    /// The triangles', the hit's and the ray's colours.
+    pub colors: color::SceneColors,
 }
 
 /// One terminal cell.

@@ -321,6 +321,7 @@ fn rendering_is_deterministic_across_runs_and_threads() {
                         focus: None,
                         color: ColorMode::Ansi256,
                         mode,
+                        colors: Default::default(),
                     };
                     encode(&fb, &ov, &pal)
                 })
@@ -389,8 +390,17 @@ fn degenerate_inputs_do_not_panic() {
                         for color in
                             [ColorMode::TrueColor, ColorMode::Ansi256, ColorMode::Ansi16, ColorMode::Mono]
                         {
-                            let cells =
-                                encode(&fb, &ov, &Palette { hit: Some(0), focus: Some(0), color, mode });
+                            let cells = encode(
+                                &fb,
+                                &ov,
+                                &Palette {
+                                    hit: Some(0),
+                                    focus: Some(0),
+                                    color,
+                                    mode,
+                                    colors: Default::default(),
+                                },
+                            );
                             assert_eq!(cells.cells.len(), cells.cols * cells.rows);
                         }
                     }
@@ -403,7 +413,13 @@ fn degenerate_inputs_do_not_panic() {
     assert_eq!(render_scene(&world, &huge, None, None).tri.len(), 0);
     let fb = render_scene(&world, &assignment_view(4, 4), None, None);
     let stale = Overlay { width: 9, height: 9, marks: vec![Mark::HitPoint; 81] };
-    let pal = Palette { hit: None, focus: None, color: ColorMode::Mono, mode: CellMode::Ascii };
+    let pal = Palette {
+        hit: None,
+        focus: None,
+        color: ColorMode::Mono,
+        mode: CellMode::Ascii,
+        colors: Default::default(),
+    };
     assert!(encode(&fb, &stale, &pal).cells.iter().all(|c| c.ch != 'X'));
 }
 

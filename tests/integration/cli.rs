@@ -882,6 +882,30 @@ fn script_reads_a_config_only_when_told() {
         ok(&["script", "--config", &config, "--keys", "<dump>", "--format", "ansi", "--color", "truecolor"])
             .stdout;
     assert!(ansi.contains("38;2;"), "--color wins over the config");
+    // Custom colours: a yellow triangle instead of the blue one.
+    let yellow = dir.join("yellow.toml");
+    std::fs::write(&yellow, "[colors]\ntriangle = \"#ffff00\"\n").unwrap();
+    let triples = |ansi: &str| -> Vec<(u8, u8, u8)> {
+        ansi.split("8;2;")
+            .skip(1)
+            .filter_map(|t| {
+                let n: Vec<u8> = t.split(['m', ';']).take(3).filter_map(|x| x.parse().ok()).collect();
+                (n.len() == 3).then(|| (n[0], n[1], n[2]))
+            })
+            .collect()
+    };
+    let is_yellow = |&(r, g, b): &(u8, u8, u8)| r == g && r > 100 && b == 0;
+    let is_blue = |&(r, g, b): &(u8, u8, u8)| b > 100 && u16::from(r) + u16::from(g) < u16::from(b);
+    // A ray past the cube: no hit, no focus, every triangle in the triangle colour.
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cube.glb");
+    let keys = ":ray 5,5,5 1,0,0<Enter><dump>";
+    let stock = triples(&ok(&["script", cube, "--keys", keys, "--format", "ansi"]).stdout);
+    let custom = triples(
+        &ok(&["script", cube, "--config", yellow.to_str().unwrap(), "--keys", keys, "--format", "ansi"])
+            .stdout,
+    );
+    assert!(stock.iter().any(is_blue) && !stock.iter().any(is_yellow));
+    assert!(custom.iter().any(is_yellow) && !custom.iter().any(is_blue));
     // The environment is not a script's business.
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_trisect"));
     let out = cmd
