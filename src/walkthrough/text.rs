@@ -62,6 +62,23 @@ pub fn num_factor(n: Num, f: NumFmt) -> String {
     if s.starts_with('-') || s.contains('/') { format!("({s})") } else { s }
 }
 
+/// `=` when `n` as shown is its value exactly (a fraction, or a decimal that reads back as
+/// the same number), `≈` when the decimal is rounded (`:precision 2` shows 1/8 as ≈ 0.12).
+pub fn equals(n: Num, f: NumFmt) -> &'static str {
+    match (f.exact, n.q) {
+        (true, Some(_)) => "=",
+        _ if decimal(n.f, f.decimals).parse::<f64>().is_ok_and(|shown| shown == unsign_zero(n.f)) => "=",
+        _ => "≈",
+    }
+}
+
+/// [`num`] as the numerator of a division: a fraction in parentheses (`(1/2) / (−4)`, not
+/// `1/2 / (−4)`), anything else as it is.
+pub fn fraction_factor(n: Num, f: NumFmt) -> String {
+    let s = num(n, f);
+    if s.contains('/') { format!("({s})") } else { s }
+}
+
 /// A decimal with at most `places` places, trailing zeros trimmed (`0.125`, `-1.25`, `4`),
 /// exponent form for magnitudes too small for the places asked or of 1e9 and more.
 pub fn decimal(x: f64, places: usize) -> String {
@@ -179,7 +196,14 @@ pub fn combination(terms: &[Term<'_>], f: NumFmt, skip_zero: bool) -> (String, S
             latex.push_str(if neg { " - " } else { " + " });
         }
         plain.push_str(&format!("{shown}·{}", t.plain));
-        latex.push_str(&format!("{shown_tex}\\,{}", t.latex));
+        // A coefficient beside an unknown is a product by juxtaposition (`-4\,\beta`); beside
+        // a number (a value put in) it needs the dot, or `2\,\tfrac{1}{2}` reads as 2½.
+        let unknown = t.latex.starts_with(|c: char| c.is_ascii_alphabetic())
+            || (t.latex.starts_with('\\')
+                && !t.latex.starts_with("\\tfrac")
+                && !t.latex.starts_with("\\left"));
+        let times = if unknown { "\\," } else { " \\cdot " };
+        latex.push_str(&format!("{shown_tex}{times}{}", t.latex));
     }
     if plain.is_empty() {
         plain.push('0');

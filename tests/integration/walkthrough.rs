@@ -538,7 +538,7 @@ fn cramer_determinants_are_det_a_times_x() {
             "Cramer's rule: γ",
             "Cramer's rule: t",
             "The four conditions and the verdict",
-            "The same hit in other conventions"
+            "The same solution in other conventions"
         ]
     );
     // Singular: Cramer's rule says it would divide by zero.
@@ -581,7 +581,7 @@ fn the_translator_maps_moller_trumbore_and_embree_onto_beta_gamma_t() {
         assert!((c.mt_det + s.det).abs() <= 1e-13 * scale, "{} vs −{}", c.mt_det, s.det);
     }
     let (built, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::default(), true);
-    let t = page(&built.pages, "The same hit in other conventions").text();
+    let t = page(&built.pages, "The same solution in other conventions").text();
     assert!(t.contains("u = (r − a)·P / det = 0.125, v = d·Q / det = -1.25, t = e2·Q / det = -1"), "{t}");
     assert!(t.contains("(u, v) = (β, γ) = (0.125, -1.25)"), "{t}");
 }
@@ -896,4 +896,127 @@ fn precision_is_set_by_key_and_command() {
         trisect::ui::walk::lines(&w(&app), &trisect::ui::theme::Theme::for_mode(ColorMode::Mono), 200);
     let text: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
     assert_eq!(text[1], "Gaussian elimination · 12 decimals: the inputs are not all small exact numbers");
+}
+
+/// Every page of many systems (the assignment's, swaps, misses of each kind, degenerate
+/// triangles, random ones) in fractions and in decimals at 2 places: no sentence that is
+/// false for its input.
+#[test]
+fn the_walkthrough_says_nothing_false() {
+    let mut cases = vec![
+        (assignment_tri(), assignment_ray()),
+        (assignment_tri(), ray(v(0.0, 0.0, 5.0), v(0.0, 0.0, -1.0))),
+        (assignment_tri(), ray(v(0.0, 0.0, 5.0), v(1.0, 0.0, 0.0))),
+        swap_system(),
+        // Degenerate: collinear, two coincident, three coincident vertices.
+        (
+            Triangle::new(DVec3::ZERO, v(1.0, 0.0, 0.0), v(2.0, 0.0, 0.0)),
+            ray(v(0.5, 0.0, 1.0), v(0.0, 0.0, -1.0)),
+        ),
+        (Triangle::new(DVec3::ZERO, DVec3::ZERO, v(2.0, 0.0, 0.0)), ray(v(0.5, 0.0, 1.0), v(0.0, 0.0, -1.0))),
+        (
+            Triangle::new(v(1.0, 1.0, 1.0), v(1.0, 1.0, 1.0), v(1.0, 1.0, 1.0)),
+            ray(v(0.5, 0.0, 1.0), v(0.0, 0.0, -1.0)),
+        ),
+    ];
+    let mut rng = Rng::new(16);
+    for _ in 0..60 {
+        let q = |rng: &mut Rng| {
+            v(
+                (rng.f64() * 8.0).round() / 2.0,
+                (rng.f64() * 8.0).round() / 2.0,
+                (rng.f64() * 8.0).round() / 4.0,
+            )
+        };
+        cases.push((
+            Triangle::new(q(&mut rng), q(&mut rng), q(&mut rng)),
+            ray(q(&mut rng) + v(0.0, 0.0, 3.0), q(&mut rng) - v(1.0, 1.0, 1.0)),
+        ));
+    }
+    let unbracketed_numerator = regex_lite::Regex::new(r"(^|[ =(])-?\d+/\d+ / ").unwrap();
+    let double_negative = regex_lite::Regex::new(r"R\d ← R\d − \(-").unwrap();
+    for (tri, r) in &cases {
+        for fmt in [NumFmt::default(), NumFmt::decimals(2)] {
+            for cramer in [false, true] {
+                let (built, s) = walk(tri, r, standard(), fmt, cramer);
+                for p in &built.pages {
+                    let text = p.text();
+                    let what = format!("{tri:?} {r:?} {fmt:?} cramer {cramer}: page {:?}", p.title);
+                    assert!(!double_negative.is_match(&text), "{what}: subtracting a negative:\n{text}");
+                    assert!(
+                        !unbracketed_numerator.is_match(&text),
+                        "{what}: a fraction over a fraction without brackets:\n{text}"
+                    );
+                    assert!(
+                        !text.contains("how the point moves as β grows") || text.contains("along b − a"),
+                        "{what}"
+                    );
+                    if text.contains("multiplier at most 1") {
+                        assert!(
+                            !text.contains("The pivot is 0 "),
+                            "{what}: a zero pivot keeps nothing small:\n{text}"
+                        );
+                    }
+                    if tri.a == tri.b && tri.b == tri.c {
+                        assert!(
+                            !text.contains("are collinear"),
+                            "{what}: one point is not 'collinear':\n{text}"
+                        );
+                    }
+                    if p.title.starts_with("The same hit") {
+                        assert!(s.hit(false), "{what}: titled a hit on a miss");
+                    }
+                }
+            }
+        }
+    }
+    // Rounded decimals are ≈, exact ones =: 1/8 at two places is ≈ 0.12; at four it is = 0.125.
+    let (two, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::decimals(2), false);
+    let (four, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::decimals(4), false);
+    let (exact, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::default(), false);
+    let all = |b: &Built| b.pages.iter().map(|p| p.text()).collect::<Vec<_>>().join("\n");
+    assert!(all(&two).contains("≈ 0.12") && !all(&two).contains("= 0.12\n"), "{}", all(&two));
+    assert!(all(&four).contains("= 0.125") && !all(&four).contains("≈ 0.125"));
+    assert!(
+        all(&exact).contains("β = (-1/2) / (-4) = 1/8") || all(&exact).contains("= 1/8"),
+        "{}",
+        all(&exact)
+    );
+    // R2 ← R2 − (−1/8)·R3 is written R2 ← R2 + (1/8)·R3: some system of the cases has a
+    // negative multiplier, and it reads as an addition.
+    let any_plus = cases.iter().any(|(tri, r)| {
+        let (b, _) = walk(tri, r, standard(), NumFmt::default(), false);
+        b.pages.iter().any(|p| eqs(p).iter().any(|e| e.contains(" ← ") && e.contains(" + ")))
+    });
+    assert!(any_plus, "a negative multiplier is an addition");
+    // The translator on a miss: titled for a solution, this system's numbers in fractions.
+    let (with_cramer, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::default(), true);
+    let t = page(&with_cramer.pages, "The same solution in other conventions").text();
+    assert!(t.contains("This system: β = 1/8, γ = -5/4, t = -1"), "{t}");
+}
+
+/// The exports write a number times a number with \cdot (`2 \cdot \tfrac{1}{2}`, not
+/// `2\,\tfrac{1}{2}`, which typesets as 2½).
+#[test]
+fn exports_put_an_operator_between_numbers() {
+    let scene = assignment_scene();
+    let juxtaposed = regex_lite::Regex::new(r"\\,(\d|-|\\tfrac|\\left)").unwrap();
+    for (o, d) in [
+        (v(0.0, 0.0, 5.0), v(0.0, 0.0, -1.0)),
+        (v(0.0, -3.0, 2.0), v(4.0, 4.0, 1.0)),
+        (v(1e6, 0.0, 2.0), v(-1e6, 0.0, -1.0)),
+    ] {
+        let rep = report(&scene, o, d, None, standard());
+        let tex = latex(&scene, &rep, Default::default());
+        let md = markdown(&scene, &rep, Default::default());
+        for (what, text) in [("latex", &tex), ("markdown", &md)] {
+            if let Some(m) = juxtaposed.find(text) {
+                let at = m.start();
+                panic!(
+                    "{what} {o} {d}: a number beside a number: …{}…",
+                    &text[at.saturating_sub(40)..(at + 40).min(text.len())]
+                );
+            }
+        }
+    }
 }

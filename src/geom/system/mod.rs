@@ -178,7 +178,7 @@ impl Singularity {
     pub fn explain(self) -> &'static str {
         match self {
             Singularity::DegenerateTriangle => {
-                "the triangle is degenerate (its vertices are collinear): a−b and a−c are parallel"
+                "the triangle is degenerate (its vertices lie on one line, or coincide): a−b and a−c are parallel or zero"
             }
             Singularity::ParallelRay => {
                 "the ray is parallel to the triangle's plane: d is a combination of a−b and a−c"

@@ -109,11 +109,12 @@ pub(super) fn cramer_pages(cx: &Ctx, pages: &mut Vec<Page>) {
                 },
                 Block::Eq {
                     plain: format!(
-                        "{} = det(A_{}) / det(A) = {} / {} = {}",
+                        "{} = det(A_{}) / det(A) = {} / {} {} {}",
                         VARS[j],
                         VARS[j],
-                        cx.n(c.dets[j]),
+                        text::fraction_factor(c.dets[j], cx.f),
                         text::num_factor(c.det, cx.f),
+                        text::equals(x[j], cx.f),
                         cx.n(x[j])
                     ),
                     latex: format!(

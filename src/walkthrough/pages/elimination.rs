@@ -76,16 +76,32 @@ pub(super) fn elimination_pages(cx: &Ctx, pages: &mut Vec<Page>) {
                         col + 1,
                         cands.join(", ")
                     )),
-                    Block::Text(format!(
-                        "The pivot is {} in {}: {} A large pivot keeps every multiplier at most 1 in size, so rounding errors are not amplified.",
-                        text::num(pivot, f),
-                        lab(row),
-                        if row == col {
-                            "it is on the diagonal already, no swap needed.".to_string()
-                        } else {
-                            format!("it is in row {}, so it is swapped up to row {}.", row + 1, col + 1)
-                        }
-                    )),
+                    Block::Text(if value == 0.0 || pivot.q.is_some_and(|q| q.num == 0) {
+                        format!(
+                            "The largest is 0 (in {}): column {} has no non-zero entry at or below the diagonal{}, so there is no pivot to divide by.",
+                            lab(row),
+                            col + 1,
+                            if value == 0.0 {
+                                String::new()
+                            } else {
+                                format!(
+                                    " (exactly; f64 holds {} of rounding error)",
+                                    text::decimal(value, 17)
+                                )
+                            }
+                        )
+                    } else {
+                        format!(
+                            "The pivot is {} in {}: {} The largest pivot keeps every multiplier at most 1 in size, so rounding errors are not amplified.",
+                            text::num(pivot, f),
+                            lab(row),
+                            if row == col {
+                                "it is on the diagonal already, no swap needed.".to_string()
+                            } else {
+                                format!("it is in row {}, so it is swapped up to row {}.", row + 1, col + 1)
+                            }
+                        )
+                    }),
                     aug_block(&cur, cur_q, labels, |i, j| {
                         if i == row && j == col { Mark::Pivot } else { Mark::None }
                     }),
@@ -119,12 +135,19 @@ pub(super) fn elimination_pages(cx: &Ctx, pages: &mut Vec<Page>) {
                 let (t_lab, p_lab) = (labels[target] + 1, labels[pivot_row] + 1);
                 debug_assert_eq!(labels, prev_labels);
                 let b = vec![
-                    Block::Eq {
-                        plain: format!("R{t_lab} ← R{t_lab} − ({})·R{p_lab}", text::num(m, f)),
-                        latex: format!(
-                            "R_{t_lab} \\leftarrow R_{t_lab} - \\left({}\\right) R_{p_lab}",
-                            cx.t(m)
-                        ),
+                    // R2 ← R2 − (−1/8)·R3 reads R2 ← R2 + (1/8)·R3.
+                    {
+                        let (sign, sign_tex, mag) = if m.f < 0.0 { ("+", "+", -m) } else { ("−", "-", m) };
+                        Block::Eq {
+                            plain: format!(
+                                "R{t_lab} ← R{t_lab} {sign} {}·R{p_lab}",
+                                text::num_factor(mag, f)
+                            ),
+                            latex: format!(
+                                "R_{t_lab} \\leftarrow R_{t_lab} {sign_tex} {} \\cdot R_{p_lab}",
+                                cx.t(mag)
+                            ),
+                        }
                     },
                     Block::Text(format!(
                         "The multiplier is the entry to clear divided by the pivot, so that column {} of R{t_lab} becomes 0; the rest of R{t_lab} changes by −m times R{p_lab}:",
@@ -132,9 +155,10 @@ pub(super) fn elimination_pages(cx: &Ctx, pages: &mut Vec<Page>) {
                     )),
                     Block::Eq {
                         plain: format!(
-                            "m = {} / {} = {}",
-                            text::num(entry, f),
+                            "m = {} / {} {} {}",
+                            text::fraction_factor(entry, f),
                             text::num_factor(piv, f),
+                            text::equals(m, f),
                             text::num(m, f)
                         ),
                         latex: format!("m = \\frac{{{}}}{{{}}} = {}", cx.t(entry), cx.t(piv), cx.t(m)),
@@ -181,11 +205,6 @@ fn det_from_pivots(cx: &Ctx, k: usize) -> Block {
 }
 
 /// A dividend: in parentheses when it is itself a fraction (`(-1/2) / (-4)`).
-fn fraction_factor(n: Num, f: NumFmt) -> String {
-    let s = text::num(n, f);
-    if s.contains('/') { format!("({s})") } else { s }
-}
-
 fn back_substitution(
     cx: &Ctx,
     k: usize,
@@ -253,10 +272,11 @@ fn back_substitution(
     let (plain, latex) = if known.is_empty() {
         (
             format!(
-                "{} = {} / {} = {}",
+                "{} = {} / {} {} {}",
                 VARS[var],
-                fraction_factor(num, f),
+                text::fraction_factor(num, f),
                 text::num_factor(piv, f),
+                text::equals(val, f),
                 text::num(val, f)
             ),
             format!("{} = \\frac{{{}}}{{{}}} = {}", VARS_TEX[var], cx.t(num), cx.t(piv), cx.t(val)),
@@ -264,11 +284,12 @@ fn back_substitution(
     } else {
         (
             format!(
-                "{} = ({expr}) / {} = {} / {} = {}",
+                "{} = ({expr}) / {} = {} / {} {} {}",
                 VARS[var],
                 text::num_factor(piv, f),
-                fraction_factor(num, f),
+                text::fraction_factor(num, f),
                 text::num_factor(piv, f),
+                text::equals(val, f),
                 text::num(val, f)
             ),
             format!(

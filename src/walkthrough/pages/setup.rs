@@ -95,8 +95,8 @@ pub(super) fn scalar_page(cx: &Ctx) -> Page {
 pub(super) fn column_pages(cx: &Ctx, pages: &mut Vec<Page>) {
     let col_names = ["a − b", "a − c", "d"];
     let col_what = [
-        "the edge from b to a: how the point moves as β grows",
-        "the edge from c to a: how the point moves as γ grows",
+        "the edge from b to a, negated: as β grows the point moves along b − a, from a towards b (A holds a − b because the equation was rearranged as a − r = β(a − b) + γ(a − c) + t·d)",
+        "the edge from c to a, negated: as γ grows the point moves along c − a, from a towards c",
         "the ray's direction, kept as given (never normalised), so t is in units of d",
     ];
     let emph = [Emphasis::EdgeAB, Emphasis::EdgeAC, Emphasis::Ray];

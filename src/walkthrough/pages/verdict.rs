@@ -150,18 +150,29 @@ pub(super) fn translator_page(cx: &Ctx) -> Option<Page> {
     let x = cx.s.x?;
     let c = conventions(cx.tri, cx.ray, cx.s)?;
     let n = |v: f64| text::decimal(v, cx.f.decimals);
+    // This system's numbers as every other page shows them (fractions when exact and asked
+    // for); Möller–Trumbore's are its own f64 arithmetic, so always decimals.
+    let exact = |k: usize| text::num(Num::new(x[k], cx.ex.and_then(|e| e.solve.x).map(|q| q[k])), cx.f);
     let (t, u, v) = c.mt;
+    // Under the standard rules: the other libraries all want t ≥ 0.
+    let hit = cx.s.hit(false);
     Some(Page {
-        title: "The same hit in other conventions".into(),
+        title: if hit {
+            "The same hit in other conventions"
+        } else {
+            "The same solution in other conventions"
+        }
+        .into(),
         blocks: vec![
             Block::Text(format!(
-                "This system: β = {}, γ = {}, t = {} (t in units of d).",
-                n(x[0]),
-                n(x[1]),
-                n(x[2])
+                "This system: β = {}, γ = {}, t = {} (t in units of d){}.",
+                exact(0),
+                exact(1),
+                exact(2),
+                if hit { "" } else { "; not a hit under t ≥ 0, so none of the libraries below reports it" }
             )),
             Block::Text(format!(
-                "Möller–Trumbore: e1 = b − a, e2 = c − a, P = d × e2, Q = (r − a) × e1, det = e1·P = {}; u = (r − a)·P / det = {}, v = d·Q / det = {}, t = e2·Q / det = {}.",
+                "Möller–Trumbore (its own f64 arithmetic, in decimals): e1 = b − a, e2 = c − a, P = d × e2, Q = (r − a) × e1, det = e1·P = {}; u = (r − a)·P / det = {}, v = d·Q / det = {}, t = e2·Q / det = {}.",
                 n(c.mt_det),
                 n(u),
                 n(v),
