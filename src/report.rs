@@ -177,17 +177,31 @@ impl CastReport {
             );
             push(&mut out, "conditions".into());
             let rows = [
-                ("β ≥ 0", c.beta, Failure::Beta),
-                ("γ ≥ 0", c.gamma, Failure::Gamma),
-                ("β + γ ≤ 1", c.sum, Failure::Sum),
-                ("t ≥ 0", c.t, Failure::T),
+                ("β ≥ 0", c.beta, Failure::Beta, 0.0, true),
+                ("γ ≥ 0", c.gamma, Failure::Gamma, 0.0, true),
+                ("β + γ ≤ 1", c.sum, Failure::Sum, 1.0, false),
+                ("t ≥ 0", c.t, Failure::T, 0.0, true),
             ];
-            for (label, cond, failure) in rows {
+            for (label, cond, failure, bound, lower) in rows {
                 let ignored = failure == Failure::T && self.rules.assignment;
-                let mark = if cond.holds { "✓" } else { "✗" };
-                let note = if !cond.holds && failure != Failure::T && c.unplaceable() {
+                let unplaceable = !cond.holds && failure != Failure::T && c.unplaceable();
+                // An unplaceable point fails as a whole; each condition is still shown as
+                // what it is: settled beyond its error bound either way, or not known.
+                let settled = cond.settled(bound, lower);
+                let mark = match (unplaceable, settled) {
+                    (false, _) if cond.holds => "✓",
+                    (false, _) => "✗",
+                    (true, Some(true)) => "✓",
+                    (true, Some(false)) => "✗",
+                    (true, None) => "?",
+                };
+                let note = if unplaceable {
+                    let known = match settled {
+                        Some(_) => "settled beyond its error bound",
+                        None => "not known: within its error bound of the edge",
+                    };
                     format!(
-                        "  unplaceable: β and γ are known only to within {} (more than {} of the triangle)",
+                        "  {known}; the point is unplaceable: β and γ are known only to within {} (more than {} of the triangle)",
                         short(c.placement_error()),
                         short(crate::geom::system::PLACEABLE_BOUND)
                     )
@@ -315,7 +329,7 @@ pub fn describe_step(st: &Step) -> String {
             format!("{} = {} / {} = {}", VARS[var], short(numerator), short(pivot), short(value))
         }
         StepOp::Stop { col, value, threshold } => format!(
-            "stop: the best pivot of column {} is {} (|pivot| ≤ {}): A is singular",
+            "stop: the best pivot of column {} is {} (|pivot| ≤ {}): A is singular to working precision",
             col + 1,
             short(value),
             short(threshold)

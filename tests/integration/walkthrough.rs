@@ -1020,3 +1020,62 @@ fn exports_put_an_operator_between_numbers() {
         }
     }
 }
+
+/// r = (−L, 0, 2), d = (L, 0, −1) is exactly the centre hit of the assignment triangle
+/// (β = 1/4, γ = 1/2, t = 1, det A = −16, a − r exact up to 2^53) for every L. At large L
+/// trisect may give a cautious verdict, but nothing it says may be false: no ✗ beside a value
+/// that satisfies its condition, no "singular" without "to working precision" (det A is not
+/// 0), no numpy error (numpy would return numbers), no claim that a − r lost digits.
+#[test]
+fn huge_origins_get_true_explanations() {
+    let scene = assignment_scene();
+    let mut lengths = Vec::new();
+    for k in 3..=16 {
+        for m in [1.0, 2.5, 6.0] {
+            lengths.push(m * 10f64.powi(k));
+        }
+    }
+    for l in lengths {
+        let (o, d) = (v(-l, 0.0, 2.0), v(l, 0.0, -1.0));
+        let rep = report(&scene, o, d, Some(0), standard());
+        let text = rep.to_text(&scene);
+        let mut pages_text = String::new();
+        let mut checks = Vec::new();
+        for fmt in [NumFmt::default(), NumFmt::decimals(4)] {
+            let (built, _) = walk(&assignment_tri(), &ray(o, d), standard(), fmt, true);
+            for p in &built.pages {
+                pages_text.push_str(&p.text());
+                pages_text.push('\n');
+                for b in &p.blocks {
+                    if let Block::Check { label, holds, meaning, .. } = b {
+                        checks.push((label.clone(), *holds, meaning.clone()));
+                    }
+                }
+            }
+        }
+        let what = format!("L = {l:e}");
+        for line in text.lines() {
+            for cond in ["β ≥ 0", "γ ≥ 0", "β + γ ≤ 1"] {
+                if line.trim_start().starts_with(cond) {
+                    assert!(!line.contains('✗'), "{what}: {line}");
+                }
+            }
+        }
+        for (label, holds, meaning) in &checks {
+            if label != "t ≥ 0" && !holds {
+                assert!(meaning.starts_with("not known"), "{what}: {label} fails: {meaning}");
+            }
+        }
+        for all in [&text, &pages_text] {
+            assert!(!all.contains("lost the digits"), "{what}: a − r is exact here");
+            assert!(!all.contains("would raise"), "{what}: det A = −16, numpy returns numbers");
+            for line in all.lines().filter(|l| l.contains("singular")) {
+                assert!(
+                    line.contains("working precision"),
+                    "{what}: 'singular' without 'to working precision': {line}"
+                );
+            }
+            assert!(!all.contains("(its vertices are collinear)"), "{what}");
+        }
+    }
+}

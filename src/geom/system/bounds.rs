@@ -154,6 +154,8 @@ pub(super) fn classify_singular(sys: &System, col_norms: &[f64; 3]) -> Singulari
     if rhs_norm == 0.0 {
         return Singularity::RayInPlane;
     }
+    // r's distance from the plane, relative to |a − r|: in the plane when it is no more than
+    // the rounding of that dot product (a few roundoffs), parallel beside it otherwise.
     let off_plane = (rhs / rhs_norm).dot(n).abs();
-    if off_plane <= 1e-9 { Singularity::RayInPlane } else { Singularity::ParallelRay }
+    if off_plane <= 8.0 * f64::EPSILON { Singularity::RayInPlane } else { Singularity::ParallelRay }
 }

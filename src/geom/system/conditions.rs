@@ -23,6 +23,15 @@ impl Condition {
         Condition { value, holds: value <= bound + tolerance, tolerance }
     }
 
+    /// Whether the condition is settled despite rounding: `Some(true)` when the value is on
+    /// the right side of `bound` by more than its error bound, `Some(false)` when on the wrong
+    /// side by more, `None` when it is within its error bound of the edge (`lower`: value ≥
+    /// bound is wanted).
+    pub fn settled(&self, bound: f64, lower: bool) -> Option<bool> {
+        let margin = if lower { self.value - bound } else { bound - self.value };
+        (margin.abs() > self.tolerance).then_some(margin > 0.0)
+    }
+
     /// The condition holds only thanks to the rounding tolerance (the value is on the wrong
     /// side of the bound by less than the error bound).
     pub fn holds_by_tolerance(&self, bound: f64, lower: bool) -> bool {
@@ -127,7 +136,7 @@ impl Failure {
             Failure::Sum => "the ray passes outside edge bc",
             Failure::T => "the triangle is behind the ray's origin",
             Failure::Unplaceable => {
-                "f64 cannot place the point on the triangle (a − r lost the digits that would)"
+                "at this scale f64 cannot place the point on the triangle as closely as a hit needs, so the verdict is a cautious miss"
             }
         }
     }

@@ -181,10 +181,10 @@ impl Singularity {
                 "the triangle is degenerate (its vertices lie on one line, or coincide): a−b and a−c are parallel or zero"
             }
             Singularity::ParallelRay => {
-                "the ray is parallel to the triangle's plane: d is a combination of a−b and a−c"
+                "the ray is parallel to the triangle's plane (to working precision): d is, within rounding, a combination of a−b and a−c"
             }
             Singularity::RayInPlane => {
-                "the ray lies in the triangle's plane: no single intersection point exists"
+                "the ray lies in the triangle's plane (to working precision): no single intersection point exists"
             }
         }
     }

@@ -353,15 +353,34 @@ fn stop_page(
         )),
         Block::Text(format!("Elimination cannot go on: {why}.")),
         Block::Eq {
-            plain: format!("det A = {}   (relative to its columns: {})", cx.n(det), text::sci(cx.s.det_relative)),
+            plain: format!(
+                "det A = {}   (relative to its columns: {})",
+                cx.n(det),
+                text::sci(cx.s.det_relative)
+            ),
             latex: format!("\\det A = {}", cx.t(det)),
         },
         Block::Text(cond),
-        Block::Text("np.linalg.solve would raise \"Singular matrix\" (or return meaningless numbers): there is no single intersection point.".into()),
-        aug_block(&st.matrix, q, st.labels, |i, j| if i >= col && j == col { Mark::Pivot } else { Mark::None }),
+        Block::Text(if cx.s.det == 0.0 {
+            "np.linalg.solve would raise \"Singular matrix\": there is no single intersection point."
+                .to_string()
+        } else {
+            format!(
+                "det A = {} is not 0, so np.linalg.solve would return numbers; but they would carry no digit that rounding has not touched, so trisect treats the system as singular to working precision and calls it a miss.",
+                text::sci(cx.s.det)
+            )
+        }),
+        aug_block(
+            &st.matrix,
+            q,
+            st.labels,
+            |i, j| if i >= col && j == col { Mark::Pivot } else { Mark::None },
+        ),
         Block::Verdict { hit: false, text: format!("MISS — singular system: {why}") },
     ];
-    ("Stop: A is singular".to_string(), blocks, Some(Emphasis::Ray))
+    let title =
+        if cx.s.det == 0.0 { "Stop: A is singular" } else { "Stop: A is singular to working precision" };
+    (title.to_string(), blocks, Some(Emphasis::Ray))
 }
 
 pub(super) fn grazing_page(cx: &Ctx, digits_lost: f64) -> Page {

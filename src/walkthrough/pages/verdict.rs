@@ -27,12 +27,21 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
             String::new()
         }
     };
-    let unplaceable = format!(
-        "unplaceable: β and γ are known only to within {} (more than {} of the triangle): {}",
-        text::sci(c.placement_error()),
-        crate::geom::system::PLACEABLE_BOUND,
-        Failure::Unplaceable.meaning()
-    );
+    // An unplaceable point fails as a whole, but each condition is said as it is: settled
+    // beyond its error bound either way, or not known.
+    let unplaceable = |cond: &crate::geom::system::Condition, bound: f64, lower: bool| {
+        let known = match cond.settled(bound, lower) {
+            Some(true) => "holds beyond its error bound",
+            Some(false) => "fails beyond its error bound",
+            None => "not known: within its error bound of the edge",
+        };
+        format!(
+            "{known}; but the point is unplaceable: β and γ are known only to within {} (more than {} of the triangle): {}",
+            text::sci(c.placement_error()),
+            crate::geom::system::PLACEABLE_BOUND,
+            Failure::Unplaceable.meaning()
+        )
+    };
     let mut blocks = vec![
         Block::Eq {
             plain: format!(
@@ -53,11 +62,11 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
         Block::Check {
             label: "β ≥ 0".into(),
             value: v(0),
-            holds: c.beta.holds,
+            holds: c.beta.holds || (c.unplaceable() && c.beta.settled(0.0, true) == Some(true)),
             meaning: if c.beta.holds {
                 format!("not outside edge ca{}", tol_note(&c.beta, 0.0, true))
             } else if c.unplaceable() {
-                unplaceable.clone()
+                unplaceable(&c.beta, 0.0, true)
             } else {
                 format!("{}: {}", Failure::Beta.inequality(), Failure::Beta.meaning())
             },
@@ -65,11 +74,11 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
         Block::Check {
             label: "γ ≥ 0".into(),
             value: v(1),
-            holds: c.gamma.holds,
+            holds: c.gamma.holds || (c.unplaceable() && c.gamma.settled(0.0, true) == Some(true)),
             meaning: if c.gamma.holds {
                 format!("not outside edge ab{}", tol_note(&c.gamma, 0.0, true))
             } else if c.unplaceable() {
-                unplaceable.clone()
+                unplaceable(&c.gamma, 0.0, true)
             } else {
                 format!("{}: {}", Failure::Gamma.inequality(), Failure::Gamma.meaning())
             },
@@ -77,11 +86,11 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
         Block::Check {
             label: "β + γ ≤ 1".into(),
             value: sum,
-            holds: c.sum.holds,
+            holds: c.sum.holds || (c.unplaceable() && c.sum.settled(1.0, false) == Some(true)),
             meaning: if c.sum.holds {
                 format!("not outside edge bc{}", tol_note(&c.sum, 1.0, false))
             } else if c.unplaceable() {
-                unplaceable.clone()
+                unplaceable(&c.sum, 1.0, false)
             } else {
                 format!("{}: {}", Failure::Sum.inequality(), Failure::Sum.meaning())
             },
