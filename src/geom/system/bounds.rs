@@ -134,6 +134,10 @@ pub(super) fn forward_error_bound(
     bound
 }
 
+/// How far from the triangle's plane, relative to |a − r|, the origin of a ray along the
+/// plane may be and still count as in it.
+pub const IN_PLANE: f64 = 1e-9;
+
 /// Why a singular system is singular.
 pub(super) fn classify_singular(sys: &System, col_norms: &[f64; 3]) -> Singularity {
     let e1 = DVec3::from_array(sys.column(0));
@@ -154,8 +158,9 @@ pub(super) fn classify_singular(sys: &System, col_norms: &[f64; 3]) -> Singulari
     if rhs_norm == 0.0 {
         return Singularity::RayInPlane;
     }
-    // r's distance from the plane, relative to |a − r|: in the plane when it is no more than
-    // the rounding of that dot product (a few roundoffs), parallel beside it otherwise.
+    // r's distance from the plane, relative to |a − r| (IN_PLANE): an origin given in world
+    // coordinates far from zero carries their rounding, so a tighter test would call rays
+    // that are in the plane parallel; the explanation says how close "in" is.
     let off_plane = (rhs / rhs_norm).dot(n).abs();
-    if off_plane <= 8.0 * f64::EPSILON { Singularity::RayInPlane } else { Singularity::ParallelRay }
+    if off_plane <= IN_PLANE { Singularity::RayInPlane } else { Singularity::ParallelRay }
 }

@@ -184,7 +184,7 @@ impl Singularity {
                 "the ray is parallel to the triangle's plane (to working precision): d is, within rounding, a combination of a−b and a−c"
             }
             Singularity::RayInPlane => {
-                "the ray lies in the triangle's plane (to working precision): no single intersection point exists"
+                "the ray lies in the triangle's plane, to within 1e-9 of its distance |a − r| (to working precision): no single intersection point exists"
             }
         }
     }
@@ -517,6 +517,40 @@ mod tests {
         assert_eq!(solve(&flat, &ray).status, Status::Singular(Singularity::DegenerateTriangle));
         let point = Triangle::new(DVec3::ONE, DVec3::ONE, DVec3::ONE);
         assert_eq!(solve(&point, &ray).status, Status::Singular(Singularity::DegenerateTriangle));
+    }
+
+    /// Rays in the plane of tilted, large and small triangles up to 10⁴ of their size away
+    /// from the world origin (origin on the plane, direction along an edge: singular to
+    /// rounding) are said to lie in it, and rays one triangle-size off the plane, parallel
+    /// to it, are parallel. (Farther out, the vertices' own rounding blurs the plane.)
+    #[test]
+    fn in_plane_and_parallel_are_told_apart_at_every_scale() {
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let mut unit = || 2.0 * rng.next_f64() - 1.0;
+        let (mut in_plane, mut parallel) = (0, 0);
+        for i in 0..20_000 {
+            let scale = 10f64.powi(i % 13 - 6);
+            let offset = DVec3::new(unit(), unit(), unit()) * scale * 10f64.powi(i % 5);
+            let p = |u: &mut dyn FnMut() -> f64| offset + DVec3::new(u(), u(), u()) * scale;
+            let tri = Triangle::new(p(&mut unit), p(&mut unit), p(&mut unit));
+            let (e1, e2) = (tri.b - tri.a, tri.c - tri.a);
+            let n = e1.cross(e2);
+            if n.length() < 0.1 * e1.length() * e2.length() {
+                continue; // a sliver: its plane is itself uncertain
+            }
+            let origin = tri.a + e1 * unit() + e2 * unit();
+            let Ok(ray) = Ray::new(origin, e1) else { continue };
+            if let Status::Singular(why) = solve(&tri, &ray).status {
+                assert_eq!(why, Singularity::RayInPlane, "{tri:?} {ray:?}");
+                in_plane += 1;
+            }
+            let off = Ray::new(origin + n.normalize() * e1.length(), e1).unwrap();
+            if let Status::Singular(why) = solve(&tri, &off).status {
+                assert_eq!(why, Singularity::ParallelRay, "{tri:?} {off:?}");
+                parallel += 1;
+            }
+        }
+        assert!(in_plane > 10_000 && parallel > 10_000, "{in_plane} in the plane, {parallel} parallel");
     }
 
     #[test]
