@@ -879,15 +879,15 @@ fn precision_is_set_by_key_and_command() {
     assert!(!w(&app).exact_available, "an aimed direction is not a short decimal");
     update(&mut app, Action::WalkJump(true));
     let beta = |app: &App| eqs(w(app).page().unwrap())[0].clone();
-    assert!(beta(&app).starts_with("β = 0.3333;"), "{}", beta(&app));
+    assert!(beta(&app).starts_with("β ≈ 0.3333;"), "{}", beta(&app));
     let key = trisect::input::Key::char('P');
     assert_eq!(trisect::app::keymap::lookup(&key, true), Some(Action::CyclePrecision));
     update(&mut app, Action::CyclePrecision);
     assert_eq!(w(&app).precision, 6);
-    assert!(beta(&app).starts_with("β = 0.333333;"), "{}", beta(&app));
+    assert!(beta(&app).starts_with("β ≈ 0.333333;"), "{}", beta(&app));
     run(&mut app, "precision 12");
     assert_eq!(message(&app), (false, st("decimals with 12 places")));
-    assert!(beta(&app).starts_with("β = 0.333333333333;"), "{}", beta(&app));
+    assert!(beta(&app).starts_with("β ≈ 0.333333333333;"), "{}", beta(&app));
     run(&mut app, "precision 40");
     assert!(message(&app).0);
     assert_eq!(w(&app).precision, 12);
@@ -975,7 +975,7 @@ fn the_walkthrough_says_nothing_false() {
     let (four, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::decimals(4), false);
     let (exact, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::default(), false);
     let all = |b: &Built| b.pages.iter().map(|p| p.text()).collect::<Vec<_>>().join("\n");
-    assert!(all(&two).contains("≈ 0.12") && !all(&two).contains("= 0.12\n"), "{}", all(&two));
+    assert!(all(&two).contains("β ≈ 0.12;") && !all(&two).contains("= 0.12"), "{}", all(&two));
     assert!(all(&four).contains("= 0.125") && !all(&four).contains("≈ 0.125"));
     assert!(
         all(&exact).contains("β = (-1/2) / (-4) = 1/8") || all(&exact).contains("= 1/8"),

@@ -75,7 +75,7 @@ pub(super) fn cramer_pages(cx: &Ctx, pages: &mut Vec<Page>) {
                 .into(),
         ),
         a_block,
-        Block::Eq { plain: format!("det A = {}", cx.n(c.det)), latex: format!("\\det A = {}", cx.t(c.det)) },
+        Block::Eq { plain: format!("det A {}", cx.is(c.det)), latex: format!("\\det A {}", cx.is_t(c.det)) },
     ];
     let Some(x) = c.x.filter(|_| !matches!(cx.s.status, Status::Singular(_))) else {
         let why = match cx.s.status {

@@ -161,7 +161,7 @@ pub(super) fn elimination_pages(cx: &Ctx, pages: &mut Vec<Page>) {
                             text::equals(m, f),
                             text::num(m, f)
                         ),
-                        latex: format!("m = \\frac{{{}}}{{{}}} = {}", cx.t(entry), cx.t(piv), cx.t(m)),
+                        latex: format!("m = \\frac{{{}}}{{{}}} {}", cx.t(entry), cx.t(piv), cx.is_t(m)),
                     },
                     aug_block(&cur, cur_q, labels, diff(&prev, prev_q, &cur, cur_q)),
                 ];
@@ -238,8 +238,8 @@ fn back_substitution(
             format!("Row {}, {label}, has {} and unknowns already found:", row + 1, VARS[var])
         }),
         Block::Eq {
-            plain: format!("{row_eq} = {}", text::num(rhs, f)),
-            latex: format!("{row_tex} = {}", cx.t(rhs)),
+            plain: format!("{row_eq} {}", cx.is(rhs)),
+            latex: format!("{row_tex} {}", cx.is_t(rhs)),
         },
     ];
     let values: Vec<(String, String)> =
@@ -253,11 +253,11 @@ fn back_substitution(
         }));
         let (sub_eq, sub_tex) = combination(&sub, f, false);
         let given: Vec<String> =
-            known.iter().map(|j| format!("{} = {}", VARS[*j], text::num(xs(*j), f))).collect();
+            known.iter().map(|j| format!("{} {}", VARS[*j], cx.is(xs(*j)))).collect();
         blocks.push(Block::Text(format!("Put in {}:", given.join(" and "))));
         blocks.push(Block::Eq {
-            plain: format!("{sub_eq} = {}", text::num(rhs, f)),
-            latex: format!("{sub_tex} = {}", cx.t(rhs)),
+            plain: format!("{sub_eq} {}", cx.is(rhs)),
+            latex: format!("{sub_tex} {}", cx.is_t(rhs)),
         });
     }
     let num = Num::new(numerator, cx.ex.map(|e| e.solve.numerators[var]));
@@ -279,7 +279,7 @@ fn back_substitution(
                 text::equals(val, f),
                 text::num(val, f)
             ),
-            format!("{} = \\frac{{{}}}{{{}}} = {}", VARS_TEX[var], cx.t(num), cx.t(piv), cx.t(val)),
+            format!("{} = \\frac{{{}}}{{{}}} {}", VARS_TEX[var], cx.t(num), cx.t(piv), cx.is_t(val)),
         )
     } else {
         (
@@ -293,12 +293,12 @@ fn back_substitution(
                 text::num(val, f)
             ),
             format!(
-                "{} = \\frac{{{expr_tex}}}{{{}}} = \\frac{{{}}}{{{}}} = {}",
+                "{} = \\frac{{{expr_tex}}}{{{}}} = \\frac{{{}}}{{{}}} {}",
                 VARS_TEX[var],
                 cx.t(piv),
                 cx.t(num),
                 cx.t(piv),
-                cx.t(val)
+                cx.is_t(val)
             ),
         )
     };

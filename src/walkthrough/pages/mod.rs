@@ -117,6 +117,17 @@ impl Ctx<'_> {
         text::tex_num(x, self.f)
     }
 
+    /// `= x`, or `≈ x` when x is shown rounded.
+    fn is(&self, x: Num) -> String {
+        format!("{} {}", text::equals(x, self.f), self.n(x))
+    }
+
+    /// [`Ctx::is`] in LaTeX (`= x` or `\approx x`).
+    fn is_t(&self, x: Num) -> String {
+        let eq = if text::equals(x, self.f) == "=" { "=" } else { "\\approx" };
+        format!("{eq} {}", self.t(x))
+    }
+
     fn vec(&self, v: [Num; 3]) -> String {
         text::vec3(v, self.f)
     }

@@ -45,18 +45,18 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
     let mut blocks = vec![
         Block::Eq {
             plain: format!(
-                "β = {};  γ = {};  t = {};  α = 1 − β − γ = {}",
-                cx.n(v(0)),
-                cx.n(v(1)),
-                cx.n(v(2)),
-                cx.n(alpha)
+                "β {};  γ {};  t {};  α = 1 − β − γ {}",
+                cx.is(v(0)),
+                cx.is(v(1)),
+                cx.is(v(2)),
+                cx.is(alpha)
             ),
             latex: format!(
-                "\\beta = {},\\quad \\gamma = {},\\quad t = {},\\quad \\alpha = 1 - \\beta - \\gamma = {}",
-                cx.t(v(0)),
-                cx.t(v(1)),
-                cx.t(v(2)),
-                cx.t(alpha)
+                "\\beta {},\\quad \\gamma {},\\quad t {},\\quad \\alpha = 1 - \\beta - \\gamma {}",
+                cx.is_t(v(0)),
+                cx.is_t(v(1)),
+                cx.is_t(v(2)),
+                cx.is_t(alpha)
             ),
         },
         Block::Check {
