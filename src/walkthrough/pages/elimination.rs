@@ -237,10 +237,7 @@ fn back_substitution(
         } else {
             format!("Row {}, {label}, has {} and unknowns already found:", row + 1, VARS[var])
         }),
-        Block::Eq {
-            plain: format!("{row_eq} {}", cx.is(rhs)),
-            latex: format!("{row_tex} {}", cx.is_t(rhs)),
-        },
+        Block::Eq { plain: format!("{row_eq} {}", cx.is(rhs)), latex: format!("{row_tex} {}", cx.is_t(rhs)) },
     ];
     let values: Vec<(String, String)> =
         known.iter().map(|j| (text::num_factor(xs(*j), f), text::tex_factor(xs(*j), f))).collect();
@@ -252,8 +249,7 @@ fn back_substitution(
             latex: l.as_str(),
         }));
         let (sub_eq, sub_tex) = combination(&sub, f, false);
-        let given: Vec<String> =
-            known.iter().map(|j| format!("{} {}", VARS[*j], cx.is(xs(*j)))).collect();
+        let given: Vec<String> = known.iter().map(|j| format!("{} {}", VARS[*j], cx.is(xs(*j)))).collect();
         blocks.push(Block::Text(format!("Put in {}:", given.join(" and "))));
         blocks.push(Block::Eq {
             plain: format!("{sub_eq} {}", cx.is(rhs)),
