@@ -25,6 +25,9 @@ pub enum Error {
     Io { path: String, source: std::io::Error },
     /// A snapshot check found differences (exit code 1); the diff has been printed.
     CheckFailed(String),
+    /// A snapshot check where some snapshot could not run (its scene is gone, its header is
+    /// bad): exit code 2.
+    CheckBroken(String),
     /// The user cancelled (an open in the viewer, by `q`, Esc or Ctrl-C): exit code 130.
     Cancelled,
 }
@@ -33,7 +36,7 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let raw = match self {
             Error::Load { file, message } => format!("{file}: {message}"),
-            Error::Usage(m) | Error::CheckFailed(m) => m.clone(),
+            Error::Usage(m) | Error::CheckFailed(m) | Error::CheckBroken(m) => m.clone(),
             Error::BadInput { location, message } => format!("{location}: {message}"),
             Error::Io { path, source } => format!("{path}: {source}"),
             Error::Cancelled => "cancelled".to_string(),
@@ -57,7 +60,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Load { .. } | Error::Io { .. } | Error::CheckFailed(_) => 1,
-            Error::Usage(_) | Error::BadInput { .. } => 2,
+            Error::Usage(_) | Error::BadInput { .. } | Error::CheckBroken(_) => 2,
             Error::Cancelled => 130,
         }
     }

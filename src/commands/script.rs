@@ -14,8 +14,8 @@ use crate::safe::safe;
 /// `trisect script`.
 #[derive(Debug, clap::Args)]
 pub struct ScriptArgs {
-    /// The scene (a .gltf/.glb path or @assignment; default @assignment, or the one a
-    /// snapshot being checked names).
+    /// The scene (a .gltf/.glb path or @assignment; default @assignment). Not with --check:
+    /// a snapshot names its own.
     pub scene: Option<String>,
     /// The script inline, e.g. `:ray 0,0,5 0,0,-1<Enter><dump>`.
     #[arg(long, conflicts_with = "script", allow_hyphen_values = true)]
@@ -32,7 +32,9 @@ pub struct ScriptArgs {
     /// Colour depth to render with (default truecolor; never taken from the environment).
     #[arg(long, value_enum)]
     pub color: Option<ColorMode>,
-    /// Compare with saved snapshots (files, folders or globs) and exit 1 on a difference.
+    /// Compare with saved snapshots (files, folders or globs): a line per snapshot and a
+    /// summary on stdout; exit 1 on a difference, 2 when one cannot run. The snapshot gives
+    /// the scene, size, format, colour and script: none of those may be given beside it.
     #[arg(long, value_name = "SNAPSHOT", num_args = 1.., conflicts_with = "update")]
     pub check: Vec<String>,
     /// Write the output as a snapshot file (with the scene, size and script it came from).
@@ -57,6 +59,18 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
         None => crate::config::Config::default(),
     };
     if !args.check.is_empty() {
+        // The snapshot says what to run: another source of it would be silently ignored.
+        let given = [
+            (args.keys.is_some(), "--keys"),
+            (args.script.is_some(), "--script"),
+            (args.size.is_some(), "--size"),
+            (args.format.is_some(), "--format"),
+            (args.color.is_some(), "--color"),
+            (args.scene.is_some(), "a SCENE"),
+        ];
+        if let Some((_, flag)) = given.iter().find(|(on, _)| *on) {
+            return Err(Error::Usage(format!("--check takes its script from the snapshot; drop {flag}")));
+        }
         return check(&args, ctx);
     }
     let items = match (&args.keys, &args.script) {
@@ -145,19 +159,21 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
             let actual = headless::run_loading(&snap.run, opts, &from)?;
             Ok((snap, actual))
         })();
-        // One snapshot that cannot run (its scene moved, say) does not stop the others.
+        // One line per snapshot on stdout, in order with the diffs; one that cannot run (its
+        // scene moved, say) does not stop the others.
         let (snap, actual) = match result {
             Ok(r) => r,
-            Err(e) if files.len() == 1 => return Err(e),
             Err(e) => {
-                eprintln!("ERROR   {}: {e}", safe(&name));
+                super::print(&format!("could not run {}: {e}\n", safe(&name)))?;
                 failed.push(name);
                 broken += 1;
                 continue;
             }
         };
         if actual == snap.output {
-            ctx.note(format_args!("ok      {}", safe(&name)));
+            if !ctx.quiet {
+                super::print(&format!("ok      {}\n", safe(&name)))?;
+            }
         } else {
             // The stored body is foreign text (an ANSI snapshot holds escapes by design):
             // the diff shows its control characters escaped.
@@ -166,22 +182,23 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
                 &actual,
                 &safe(&name).to_string(),
             )))?;
-            eprintln!("DIFFERS {}", safe(&name));
+            super::print(&format!("DIFFERS {}\n", safe(&name)))?;
             failed.push(name);
         }
     }
-    if (files.len() > 1 && !ctx.quiet) || !failed.is_empty() {
-        eprintln!(
-            "checked {} snapshots: {} ok, {} differ, {broken} could not run",
-            files.len(),
+    if !ctx.quiet || !failed.is_empty() {
+        super::print(&format!(
+            "checked {}: {} ok, {} differ, {broken} could not run\n",
+            crate::fmt::count(files.len(), "snapshot", "snapshots"),
             files.len() - failed.len(),
             failed.len() - broken
-        );
+        ))?;
     }
-    if failed.is_empty() {
-        Ok(())
-    } else {
-        let what = if broken == 0 { "snapshot differs" } else { "snapshots differ or could not run" };
-        Err(Error::CheckFailed(format!("{what}: {}", failed.join(", "))))
+    match (failed.is_empty(), broken) {
+        (true, _) => Ok(()),
+        (false, 0) => Err(Error::CheckFailed(format!("snapshots differ: {}", failed.join(", ")))),
+        (false, _) => {
+            Err(Error::CheckBroken(format!("snapshots differ or could not run: {}", failed.join(", "))))
+        }
     }
 }

@@ -823,13 +823,18 @@ fn quiet_keeps_stderr_to_errors() {
         ok(&["script", "--keys", keys, "--size", "60x20", "--update", &snap]).stderr.starts_with("wrote ")
     );
     assert_eq!(ok(&["script", "-q", "--keys", keys, "--size", "60x20", "--update", &snap]).stderr, "");
-    assert!(ok(&["script", "--check", &snap]).stderr.starts_with("ok "));
-    assert_eq!(ok(&["script", "--check", &snap, "--quiet"]).stderr, "");
+    assert!(ok(&["script", "--check", &snap]).stdout.starts_with("ok "));
+    let quiet = ok(&["script", "--check", &snap, "--quiet"]);
+    assert_eq!((quiet.stdout.as_str(), quiet.stderr.as_str()), ("", ""));
     let text = std::fs::read_to_string(&snap).unwrap();
     std::fs::write(&snap, text.replace("HIT", "MISS")).unwrap();
     let r = trisect(&["-q", "script", "--check", &snap], None);
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("DIFFERS"), "{}", r.stderr);
+    assert!(
+        r.stdout.contains("DIFFERS") && r.stdout.contains("checked 1 snapshot: 0 ok, 1 differ"),
+        "{}",
+        r.stdout
+    );
     let e = fails(&["-q", "inspect", &dir.join("absent.glb").display().to_string()], None, 1);
     assert!(e.contains("absent.glb"), "{e}");
 }

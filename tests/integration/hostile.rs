@@ -435,11 +435,9 @@ fn snapshot_folders_with_links_fifos_and_debris_are_walked_once() {
     let o = run_guarded(&["script", "--check", snaps.to_str().unwrap()], Stdio::null(), 60);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.code, 0, "{err}");
-    assert_eq!(
-        err.matches("ok").count() + String::from_utf8_lossy(&o.stdout).matches("ok").count(),
-        1,
-        "{err}"
-    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(out.lines().filter(|l| l.starts_with("ok ")).count(), 1, "{out}");
+    assert!(out.contains("checked 1 snapshot: 1 ok"), "{out}");
     // A CRLF checkout of the same snapshot still checks.
     let crlf = dir.join("crlf.snap");
     std::fs::write(&crlf, std::fs::read_to_string(&one).unwrap().replace('\n', "\r\n")).unwrap();
@@ -467,9 +465,12 @@ fn snapshot_scene_paths_are_confined() {
             .current_dir(&dir)
             .output()
             .unwrap();
+        // The reason is on the snapshot's line (stdout), the failure on stderr.
+        let out = String::from_utf8_lossy(&o.stdout);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{scene}: {err}");
-        assert!(err.contains(expect), "{scene}: {err}");
+        assert!(out.contains("could not run") && out.contains(expect), "{scene}: {out}");
+        assert!(err.starts_with("trisect: "), "{scene}: {err}");
     }
     // Recorded from elsewhere, a scene file is named relative to the snapshot and found
     // again from any folder inside the tree.

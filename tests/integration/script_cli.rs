@@ -83,7 +83,31 @@ fn snapshots_record_check_and_diff() {
         assert_eq!(r.code, 0, "--check {target}: {}{}", r.stdout, r.stderr);
     }
     let r = trisect(&["script", "--check", snaps.to_str().unwrap()]);
-    assert!(r.stderr.contains("checked 2 snapshots: 2 ok, 0 differ"), "{}", r.stderr);
+    assert!(r.stdout.contains("checked 2 snapshots: 2 ok, 0 differ"), "{}", r.stdout);
+    assert!(r.stderr.is_empty(), "{}", r.stderr);
+    // One snapshot gets its line and the summary too.
+    let r = trisect(&["script", "--check", a.to_str().unwrap()]);
+    assert_eq!(
+        r.stdout,
+        format!("ok      {}\nchecked 1 snapshot: 1 ok, 0 differ, 0 could not run\n", a.display())
+    );
+    // What the snapshot says may not be said again beside it.
+    for extra in [
+        &["--keys", "<dump>"][..],
+        &["--size", "80x24"],
+        &["--format", "json"],
+        &["--color", "mono"],
+        &["@assignment"],
+    ] {
+        // (A SCENE goes before --check, whose list would take it as a snapshot.)
+        let mut args = vec!["script"];
+        args.extend(extra);
+        args.extend(["--check", a.to_str().unwrap()]);
+        let r = trisect(&args);
+        assert_eq!(r.code, 2, "{extra:?}");
+        let flag = if extra[0].starts_with('-') { extra[0] } else { "a SCENE" };
+        assert_eq!(r.stderr, format!("trisect: --check takes its script from the snapshot; drop {flag}\n"));
+    }
     // Change one expected line: exit 1 and a unified diff naming the file.
     let changed = std::fs::read_to_string(&b).unwrap().replacen("\"beta\": 0.25", "\"beta\": 0.5", 1);
     std::fs::write(&b, changed).unwrap();
@@ -96,7 +120,10 @@ fn snapshots_record_check_and_diff() {
         r.stdout
     );
     assert!(r.stdout.contains("(expected)"), "{}", r.stdout);
-    assert!(r.stderr.contains("1 ok, 1 differ"), "{}", r.stderr);
+    assert!(r.stdout.contains("1 ok, 1 differ"), "{}", r.stdout);
+    // The diff comes before its DIFFERS line, on the same stream.
+    let diff_at = r.stdout.find("(expected)").unwrap();
+    assert!(r.stdout.find("DIFFERS").is_some_and(|d| d > diff_at), "{}", r.stdout);
     let leftovers: Vec<_> = std::fs::read_dir(&snaps)
         .unwrap()
         .flatten()
@@ -108,13 +135,16 @@ fn snapshots_record_check_and_diff() {
     let text = std::fs::read_to_string(&a).unwrap().replace("# scene: @assignment", "# scene: gone.glb");
     std::fs::write(&moved, text).unwrap();
     let r = trisect(&["script", "--check", snaps.to_str().unwrap()]);
-    assert_eq!(r.code, 1);
+    assert_eq!(r.code, 2, "a snapshot that cannot run is exit 2");
     assert!(
-        r.stderr.contains("ERROR") && r.stderr.contains("moved.snap") && r.stderr.contains("gone.glb"),
+        r.stdout.contains("could not run")
+            && r.stdout.contains("moved.snap")
+            && r.stdout.contains("gone.glb"),
         "{}",
-        r.stderr
+        r.stdout
     );
-    assert!(r.stderr.contains("checked 3 snapshots: 1 ok, 1 differ, 1 could not run"), "{}", r.stderr);
+    assert!(r.stdout.contains("checked 3 snapshots: 1 ok, 1 differ, 1 could not run"), "{}", r.stdout);
+    assert!(r.stderr.starts_with("trisect: snapshots differ or could not run: "), "{}", r.stderr);
 }
 
 #[test]
