@@ -73,6 +73,12 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
         }
         return check(&args, ctx);
     }
+    if let Some(target) = &args.update
+        && args.keys.is_none()
+        && args.script.is_none()
+    {
+        return update_all(&args, target, ctx);
+    }
     let items = match (&args.keys, &args.script) {
         (Some(k), _) => input::parse_script(k)
             .map_err(|e| Error::BadInput { location: "--keys".into(), message: e.to_string() })?,
@@ -119,9 +125,12 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
             let run_spec = ScriptRun { scene: snapshot::scene_beside(&from, path)?, ..run_spec };
             let output = headless::run_loading(&run_spec, opts, &from)?;
             let snap = Snapshot { run: run_spec, output, scene_beside: true };
-            crate::fsx::write_atomic(path, snap.to_text().as_bytes(), true)
-                .map_err(|e| Error::io(path.display(), e))?;
-            ctx.note(format_args!("wrote {}", crate::safe::safe(&path.display().to_string())));
+            let shown = crate::safe::safe(&path.display().to_string()).to_string();
+            if write_if_changed(path, &snap.to_text())? {
+                ctx.note(format_args!("wrote {shown}"));
+            } else {
+                ctx.note(format_args!("unchanged {shown} (the file is left as it was)"));
+            }
             Ok(())
         }
         None => {
@@ -145,16 +154,7 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
     for f in &files {
         let name = f.display().to_string();
         let result = (|| -> Result<(Snapshot, String)> {
-            let mut text = String::new();
-            use std::io::Read as _;
-            crate::fsx::open_regular(f)
-                .and_then(|mut file| file.read_to_string(&mut text))
-                .map_err(|e| Error::io(&name, e))?;
-            // A checkout that turned line ends into CRLF (Windows) holds the same snapshot.
-            if text.contains("\r\n") {
-                text = text.replace("\r\n", "\n");
-            }
-            let snap = Snapshot::parse(&text, &name)?;
+            let snap = read_snapshot(f)?;
             let from = snapshot::snapshot_scene(&snap, f, opts.allow_outside_uris)?;
             let actual = headless::run_loading(&snap.run, opts, &from)?;
             Ok((snap, actual))
@@ -200,5 +200,100 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
         (false, _) => {
             Err(Error::CheckBroken(format!("snapshots differ or could not run: {}", failed.join(", "))))
         }
+    }
+}
+
+/// Reads and parses the snapshot file `f`.
+fn read_snapshot(f: &std::path::Path) -> Result<Snapshot> {
+    let name = f.display().to_string();
+    let mut text = String::new();
+    use std::io::Read as _;
+    crate::fsx::open_regular(f)
+        .and_then(|mut file| file.read_to_string(&mut text))
+        .map_err(|e| Error::io(&name, e))?;
+    // A checkout that turned line ends into CRLF (Windows) holds the same snapshot.
+    if text.contains("\r\n") {
+        text = text.replace("\r\n", "\n");
+    }
+    Snapshot::parse(&text, &name)
+}
+
+/// Writes `text` to `path` atomically unless the file already holds exactly it (then the
+/// file, and its modification time, are left alone); returns whether it wrote.
+fn write_if_changed(path: &std::path::Path, text: &str) -> Result<bool> {
+    // Only a regular file is read (a FIFO would block), and no more of it than could match.
+    let same = crate::fsx::open_regular(path).is_ok_and(|file| {
+        use std::io::Read as _;
+        let mut old = Vec::with_capacity(text.len());
+        file.take(text.len() as u64 + 1).read_to_end(&mut old).is_ok() && old == text.as_bytes()
+    });
+    if same {
+        return Ok(false);
+    }
+    crate::fsx::write_atomic(path, text.as_bytes(), true).map_err(|e| Error::io(path.display(), e))?;
+    Ok(true)
+}
+
+/// `--update SNAPSHOTS` without a script: every snapshot re-recorded from its own header (the
+/// accept step after an intended change); one that did not change is left untouched.
+fn update_all(args: &ScriptArgs, target: &std::path::Path, ctx: &Context) -> Result<()> {
+    let given = [
+        (args.size.is_some(), "--size"),
+        (args.format.is_some(), "--format"),
+        (args.color.is_some(), "--color"),
+        (args.scene.is_some(), "a SCENE"),
+    ];
+    if let Some((_, flag)) = given.iter().find(|(on, _)| *on) {
+        return Err(Error::Usage(format!(
+            "--update without --keys or --script re-records snapshots from their own headers; drop {flag}"
+        )));
+    }
+    let files = snapshot::snapshot_files(&[target.display().to_string()])?;
+    if files.is_empty() {
+        return Err(Error::Usage(format!(
+            "--update {}: no snapshot files found (give --keys or --script to record a new one)",
+            safe(&target.display().to_string())
+        )));
+    }
+    let (mut updated, mut broken) = (Vec::new(), Vec::new());
+    for f in &files {
+        let name = safe(&f.display().to_string()).to_string();
+        let result = (|| -> Result<bool> {
+            let snap = read_snapshot(f)?;
+            let from = snapshot::snapshot_scene(&snap, f, ctx.load.allow_outside_uris)?;
+            // A v1 snapshot (scene relative to where it was made) is rewritten as v2.
+            let run = ScriptRun { scene: snapshot::scene_beside(&from, f)?, ..snap.run };
+            let output = headless::run_loading(&run, &ctx.load, &from)?;
+            write_if_changed(f, &Snapshot { run, output, scene_beside: true }.to_text())
+        })();
+        match result {
+            Ok(true) => {
+                super::print(&format!("updated   {name}\n"))?;
+                updated.push(name);
+            }
+            Ok(false) => {
+                if !ctx.quiet {
+                    super::print(&format!("unchanged {name}\n"))?;
+                }
+            }
+            Err(e) => {
+                super::print(&format!("could not run {name}: {e}\n"))?;
+                broken.push(name);
+            }
+        }
+    }
+    if !ctx.quiet || !broken.is_empty() || !updated.is_empty() {
+        super::print(&format!(
+            "updated {} of {}: {} unchanged, {} could not run\n",
+            updated.len(),
+            crate::fmt::count(files.len(), "snapshot", "snapshots"),
+            files.len() - updated.len() - broken.len(),
+            broken.len()
+        ))?;
+    }
+    if broken.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::CheckBroken(format!("snapshots that could not run: {}", broken.join(", "))))
     }
 }

@@ -162,3 +162,52 @@ fn bad_scripts_give_line_and_column_and_exit_2() {
     let r = trisect(&["script", "--keys", "<dump>", "--size", "0x10"]);
     assert_eq!(r.code, 2, "{}", r.stderr);
 }
+
+/// `--update SNAPSHOTS` without a script accepts in bulk: every snapshot is re-recorded from
+/// its own header; one that did not change keeps its file and modification time; what the
+/// header says may not be given beside it; one that cannot run is exit 2.
+#[test]
+fn update_re_records_snapshots_in_bulk() {
+    let dir = scratch("script-cli-bulk");
+    let snaps = dir.join("snaps");
+    std::fs::create_dir_all(snaps.join("sub")).unwrap();
+    let a = snaps.join("a.snap");
+    let b = snaps.join("sub/b.snap");
+    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
+    assert_eq!(trisect(&["script", "--keys", "<dump>", "--size", "60x20", "--update", a_s]).code, 0);
+    assert_eq!(trisect(&["script", "--keys", "m<dump>", "--format", "json", "--update", b_s]).code, 0);
+    let stamp = |p: &std::path::Path| std::fs::metadata(p).unwrap().modified().unwrap();
+    let (a0, b0) = (stamp(&a), stamp(&b));
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    // Nothing changed: both untouched, said on stdout.
+    let r = trisect(&["script", "--update", snaps.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.contains("updated 0 of 2 snapshots: 2 unchanged, 0 could not run"), "{}", r.stdout);
+    assert_eq!((stamp(&a), stamp(&b)), (a0, b0), "unchanged snapshots keep their mtime");
+    // The single-file form leaves an unchanged file alone too.
+    let r = trisect(&["script", "--keys", "<dump>", "--size", "60x20", "--update", a_s]);
+    assert!(r.stderr.starts_with("unchanged "), "{}", r.stderr);
+    assert_eq!(stamp(&a), a0);
+    // An intended change (here: the stored frame edited by hand) is accepted by re-recording.
+    let good = std::fs::read_to_string(&a).unwrap();
+    std::fs::write(&a, good.replace("MISS", "HIT!")).unwrap();
+    assert_eq!(trisect(&["script", "--check", snaps.to_str().unwrap()]).code, 1);
+    let r = trisect(&["script", "--update", snaps.to_str().unwrap()]);
+    assert!(r.stdout.contains("updated   ") && r.stdout.contains("updated 1 of 2"), "{}", r.stdout);
+    assert_eq!(std::fs::read_to_string(&a).unwrap(), good);
+    assert_eq!(trisect(&["script", "--check", snaps.to_str().unwrap()]).code, 0);
+    // The header says what to run.
+    let r = trisect(&["script", "--update", snaps.to_str().unwrap(), "--size", "80x24"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("re-records snapshots from their own headers; drop --size"), "{}", r.stderr);
+    // One that cannot run: the others are still updated, exit 2.
+    let gone = snaps.join("gone.snap");
+    std::fs::write(&gone, good.replace("# scene: @assignment", "# scene: gone.glb")).unwrap();
+    let r = trisect(&["script", "--update", snaps.to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stdout.contains("could not run") && r.stdout.contains("gone.snap"), "{}", r.stdout);
+    assert!(r.stdout.contains("updated 0 of 3 snapshots: 2 unchanged, 1 could not run"), "{}", r.stdout);
+    // A new snapshot needs a script.
+    let r = trisect(&["script", "--update", dir.join("new.snap").to_str().unwrap()]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+}
