@@ -228,11 +228,9 @@ impl Cli {
                     (self.allow_outside_uris, "--allow-outside-uris"),
                     (self.max_triangles.is_some(), "--max-triangles"),
                 ];
-                if let Some((_, flag)) = given.iter().find(|(on, _)| *on) {
-                    return Err(crate::error::Error::Usage(format!(
-                        "gen: {flag} does nothing here (gen writes a scene, it reads none)"
-                    )));
-                }
+                commands::refuse_given(&given, |flag| {
+                    format!("gen: {flag} does nothing here (gen writes a scene, it reads none)")
+                })?;
                 commands::generate::run(args, &ctx)
             }
             Some(Command::Script(args)) => commands::script::run(args, &ctx),

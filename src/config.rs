@@ -36,8 +36,6 @@ const MAX_BYTES: u64 = 1 << 20;
 /// What a config file sets; `None` leaves the default.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Config {
-    /// The file it came from (None: no file).
-    pub path: Option<PathBuf>,
     /// The terminal's background.
     pub theme: Option<Background>,
     /// The colour depth.
@@ -176,23 +174,19 @@ pub fn parse(text: &str, name: &str) -> Result<Config, ConfigError> {
         colors.ray_hidden = colors.ray.scale(102);
     }
     let mut moves = Vec::new();
-    let mut spans = Vec::new();
     for (new, old) in &raw.keys {
         let key = |s: &Spanned<String>| {
             one_key(s.get_ref())
                 .map_err(|why| at(Some(s.span()), format!("keys.\"{}\": {why}", new.get_ref())))
         };
         moves.push((key(new)?, key(old)?));
-        spans.push(new.span());
     }
     let keymap = Keymap::remapped(&moves).map_err(|e| {
-        at(Some(spans[e.index].clone()), format!("keys.\"{}\": {}", raw_key(&raw, e.index), e.message))
+        // The moves are in the table's order: the one at fault is its `index`th key.
+        let new = raw.keys.keys().nth(e.index).expect("one move per key");
+        at(Some(new.span()), format!("keys.\"{}\": {}", new.get_ref(), e.message))
     })?;
-    Ok(Config { path: Some(PathBuf::from(name)), theme, color, cells, colors, keymap })
-}
-
-fn raw_key(raw: &Raw, index: usize) -> String {
-    raw.keys.keys().nth(index).map(|k| k.get_ref().clone()).unwrap_or_default()
+    Ok(Config { theme, color, cells, colors, keymap })
 }
 
 /// One key in the script notation (`a`, `<F2>`, `<C-x>`, `<Space>`).

@@ -177,26 +177,22 @@ impl CastReport {
             );
             push(&mut out, "conditions".into());
             let rows = [
-                ("β ≥ 0", c.beta, Failure::Beta, 0.0, true),
-                ("γ ≥ 0", c.gamma, Failure::Gamma, 0.0, true),
-                ("β + γ ≤ 1", c.sum, Failure::Sum, 1.0, false),
-                ("t ≥ 0", c.t, Failure::T, 0.0, true),
+                ("β ≥ 0", c.beta, Failure::Beta),
+                ("γ ≥ 0", c.gamma, Failure::Gamma),
+                ("β + γ ≤ 1", c.sum, Failure::Sum),
+                ("t ≥ 0", c.t, Failure::T),
             ];
-            for (label, cond, failure, bound, lower) in rows {
+            for (label, cond, failure) in rows {
                 let ignored = failure == Failure::T && self.rules.assignment;
-                let unplaceable = !cond.holds && failure != Failure::T && c.unplaceable();
                 // An unplaceable point fails as a whole; each condition is still shown as
                 // what it is: settled beyond its error bound either way, or not known.
-                let settled = cond.settled(bound, lower);
-                let mark = match (unplaceable, settled) {
-                    (false, _) if cond.holds => "✓",
-                    (false, _) => "✗",
-                    (true, Some(true)) => "✓",
-                    (true, Some(false)) => "✗",
-                    (true, None) => "?",
+                let mark = match cond.known() {
+                    Some(true) => "✓",
+                    Some(false) => "✗",
+                    None => "?",
                 };
-                let note = if unplaceable {
-                    let known = match settled {
+                let note = if !cond.holds && failure != Failure::T && c.unplaceable() {
+                    let known = match cond.settled() {
                         Some(_) => "settled beyond its error bound",
                         None => "not known: within its error bound of the edge",
                     };
@@ -207,7 +203,7 @@ impl CastReport {
                     )
                 } else if !cond.holds {
                     format!("  {}: {}", failure.inequality(), failure.meaning())
-                } else if tolerance_used(label, cond.value) {
+                } else if cond.holds_by_tolerance() {
                     format!("  (within rounding tolerance {})", short(cond.tolerance))
                 } else {
                     String::new()
@@ -229,14 +225,6 @@ impl CastReport {
             push(&mut out, format!("  {:>2}. {}", i + 1, describe_step(st)));
         }
         out
-    }
-}
-
-/// True when a condition's value is on the wrong side of its bound (so it held by tolerance).
-fn tolerance_used(label: &str, value: f64) -> bool {
-    match label {
-        "β + γ ≤ 1" => value > 1.0,
-        _ => value < 0.0,
     }
 }
 

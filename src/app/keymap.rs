@@ -334,10 +334,9 @@ impl Keymap {
             for b in table.iter_mut() {
                 if let Some((new, _)) = moves.iter().find(|(_, old)| *old == b.key) {
                     b.key = *new;
-                } else if moves.iter().any(|(new, _)| *new == b.key) {
+                } else if let Some((i, (new, old))) = moves.iter().enumerate().find(|(_, (n, _))| *n == b.key)
+                {
                     // Bound here and not moved away: the new key would do two things.
-                    let (i, (new, old)) =
-                        moves.iter().enumerate().find(|(_, (n, _))| *n == b.key).expect("found");
                     return err(
                         i,
                         format!(

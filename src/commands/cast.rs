@@ -96,6 +96,7 @@ pub fn run(args: CastArgs, ctx: &Context) -> Result<()> {
             format!("--format {format:?}: for one ray use text, json, markdown or latex").to_lowercase(),
         ));
     }
+    // clap's `requires = "rays"` on --threads does not refuse this (a test checks it is refused).
     if args.threads.is_some() {
         return Err(Error::Usage("--threads is for --rays: one ray is cast on one thread".into()));
     }

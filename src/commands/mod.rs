@@ -36,6 +36,15 @@ impl Context {
     }
 }
 
+/// A usage error naming the first option given that would do nothing here (or be ignored):
+/// `given` pairs whether each was given with its name, `why` turns the name into the message.
+pub fn refuse_given(given: &[(bool, &str)], why: impl FnOnce(&str) -> String) -> Result<()> {
+    match given.iter().find(|(on, _)| *on) {
+        Some((_, flag)) => Err(Error::Usage(why(flag))),
+        None => Ok(()),
+    }
+}
+
 /// Opens a scene with its BVH, showing progress on stderr when that takes longer than a
 /// moment (a quarter of a second) and stderr is a terminal, unless `--quiet`.
 pub fn open_with_progress(name: &str, ctx: &Context) -> Result<(World, Timings)> {

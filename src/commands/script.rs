@@ -68,9 +68,9 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
             (args.color.is_some(), "--color"),
             (args.scene.is_some(), "a SCENE"),
         ];
-        if let Some((_, flag)) = given.iter().find(|(on, _)| *on) {
-            return Err(Error::Usage(format!("--check takes its script from the snapshot; drop {flag}")));
-        }
+        super::refuse_given(&given, |flag| {
+            format!("--check takes its script from the snapshot; drop {flag}")
+        })?;
         return check(&args, ctx);
     }
     if let Some(target) = &args.update
@@ -120,13 +120,9 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
     };
     match &args.update {
         Some(path) => {
-            // The frames name the scene as the snapshot will: relative to its folder.
             let from = run_spec.scene.clone();
-            let run_spec = ScriptRun { scene: snapshot::scene_beside(&from, path)?, ..run_spec };
-            let output = headless::run_loading(&run_spec, opts, &from)?;
-            let snap = Snapshot { run: run_spec, output, scene_beside: true };
             let shown = crate::safe::safe(&path.display().to_string()).to_string();
-            if write_if_changed(path, &snap.to_text())? {
+            if record(run_spec, &from, path, opts)? {
                 ctx.note(format_args!("wrote {shown}"));
             } else {
                 ctx.note(format_args!("unchanged {shown} (the file is left as it was)"));
@@ -152,7 +148,7 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
     let mut failed = Vec::new();
     let mut broken = 0;
     for f in &files {
-        let name = f.display().to_string();
+        let name = safe(&f.display().to_string()).to_string();
         let result = (|| -> Result<(Snapshot, String)> {
             let snap = read_snapshot(f)?;
             let from = snapshot::snapshot_scene(&snap, f, opts.allow_outside_uris)?;
@@ -164,7 +160,7 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
         let (snap, actual) = match result {
             Ok(r) => r,
             Err(e) => {
-                super::print(&format!("could not run {}: {e}\n", safe(&name)))?;
+                super::print(&format!("could not run {name}: {e}\n"))?;
                 failed.push(name);
                 broken += 1;
                 continue;
@@ -172,17 +168,13 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
         };
         if actual == snap.output {
             if !ctx.quiet {
-                super::print(&format!("ok      {}\n", safe(&name)))?;
+                super::print(&format!("ok      {name}\n"))?;
             }
         } else {
             // The stored body is foreign text (an ANSI snapshot holds escapes by design):
             // the diff shows its control characters escaped.
-            super::print(&crate::safe::safe_text(&snapshot::diff(
-                &snap.output,
-                &actual,
-                &safe(&name).to_string(),
-            )))?;
-            super::print(&format!("DIFFERS {}\n", safe(&name)))?;
+            super::print(&crate::safe::safe_text(&snapshot::diff(&snap.output, &actual, &name)))?;
+            super::print(&format!("DIFFERS {name}\n"))?;
             failed.push(name);
         }
     }
@@ -218,6 +210,20 @@ fn read_snapshot(f: &std::path::Path) -> Result<Snapshot> {
     Snapshot::parse(&text, &name)
 }
 
+/// Runs `run` on the scene loaded from `from` and writes it as a (v2) snapshot at `path`,
+/// unless that file already holds exactly it; returns whether it wrote. The frames name the
+/// scene as the snapshot does: relative to the snapshot's folder.
+fn record(
+    run: ScriptRun,
+    from: &str,
+    path: &std::path::Path,
+    load: &crate::scene::LoadOptions,
+) -> Result<bool> {
+    let run = ScriptRun { scene: snapshot::scene_beside(from, path)?, ..run };
+    let output = headless::run_loading(&run, load, from)?;
+    write_if_changed(path, &Snapshot { run, output, scene_beside: true }.to_text())
+}
+
 /// Writes `text` to `path` atomically unless the file already holds exactly it (then the
 /// file, and its modification time, are left alone); returns whether it wrote.
 fn write_if_changed(path: &std::path::Path, text: &str) -> Result<bool> {
@@ -243,11 +249,11 @@ fn update_all(args: &ScriptArgs, target: &std::path::Path, ctx: &Context) -> Res
         (args.color.is_some(), "--color"),
         (args.scene.is_some(), "a SCENE"),
     ];
-    if let Some((_, flag)) = given.iter().find(|(on, _)| *on) {
-        return Err(Error::Usage(format!(
+    super::refuse_given(&given, |flag| {
+        format!(
             "--update without --keys or --script re-records snapshots from their own headers; drop {flag}"
-        )));
-    }
+        )
+    })?;
     let files = snapshot::snapshot_files(&[target.display().to_string()])?;
     if files.is_empty() {
         return Err(Error::Usage(format!(
@@ -262,9 +268,7 @@ fn update_all(args: &ScriptArgs, target: &std::path::Path, ctx: &Context) -> Res
             let snap = read_snapshot(f)?;
             let from = snapshot::snapshot_scene(&snap, f, ctx.load.allow_outside_uris)?;
             // A v1 snapshot (scene relative to where it was made) is rewritten as v2.
-            let run = ScriptRun { scene: snapshot::scene_beside(&from, f)?, ..snap.run };
-            let output = headless::run_loading(&run, &ctx.load, &from)?;
-            write_if_changed(f, &Snapshot { run, output, scene_beside: true }.to_text())
+            record(snap.run, &from, f, &ctx.load)
         })();
         match result {
             Ok(true) => {

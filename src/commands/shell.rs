@@ -42,7 +42,7 @@ pub fn man(args: ManArgs, cmd: clap::Command, ctx: &super::Context) -> Result<()
                     crate::safe::safe(&shown)
                 )));
             }
-            let written = write_pages(&cmd, &dir).map_err(|e| Error::io(&shown, e))?;
+            let written = write_pages(cmd, &dir).map_err(|e| Error::io(&shown, e))?;
             ctx.note(format_args!("wrote {written} man pages into {}", crate::safe::safe(&shown)));
             Ok(())
         }
@@ -56,8 +56,8 @@ pub fn man(args: ManArgs, cmd: clap::Command, ctx: &super::Context) -> Result<()
 
 /// Writes `cmd`'s page and its subcommands' pages (`trisect-cast.1`, …) into `dir`, each
 /// atomically; returns how many.
-fn write_pages(cmd: &clap::Command, dir: &std::path::Path) -> std::io::Result<usize> {
-    let mut cmd = cmd.clone().disable_help_subcommand(true);
+fn write_pages(cmd: clap::Command, dir: &std::path::Path) -> std::io::Result<usize> {
+    let mut cmd = cmd.disable_help_subcommand(true);
     // Building names each subcommand for its page (`trisect-cast`).
     cmd.build();
     let pages = std::iter::once(&cmd).chain(cmd.get_subcommands().filter(|s| !s.is_hide_set()));

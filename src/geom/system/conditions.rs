@@ -12,30 +12,47 @@ pub struct Condition {
     pub holds: bool,
     /// The rounding tolerance used: the forward error bound of the computed value.
     pub tolerance: f64,
+    /// The edge: 0 (β, γ, t) or 1 (β + γ).
+    bound: f64,
+    /// `value ≥ bound` is wanted (else `value ≤ bound`).
+    lower: bool,
 }
 
 impl Condition {
     pub(super) fn at_least(value: f64, bound: f64, tolerance: f64) -> Condition {
-        Condition { value, holds: value >= bound - tolerance, tolerance }
+        Condition { value, holds: value >= bound - tolerance, tolerance, bound, lower: true }
     }
 
     pub(super) fn at_most(value: f64, bound: f64, tolerance: f64) -> Condition {
-        Condition { value, holds: value <= bound + tolerance, tolerance }
+        Condition { value, holds: value <= bound + tolerance, tolerance, bound, lower: false }
+    }
+
+    /// How far the value is on the right side of the edge (negative: the wrong side).
+    fn margin(&self) -> f64 {
+        if self.lower { self.value - self.bound } else { self.bound - self.value }
     }
 
     /// Whether the condition is settled despite rounding: `Some(true)` when the value is on
-    /// the right side of `bound` by more than its error bound, `Some(false)` when on the wrong
-    /// side by more, `None` when it is within its error bound of the edge (`lower`: value ≥
-    /// bound is wanted).
-    pub fn settled(&self, bound: f64, lower: bool) -> Option<bool> {
-        let margin = if lower { self.value - bound } else { bound - self.value };
+    /// the right side of the edge by more than its error bound, `Some(false)` when on the
+    /// wrong side by more, `None` when it is within its error bound of the edge.
+    pub fn settled(&self) -> Option<bool> {
+        let margin = self.margin();
         (margin.abs() > self.tolerance).then_some(margin > 0.0)
     }
 
+    /// What can be said of the condition, to show beside its value: it holds (`Some(true)`,
+    /// within its tolerance included), it fails beyond its error bound (`Some(false)`), or —
+    /// when an unplaceable point has failed it as a whole — nothing beyond the value
+    /// (`None`). A condition that fails on its own always fails beyond its error bound, so
+    /// only an unplaceable point ever gives `None` or a holding value that `holds` refuses.
+    pub fn known(&self) -> Option<bool> {
+        if self.holds { Some(true) } else { self.settled() }
+    }
+
     /// The condition holds only thanks to the rounding tolerance (the value is on the wrong
-    /// side of the bound by less than the error bound).
-    pub fn holds_by_tolerance(&self, bound: f64, lower: bool) -> bool {
-        self.holds && if lower { self.value < bound } else { self.value > bound }
+    /// side of the edge by less than the error bound).
+    pub fn holds_by_tolerance(&self) -> bool {
+        self.holds && self.margin() < 0.0
     }
 }
 

@@ -204,7 +204,6 @@ fn det_from_pivots(cx: &Ctx, k: usize) -> Block {
     }
 }
 
-/// A dividend: in parentheses when it is itself a fraction (`(-1/2) / (-4)`).
 fn back_substitution(
     cx: &Ctx,
     k: usize,

@@ -17,8 +17,8 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
     let v = |j: usize| Num::new(x[j], xq.map(|q| q[j]));
     let sum = Num::new(x[0] + x[1], sum_q);
     let alpha = Num::new(1.0 - x[0] - x[1], alpha_q);
-    let tol_note = |cond: &crate::geom::system::Condition, bound: f64, lower: bool| {
-        if cond.holds_by_tolerance(bound, lower) {
+    let tol_note = |cond: &crate::geom::system::Condition| {
+        if cond.holds_by_tolerance() {
             format!(
                 " (on the wrong side by less than its rounding tolerance {}: counted as on the edge)",
                 text::sci(cond.tolerance)
@@ -29,8 +29,8 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
     };
     // An unplaceable point fails as a whole, but each condition is said as it is: settled
     // beyond its error bound either way, or not known.
-    let unplaceable = |cond: &crate::geom::system::Condition, bound: f64, lower: bool| {
-        let known = match cond.settled(bound, lower) {
+    let unplaceable = |cond: &crate::geom::system::Condition| {
+        let known = match cond.settled() {
             Some(true) => "holds beyond its error bound",
             Some(false) => "fails beyond its error bound",
             None => "not known: within its error bound of the edge",
@@ -62,11 +62,11 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
         Block::Check {
             label: "β ≥ 0".into(),
             value: v(0),
-            holds: c.beta.holds || (c.unplaceable() && c.beta.settled(0.0, true) == Some(true)),
+            holds: c.beta.known() == Some(true),
             meaning: if c.beta.holds {
-                format!("not outside edge ca{}", tol_note(&c.beta, 0.0, true))
+                format!("not outside edge ca{}", tol_note(&c.beta))
             } else if c.unplaceable() {
-                unplaceable(&c.beta, 0.0, true)
+                unplaceable(&c.beta)
             } else {
                 format!("{}: {}", Failure::Beta.inequality(), Failure::Beta.meaning())
             },
@@ -74,11 +74,11 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
         Block::Check {
             label: "γ ≥ 0".into(),
             value: v(1),
-            holds: c.gamma.holds || (c.unplaceable() && c.gamma.settled(0.0, true) == Some(true)),
+            holds: c.gamma.known() == Some(true),
             meaning: if c.gamma.holds {
-                format!("not outside edge ab{}", tol_note(&c.gamma, 0.0, true))
+                format!("not outside edge ab{}", tol_note(&c.gamma))
             } else if c.unplaceable() {
-                unplaceable(&c.gamma, 0.0, true)
+                unplaceable(&c.gamma)
             } else {
                 format!("{}: {}", Failure::Gamma.inequality(), Failure::Gamma.meaning())
             },
@@ -86,11 +86,11 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
         Block::Check {
             label: "β + γ ≤ 1".into(),
             value: sum,
-            holds: c.sum.holds || (c.unplaceable() && c.sum.settled(1.0, false) == Some(true)),
+            holds: c.sum.known() == Some(true),
             meaning: if c.sum.holds {
-                format!("not outside edge bc{}", tol_note(&c.sum, 1.0, false))
+                format!("not outside edge bc{}", tol_note(&c.sum))
             } else if c.unplaceable() {
-                unplaceable(&c.sum, 1.0, false)
+                unplaceable(&c.sum)
             } else {
                 format!("{}: {}", Failure::Sum.inequality(), Failure::Sum.meaning())
             },
@@ -100,7 +100,7 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
             value: v(2),
             holds: c.t.holds,
             meaning: match (c.t.holds, rules.assignment) {
-                (true, _) => format!("the point is not behind the ray's origin{}", tol_note(&c.t, 0.0, true)),
+                (true, _) => format!("the point is not behind the ray's origin{}", tol_note(&c.t)),
                 (false, false) => "t < 0: the triangle is behind the ray's origin".into(),
                 (false, true) => "t < 0: behind the origin — ignored under assignment rules".into(),
             },
