@@ -138,7 +138,13 @@ fn lines_with(app: &App, th: &Theme, width: u16, style: PanelStyle, tight: bool)
         Status::Singular(why) => {
             out.push(Line::default());
             out.extend(banner_lines(false, th.bad, banner_width));
-            out.extend(wrapped("singular: det A ≈ 0", th.bad));
+            // det A = 0 exactly, or only to working precision (−16 with r at 1e14).
+            let singular = if s.det == 0.0 {
+                "singular: det A = 0"
+            } else {
+                "singular to working precision: det A ≈ 0 next to its columns"
+            };
+            out.extend(wrapped(singular, th.bad));
             out.extend(wrapped(why.explain(), th.text));
             return Panel { system: out, solution: Vec::new() };
         }
@@ -184,11 +190,17 @@ fn lines_with(app: &App, th: &Theme, width: u16, style: PanelStyle, tight: bool)
     }
     let rules = app.query.rules.assignment;
     let conds = [("β ≥ 0", c.beta), ("γ ≥ 0", c.gamma), ("β + γ ≤ 1", c.sum), ("t ≥ 0", c.t)];
-    let mark = |holds: bool| if holds { "✓" } else { "✗" };
-    let cond_style = |i: usize, holds: bool| {
+    // What is known of each condition: an unplaceable point fails them as a whole, but a
+    // value settled beyond its error bound still shows ✓ or ✗, and one that is not shows ?.
+    let mark = |cond: &crate::geom::system::Condition| match cond.known() {
+        Some(true) => "✓",
+        Some(false) => "✗",
+        None => "?",
+    };
+    let cond_style = |i: usize, cond: &crate::geom::system::Condition| {
         if i == 3 && rules {
             th.dim
-        } else if holds {
+        } else if cond.known() == Some(true) {
             th.good
         } else {
             th.bad
@@ -199,15 +211,15 @@ fn lines_with(app: &App, th: &Theme, width: u16, style: PanelStyle, tight: bool)
             .iter()
             .enumerate()
             .map(|(i, (label, cond))| {
-                let head = format!("{}{}", mark(cond.holds), label.replace(' ', ""));
-                vec![Span::styled(head, cond_style(i, cond.holds)), Span::raw(" ")]
+                let head = format!("{}{}", mark(cond), label.replace(' ', ""));
+                vec![Span::styled(head, cond_style(i, cond)), Span::raw(" ")]
             })
             .collect();
         out.extend(pack(parts, &Span::raw(""), width));
     } else {
         for (i, (label, cond)) in conds.iter().enumerate() {
             let ignored = i == 3 && rules;
-            let head = Span::styled(format!("{} {label:<10}", mark(cond.holds)), cond_style(i, cond.holds));
+            let head = Span::styled(format!("{} {label:<10}", mark(cond)), cond_style(i, cond));
             let line = fitted(width, &LADDER, |d| {
                 let mut spans = vec![head.clone(), text(pad(&d.num(cond.value), 9))];
                 if ignored {

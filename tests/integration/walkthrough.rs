@@ -1029,6 +1029,7 @@ fn exports_put_an_operator_between_numbers() {
 #[test]
 fn huge_origins_get_true_explanations() {
     let scene = assignment_scene();
+    let mut panels_with_conditions = 0;
     let mut lengths = Vec::new();
     for k in 3..=16 {
         for m in [1.0, 2.5, 6.0] {
@@ -1054,9 +1055,24 @@ fn huge_origins_get_true_explanations() {
             }
         }
         let what = format!("L = {l:e}");
-        for line in text.lines() {
+        // The viewer's panel, at a size where it shows each condition on its own line.
+        let mut app = App::new(World::new(scene.clone()), AppOptions::sized((140, 40)));
+        update(&mut app, Action::SetRay { origin: o, dir: d });
+        let panel = trisect::ui::panel::lines(
+            &app,
+            &trisect::ui::theme::Theme::for_mode(ColorMode::TrueColor),
+            50,
+            trisect::app::layout::PanelStyle::Side,
+        )
+        .into_lines()
+        .iter()
+        .map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect::<String>())
+        .collect::<Vec<_>>()
+        .join("\n");
+        panels_with_conditions += usize::from(panel.contains("β ≥ 0"));
+        for line in text.lines().chain(panel.lines()) {
             for cond in ["β ≥ 0", "γ ≥ 0", "β + γ ≤ 1"] {
-                if line.trim_start().starts_with(cond) {
+                if line.contains(cond) {
                     assert!(!line.contains('✗'), "{what}: {line}");
                 }
             }
@@ -1066,7 +1082,7 @@ fn huge_origins_get_true_explanations() {
                 assert!(meaning.starts_with("not known"), "{what}: {label} fails: {meaning}");
             }
         }
-        for all in [&text, &pages_text] {
+        for all in [&text, &pages_text, &panel] {
             assert!(!all.contains("lost the digits"), "{what}: a − r is exact here");
             assert!(!all.contains("would raise"), "{what}: det A = −16, numpy returns numbers");
             for line in all.lines().filter(|l| l.contains("singular")) {
@@ -1078,4 +1094,8 @@ fn huge_origins_get_true_explanations() {
             assert!(!all.contains("(its vertices are collinear)"), "{what}");
         }
     }
+    assert!(
+        panels_with_conditions >= 20,
+        "the panel showed its conditions for {panels_with_conditions} lengths"
+    );
 }

@@ -349,11 +349,11 @@ fn stop_page(
         Block::Text(format!("Elimination cannot go on: {why}.")),
         Block::Eq {
             plain: format!(
-                "det A = {}   (relative to its columns: {})",
-                cx.n(det),
+                "det A {}   (relative to its columns: {})",
+                cx.is(det),
                 text::sci(cx.s.det_relative)
             ),
-            latex: format!("\\det A = {}", cx.t(det)),
+            latex: format!("\\det A {}", cx.is_t(det)),
         },
         Block::Text(cond),
         Block::Text(if cx.s.det == 0.0 {
