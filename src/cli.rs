@@ -33,6 +33,11 @@ pub struct Cli {
     /// $XDG_CONFIG_HOME/trisect/config.toml); `script` reads one only when given this.
     #[arg(long, value_name = "FILE", global = true)]
     pub config: Option<std::path::PathBuf>,
+    /// Record the viewer session as a script to FILE (keys, clicks, resizes, ticks), which
+    /// `trisect script SCENE --script FILE` replays to the same screen; replaces only an
+    /// earlier recording.
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<std::path::PathBuf>,
     /// Keep stderr to errors: no progress line, no "wrote …" or "ok" lines.
     #[arg(long, short, global = true)]
     pub quiet: bool,
@@ -214,7 +219,19 @@ impl Cli {
                         crate::safe::safe(scene)
                     )));
                 }
-                crate::term::run_interactive(scene, &ctx.load, self.theme, ctx.config.as_deref())
+                crate::term::run_interactive(
+                    scene,
+                    &ctx.load,
+                    self.theme,
+                    ctx.config.as_deref(),
+                    self.record.as_deref(),
+                )
+            }
+            Some(_) if self.record.is_some() || self.theme.is_some() => {
+                let flag = if self.record.is_some() { "--record" } else { "--theme" };
+                Err(crate::error::Error::Usage(format!(
+                    "{flag} is an option of the viewer (trisect [SCENE] {flag} …), not of a subcommand"
+                )))
             }
             Some(Command::Cast(args)) => commands::cast::run(args, &ctx),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &ctx),

@@ -1,7 +1,7 @@
 //! The one loop, generic over the ratatui backend and the event source: the interactive
 //! viewer (crossterm events, the real terminal) and scripts (parsed keys, `TestBackend`) run
 //! the very same code. It feeds events to `update`, carries out the effects `update` returns
-//! (leaving, opening a scene, writing an export) and draws.
+//! (leaving, opening a scene, writing an export, recording) and draws.
 //!
 //! Opening a scene can take seconds. From a live terminal it runs on a thread of its own
 //! while the loop stays in charge: the status line shows the phase and how far it is, and
@@ -15,9 +15,11 @@ use std::time::Duration;
 use ratatui::Terminal;
 use ratatui::backend::{Backend, TestBackend};
 
-use crate::app::{Action, App, Effect, keymap, update};
+use crate::app::effect::RecordRequest;
+use crate::app::{Action, App, Effect, Message, Mode, keymap, update};
 use crate::error::Error;
-use crate::input::{Key, KeyCode};
+use crate::input::{Key, KeyCode, ScriptItem};
+use crate::recording::Recording;
 use crate::scene::{self, LoadOptions, Progress, Timings, World};
 
 /// Something that happened.
@@ -35,6 +37,44 @@ pub enum Event {
     Tick(u32),
     /// Emit the current frame (scripts).
     Dump,
+}
+
+impl From<ScriptItem> for Event {
+    fn from(item: ScriptItem) -> Event {
+        match item {
+            ScriptItem::Key(k) => Event::Key(k),
+            ScriptItem::Dump => Event::Dump,
+            ScriptItem::Tick(n) => Event::Tick(n),
+            ScriptItem::Resize(w, h) => Event::Resize(w, h),
+            ScriptItem::Click(c, r) => Event::Click(c, r),
+            ScriptItem::Wheel(d) => Event::Wheel(d),
+        }
+    }
+}
+
+impl Event {
+    /// The event in the script notation (a recording writes it so).
+    pub fn item(self) -> ScriptItem {
+        match self {
+            Event::Key(k) => ScriptItem::Key(k),
+            Event::Dump => ScriptItem::Dump,
+            Event::Tick(n) => ScriptItem::Tick(n),
+            Event::Resize(w, h) => ScriptItem::Resize(w, h),
+            Event::Click(c, r) => ScriptItem::Click(c, r),
+            Event::Wheel(d) => ScriptItem::Wheel(d),
+        }
+    }
+}
+
+/// What the loop keeps beside the app: the session's log (the viewer; scripts are
+/// recordings already) and whether effects may write files.
+#[derive(Debug, Default)]
+pub struct Session {
+    /// The log of the session and the recording that may be running (`:record`).
+    pub recording: Option<Recording>,
+    /// `:export` is refused: a snapshot checked or accepted in bulk came from someone else's
+    /// repository, and writes no file.
+    pub read_only: bool,
 }
 
 /// Where events come from.
@@ -109,11 +149,13 @@ pub fn apply<B: Backend + Resizable>(
 }
 
 /// Runs until the app quits or the events end. `on_dump` is called with the drawn terminal
-/// at each `Event::Dump`.
+/// at each `Event::Dump`. A recording in `session` is written when the loop ends (a failure
+/// to write it is said on the status line before that; the caller may flush once more).
 pub fn run<B, S>(
     terminal: &mut Terminal<B>,
     app: &mut App,
     events: &mut S,
+    session: &mut Session,
     mut on_dump: impl FnMut(&Terminal<B>, &App),
 ) -> io::Result<()>
 where
@@ -130,23 +172,61 @@ where
             if ev == Event::Dump {
                 terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
                 on_dump(terminal, app);
-            } else if let Some(effect) = apply(terminal, app, ev).map_err(err)? {
-                match effect {
-                    Effect::Quit => return Ok(()),
-                    Effect::Suspend => {
-                        if events.suspend()? {
-                            terminal.clear().map_err(err)?;
-                        }
-                    }
-                    Effect::Export { path, force } => export(app, &path, force),
-                    Effect::OpenScene(n) => open_scene(terminal, app, events, n)?,
-                }
+                next = events.pending()?;
+                continue;
+            }
+            let in_command = app.input.mode == Mode::Command;
+            let effect = apply(terminal, app, ev).map_err(err)?;
+            if let Some(rec) = &mut session.recording {
+                rec.push(ev.item(), in_command, app.input.mode == Mode::Command);
+            }
+            match effect {
+                None => {}
+                Some(Effect::Quit) => return Ok(()),
+                // (The guard suspends; it is true when the screen must be drawn afresh.)
+                Some(Effect::Suspend) if events.suspend()? => terminal.clear().map_err(err)?,
+                Some(Effect::Suspend) => {}
+                Some(Effect::Export { .. }) if session.read_only => say(
+                    app,
+                    ":export: a snapshot check writes no files (run the script with trisect script to export)".into(),
+                    true,
+                ),
+                Some(Effect::Export { path, force }) => export(app, &path, force),
+                Some(Effect::Record(request)) => record(app, session, request),
+                Some(Effect::OpenScene(n)) => open_scene(terminal, app, events, session, n)?,
             }
             next = events.pending()?;
+        }
+        if let Some(rec) = &mut session.recording
+            && let Err(e) = rec.flush(false)
+        {
+            say(app, e, true);
         }
         terminal.draw(|f| crate::ui::draw(f, app)).map_err(err)?;
     }
     Ok(())
+}
+
+fn say(app: &mut App, text: String, error: bool) {
+    app.input.message = Some(Message { text, error });
+}
+
+/// `:record start FILE`, `:record stop`, `:record`: the command itself is left out of the
+/// log (a replay does not record).
+fn record(app: &mut App, session: &mut Session, request: RecordRequest) {
+    let Some(rec) = &mut session.recording else {
+        return say(app, ":record works in the viewer: a script is a recording already".into(), true);
+    };
+    rec.drop_action();
+    let result = match request {
+        RecordRequest::Start { path, force } => rec.start(path.into(), force, false),
+        RecordRequest::Stop => rec.stop(),
+        RecordRequest::Status => Ok(rec.status()),
+    };
+    match result {
+        Ok(m) => say(app, m, false),
+        Err(e) => say(app, e, true),
+    }
 }
 
 /// Carries out an effect in place, as for a script (a scene opens synchronously); false for
@@ -156,6 +236,9 @@ pub fn perform(app: &mut App, effect: Effect) -> bool {
         Effect::Quit => return false,
         Effect::Suspend => {}
         Effect::Export { path, force } => export(app, &path, force),
+        Effect::Record(_) => {
+            say(app, ":record works in the viewer: a script is a recording already".into(), true)
+        }
         Effect::OpenScene(n) => {
             let (name, opts) = crate::app::scenes::request(app, n);
             match scene::open(&name, &opts, &Progress::new()) {
@@ -173,17 +256,23 @@ pub fn perform(app: &mut App, effect: Effect) -> bool {
 /// Writes the walkthrough shown to `path`, and says so in the status line.
 fn export(app: &mut App, path: &str, force: bool) {
     let fmt = app.number_format();
-    let result = crate::walkthrough::export::export_to_file(app.world.scene(), &app.query, fmt, path, force);
-    let (text, error) = match result {
-        Ok(m) => (m, false),
-        Err(e) => (e, true),
-    };
-    app.input.message = Some(crate::app::Message { text, error });
+    match crate::walkthrough::export::export_to_file(app.world.scene(), &app.query, fmt, path, force) {
+        Ok(m) => say(app, m, false),
+        Err(e) => say(app, e, true),
+    }
 }
 
 /// Opens scene `n` of the file and starts the viewer over on it; a failure or a cancel
-/// leaves the scene shown as it was, with a message.
-fn open_scene<B, S>(terminal: &mut Terminal<B>, app: &mut App, events: &mut S, n: usize) -> io::Result<()>
+/// leaves the scene shown as it was, with a message. A cancelled switch is left out of the
+/// session's log (a replay opens in place and cannot cancel); the resizes that came meanwhile
+/// are in it as one, after the switch, as the app learns them.
+fn open_scene<B, S>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    events: &mut S,
+    session: &mut Session,
+    n: usize,
+) -> io::Result<()>
 where
     B: Backend + Resizable,
     S: EventSource,
@@ -202,27 +291,26 @@ where
         });
         terminal.draw(|f| crate::ui::draw(f, app)).map(|_| ()).map_err(io::Error::other)
     })?;
+    match opened {
+        Some(Ok((world, _))) => app.install_scene(world, n),
+        Some(Err(e)) => say(app, format!(":scene {n}: {e}"), true),
+        None => {
+            if let Some(rec) = &mut session.recording {
+                rec.drop_action();
+            }
+            let shown = app.world.scene().document.scene.unwrap_or(0);
+            say(app, format!("opening scene {n} cancelled: still showing scene {shown}"), false)
+        }
+    }
     // Resizes that came meanwhile: the terminal has them, the app learns them now.
     if let Ok(size) = terminal.size()
         && (size.width, size.height) != app.view.size
     {
         update(app, Action::Resize(size.width, size.height));
-    }
-    let (text, error) = match opened {
-        Some(Ok((world, _))) => {
-            app.install_scene(world, n);
-            return Ok(());
+        if let Some(rec) = &mut session.recording {
+            rec.push(ScriptItem::Resize(size.width, size.height), false, false);
         }
-        Some(Err(e)) => (format!(":scene {n}: {e}"), true),
-        None => (
-            format!(
-                "opening scene {n} cancelled: still showing scene {}",
-                app.world.scene().document.scene.unwrap_or(0)
-            ),
-            false,
-        ),
-    };
-    app.input.message = Some(crate::app::Message { text, error });
+    }
     Ok(())
 }
 

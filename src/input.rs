@@ -1,6 +1,7 @@
 //! Our own key type with a text notation (`a`, `<Left>`, `<S-Up>`, `<C-c>`, `<Esc>`), and the
 //! script language built on it (SPEC §5): keys, `<dump>`, `<tick>`/`<tick:N>`,
-//! `<resize:COLSxROWS>`, `#` comment lines. Parsing and printing round-trip.
+//! `<resize:COLSxROWS>`, the mouse (`<click:COL,ROW>`, `<wheel:up>`, `<wheel:down>`), `#`
+//! comment lines. Parsing and printing round-trip.
 
 use std::fmt;
 use std::str::FromStr;
@@ -247,6 +248,10 @@ pub enum ScriptItem {
     Tick(u32),
     /// Resize the headless terminal.
     Resize(u16, u16),
+    /// A left click on the cell at (column, row), counted from 0 at the top left.
+    Click(u16, u16),
+    /// The mouse wheel: +1 up (zoom in), −1 down.
+    Wheel(i8),
 }
 
 impl fmt::Display for ScriptItem {
@@ -257,6 +262,8 @@ impl fmt::Display for ScriptItem {
             ScriptItem::Tick(1) => f.write_str("<tick>"),
             ScriptItem::Tick(n) => write!(f, "<tick:{n}>"),
             ScriptItem::Resize(w, h) => write!(f, "<resize:{w}x{h}>"),
+            ScriptItem::Click(c, r) => write!(f, "<click:{c},{r}>"),
+            ScriptItem::Wheel(d) => f.write_str(if *d > 0 { "<wheel:up>" } else { "<wheel:down>" }),
         }
     }
 }
@@ -331,6 +338,19 @@ fn parse_directive(inner: &str) -> Result<ScriptItem, String> {
     if let Some(size) = inner.strip_prefix("resize:") {
         let (w, h) = parse_size(size).map_err(|e| format!("<resize:{size}>: {e}"))?;
         return Ok(ScriptItem::Resize(w, h));
+    }
+    if let Some(at) = inner.strip_prefix("click:") {
+        let cell = |v: &str| v.trim().parse::<u16>().ok().filter(|n| *n < 1000);
+        return match at.split_once(',').map(|(c, r)| (cell(c), cell(r))) {
+            Some((Some(c), Some(r))) => Ok(ScriptItem::Click(c, r)),
+            _ => Err(format!("<click:{at}>: expected <click:COL,ROW>, each a whole number below 1000")),
+        };
+    }
+    match inner {
+        "wheel:up" => return Ok(ScriptItem::Wheel(1)),
+        "wheel:down" => return Ok(ScriptItem::Wheel(-1)),
+        w if w.starts_with("wheel:") => return Err(format!("<{w}>: expected <wheel:up> or <wheel:down>")),
+        _ => {}
     }
     parse_bracketed(inner).map(ScriptItem::Key).map_err(|e| e.0)
 }
@@ -416,8 +436,10 @@ mod tests {
 
     #[test]
     fn scripts_parse_with_positions() {
-        let items =
-            parse_script("# comment\n:ray 0,0,5 0,0,-1<Enter><dump>\n<tick:3><resize:80x24>a").unwrap();
+        let items = parse_script(
+            "# comment\n:ray 0,0,5 0,0,-1<Enter><dump>\n<tick:3><resize:80x24>a<click:4,7><wheel:up><wheel:down>",
+        )
+        .unwrap();
         assert_eq!(items[0], ScriptItem::Key(Key::char(':')));
         assert_eq!(items[4], ScriptItem::Key(Key::char(' ')));
         assert!(items.contains(&ScriptItem::Dump));
@@ -425,8 +447,12 @@ mod tests {
         assert!(items.contains(&ScriptItem::Resize(80, 24)));
         assert_eq!(
             format_script(&items),
-            ":ray<Space>0,0,5<Space>0,0,-1<Enter><dump><tick:3><resize:80x24>a"
+            ":ray<Space>0,0,5<Space>0,0,-1<Enter><dump><tick:3><resize:80x24>a<click:4,7><wheel:up><wheel:down>"
         );
+        assert_eq!(items[items.len() - 3], ScriptItem::Click(4, 7));
+        for bad in ["<click:4>", "<click:a,1>", "<click:1000,1>", "<wheel:left>"] {
+            assert!(parse_script(bad).is_err(), "{bad}");
+        }
         assert_eq!(parse_script(&format_script(&items)).unwrap(), items);
         let e = parse_script("ab\ncd<Nope>").unwrap_err();
         assert_eq!((e.line, e.column), (2, 3));

@@ -35,6 +35,7 @@ pub mod generate;
 pub mod geom;
 pub mod headless;
 pub mod input;
+pub mod recording;
 pub mod render;
 pub mod report;
 pub mod rng;

@@ -323,10 +323,12 @@ pub fn run_interactive(
     load_opts: &LoadOptions,
     theme: Option<Background>,
     config: Option<&std::path::Path>,
+    record: Option<&std::path::Path>,
 ) -> Result<()> {
     // A config that cannot be used is said (here, and on the status line) and the viewer
     // starts with the defaults.
-    let (config, config_error) = match crate::config::for_viewer(config) {
+    let config_path = config;
+    let (config, config_error) = match crate::config::for_viewer(config_path) {
         Ok(c) => (c, None),
         Err(e) => {
             eprintln!("trisect: config {e}; starting with the defaults");
@@ -346,11 +348,18 @@ pub fn run_interactive(
             "the viewer reads its keys from the terminal: give it a file, not stdin (-); `trisect inspect -` and `trisect script -` read a scene from stdin".into(),
         ));
     }
+    if let Some(path) = record {
+        crate::recording::may_replace(path)?;
+    }
     if !io::stdout().is_terminal() || !io::stdin().is_terminal() {
         return Err(Error::Usage(
             "the viewer needs a terminal; use `trisect script` for headless frames or `trisect cast` for numbers".into(),
         ));
     }
+    // The file a replay must be given (--config): the one read, if it was.
+    let config_file = crate::config::locate(config_path)
+        .filter(|(p, _)| config_error.is_none() && p.is_file())
+        .map(|(p, _)| p);
     crate::fsx::on_signal(restore);
     // A panic restores the terminal before the message is printed.
     let previous = std::panic::take_hook();
@@ -370,6 +379,7 @@ pub fn run_interactive(
         .map_err(|e| Error::io("terminal", e))?;
     let mut events = TerminalEvents { last_tick: Instant::now() };
     let mut opened: Option<Result<World>> = None;
+    let mut session = driver::Session::default();
     let result = (|| -> io::Result<()> {
         let shown = crate::safe::safe(name).to_string();
         let world =
@@ -395,20 +405,42 @@ pub fn run_interactive(
             cells: config.cells,
             colors: config.colors,
         };
+        let mut recording = crate::recording::Recording::new(crate::recording::Replay {
+            scene: name.to_string(),
+            scene_index: load_opts.scene,
+            max_triangles: load_opts.max_triangles,
+            allow_outside_uris: load_opts.allow_outside_uris,
+            size: opts.size,
+            color: opts.color,
+            config: config_file.clone(),
+        });
         let mut app = App::new(world, opts);
         app.keymap = config.keymap.clone();
         if let Some(line) = &config_error {
             app.input.message = Some(crate::app::Message { text: line.clone(), error: true });
         }
+        if let Some(path) = record {
+            recording.start(path.to_path_buf(), true, true).map_err(io::Error::other)?;
+        }
+        session.recording = Some(recording);
         if std::env::var_os("TRISECT_DEBUG_PANIC").is_some() {
             // A hidden trigger for the terminal-restore tests, after a first frame (which
             // hides the cursor) as a panic in the loop would be.
             terminal.draw(|f| crate::ui::draw(f, &app))?;
             panic!("debug panic requested by TRISECT_DEBUG_PANIC");
         }
-        driver::run(&mut terminal, &mut app, &mut events, |_, _| {})
+        driver::run(&mut terminal, &mut app, &mut events, &mut session, |_, _| {})
     })();
     restore();
+    // A recording still running is written now, and said.
+    if let Some(rec) = &mut session.recording
+        && rec.running()
+    {
+        match rec.stop() {
+            Ok(said) => eprintln!("trisect: {said}"),
+            Err(e) => eprintln!("trisect: {e}"),
+        }
+    }
     if result.is_err() {
         // The terminal failed (it hung up): dropping it would try to show the cursor again
         // and print that this failed too.

@@ -127,6 +127,8 @@ pub enum Action {
     Set(Setting, Option<bool>),
     /// Write the walkthrough shown to a file (`.md` or `.tex`; `force` overwrites).
     Export { path: String, force: bool },
+    /// Start, stop or report the recording of the session (`:record`).
+    Record(super::effect::RecordRequest),
     /// Show or hide the ground grid.
     ToggleGrid,
     /// Show or hide the system panel.

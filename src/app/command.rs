@@ -276,6 +276,22 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
             }
             act(Action::Export { path, force: name.ends_with('!') })
         }
+        "record" | "record!" => {
+            use super::effect::RecordRequest as R;
+            let force = name.ends_with('!');
+            let (what, file) =
+                rest.split_once(char::is_whitespace).map_or((rest, ""), |(w, f)| (w, f.trim()));
+            match (what, file) {
+                ("", _) => act(Action::Record(R::Status)),
+                ("start", "") => {
+                    Err(":record start takes a file name, e.g. :record start session.txt".into())
+                }
+                ("start", path) => act(Action::Record(R::Start { path: path.to_string(), force })),
+                ("stop", "") => act(Action::Record(R::Stop)),
+                ("stop", _) => Err(":record stop takes no file: the recording goes where it started".into()),
+                (other, _) => Err(format!(":record {other}: expected start FILE or stop")),
+            }
+        }
         other => Err(format!(":{other}: unknown command (type :help for the list)")),
     }
 }

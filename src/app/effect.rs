@@ -1,5 +1,6 @@
 //! What `update` asks the driver to do — the work that is not a change of state: leaving,
-//! opening a scene (a load that can take seconds, and be cancelled), writing a file.
+//! opening a scene (a load that can take seconds, and be cancelled), writing a file, recording
+//! the session.
 
 /// An effect of an action, carried out by the driver (the Elm pattern: `update` changes
 /// state and returns what is to be done; the driver does it).
@@ -13,4 +14,17 @@ pub enum Effect {
     OpenScene(usize),
     /// Write the walkthrough shown to `path` (`.md` or `.tex`); `force` overwrites.
     Export { path: String, force: bool },
+    /// Start, stop or report the recording of the session as a script.
+    Record(RecordRequest),
+}
+
+/// What `:record` asks for.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RecordRequest {
+    /// `:record start FILE` (`:record! start FILE` overwrites a file that exists).
+    Start { path: String, force: bool },
+    /// `:record stop`: write the file and stop.
+    Stop,
+    /// `:record`: say whether a recording runs, and where to.
+    Status,
 }

@@ -462,6 +462,10 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":method elimination|cramer", "walkthrough: Gaussian elimination or Cramer's rule"),
     (":page next|prev|first|last", "walkthrough: move between its steps"),
     (":export FILE.md|FILE.tex", "write the walkthrough as Markdown or LaTeX (:export! overwrites)"),
+    (
+        ":record start|stop",
+        "record the session as a script: start FILE (:record! overwrites), stop writes it",
+    ),
     (":help", "this help"),
     (":q", "quit"),
 ];

@@ -54,6 +54,7 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
         A::Quit => *effect = Some(Effect::Quit),
         A::Suspend => *effect = Some(Effect::Suspend),
         A::Export { path, force } => *effect = Some(Effect::Export { path, force }),
+        A::Record(r) => *effect = Some(Effect::Record(r)),
         A::Message(m) => info(app, &m),
         A::Yaw(_) | A::Pitch(_) | A::MoveWorld(..) | A::MoveCamera(_) | A::ToggleStep | A::ResetRay => {
             return aim::apply(app, action);
@@ -93,9 +94,16 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
         A::CommandHomeEnd(_) | A::CommandHistory(_) => keyboard(app, action),
         A::CommandSubmit => {
             app.input.mode = Mode::Normal;
+            let remembered = app.input.line.history.len();
             let text = app.input.line.submit();
             if !text.trim().is_empty() {
-                return run_command(app, &text, effect);
+                let change = run_command(app, &text, effect);
+                if matches!(effect, Some(Effect::Record(_))) {
+                    // A recording leaves out its own commands, and so does the history: a
+                    // replay recalls with Up what the session recalled.
+                    app.input.line.history.truncate(remembered);
+                }
+                return change;
             }
         }
         A::Run(text) => return run_command(app, &text, effect),

@@ -56,20 +56,9 @@ struct ScriptEvents {
     items: std::vec::IntoIter<ScriptItem>,
 }
 
-impl ScriptEvents {
-    fn convert(item: ScriptItem) -> Event {
-        match item {
-            ScriptItem::Key(k) => Event::Key(k),
-            ScriptItem::Dump => Event::Dump,
-            ScriptItem::Tick(n) => Event::Tick(n),
-            ScriptItem::Resize(w, h) => Event::Resize(w, h),
-        }
-    }
-}
-
 impl EventSource for ScriptEvents {
     fn next(&mut self, _animating: bool) -> std::io::Result<Option<Event>> {
-        Ok(self.items.next().map(Self::convert))
+        Ok(self.items.next().map(Event::from))
     }
 
     fn pending(&mut self) -> std::io::Result<Option<Event>> {
@@ -78,21 +67,31 @@ impl EventSource for ScriptEvents {
     }
 }
 
-/// Runs a script and returns the output text (every dump, or the last frame).
+/// Runs a snapshot's script and returns the output text (every dump, or the last frame).
 pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
     run_loading(run, opts, &run.scene)
 }
 
 /// [`run`] with the scene loaded from `from` while the frames and the state name it as
 /// `run.scene` (a snapshot's scene path is relative to the snapshot, not to where the check
-/// runs).
+/// runs). A snapshot writes no files: its `:export` is refused on the status line.
 pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
-    run_configured(run, opts, from, &Config::default())
+    run_in(run, opts, from, &Config::default(), true)
 }
 
-/// [`run_loading`] with a config file's theme, cell mode and keys (`script --config`; its
-/// colour depth is already in `run.color`).
+/// A script given on the command line, with a config file's theme, cell mode and keys
+/// (`script --config`; its colour depth is already in `run.color`); its `:export` writes.
 pub fn run_configured(run: &ScriptRun, opts: &LoadOptions, from: &str, config: &Config) -> Result<String> {
+    run_in(run, opts, from, config, false)
+}
+
+fn run_in(
+    run: &ScriptRun,
+    opts: &LoadOptions,
+    from: &str,
+    config: &Config,
+    read_only: bool,
+) -> Result<String> {
     let (mut world, _) = crate::scene::open(from, opts, &Progress::new())?;
     world.rename(run.scene.clone());
     let app_opts = AppOptions {
@@ -111,7 +110,8 @@ pub fn run_configured(run: &ScriptRun, opts: &LoadOptions, from: &str, config: &
     let format = run.format;
     let mut events = ScriptEvents { items: run.items.clone().into_iter() };
     let dumps = run.items.iter().filter(|i| **i == ScriptItem::Dump).count();
-    driver::run(&mut terminal, &mut app, &mut events, |t, app| {
+    let mut session = driver::Session { recording: None, read_only };
+    driver::run(&mut terminal, &mut app, &mut events, &mut session, |t, app| {
         frames.push(frames::frame(t.backend().buffer(), app, format, frames.len() + 1))
     })
     .map_err(|e| Error::io("script", e))?;

@@ -984,3 +984,169 @@ fn the_viewer_reads_its_config() {
     );
     assert_eq!(err, want);
 }
+
+/// The assignment's triangle in a file of two scenes (the second shifted), for a recorded
+/// scene switch.
+fn two_scene_file(dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string(scene()).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    doc["nodes"] = serde_json::json!([{"mesh": 0}, {"mesh": 0, "translation": [0.75, 0.5, 0.0]}]);
+    doc["scenes"] = serde_json::json!([{"nodes": [0]}, {"nodes": [1], "name": "shifted"}]);
+    doc["scene"] = serde_json::json!(0);
+    let path = dir.join("two.gltf");
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+    path.display().to_string()
+}
+
+/// Pumps until the screen has not changed for 300 ms (the scene does not animate); returns
+/// it.
+fn settled_screen(p: &mut Pty) -> Vec<String> {
+    let deadline = Instant::now() + BOUND;
+    let mut last = Vec::new();
+    let mut since = Instant::now();
+    loop {
+        p.pump(Duration::from_millis(20));
+        let now = p.screen.text(p.size.1 as usize, p.size.0 as usize);
+        if now != last {
+            last = now;
+            since = Instant::now();
+        } else if since.elapsed() > Duration::from_millis(300) {
+            return last;
+        }
+        assert!(Instant::now() < deadline, "the screen never settled");
+    }
+}
+
+/// The last frame of `trisect script` replaying the recording at `file` with the command
+/// line the recording's header names (which must be the one given here).
+fn replayed(file: &std::path::Path, scene: &str, size: (u16, u16)) -> Vec<String> {
+    let text = std::fs::read_to_string(file).unwrap();
+    let want = format!(
+        "#   trisect script {scene} --size {}x{} --color 256 --script {}",
+        size.0,
+        size.1,
+        file.display()
+    );
+    assert_eq!(text.lines().nth(2), Some(want.as_str()), "{text}");
+    let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args(["script", scene, "--size", &format!("{}x{}", size.0, size.1), "--color", "256", "--script"])
+        .arg(file)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap().lines().map(|l| l.trim_end().to_string()).collect()
+}
+
+/// `--record FILE` writes the session as a script — orbit, a typed ray, a click, the wheel,
+/// walkthrough pages, a scene switch, a resize — and `trisect script` replaying it ends on
+/// the screen the viewer showed (#15). A file that is not a recording is never replaced.
+#[test]
+fn a_recorded_session_replays_to_the_same_screen() {
+    let dir = crate::support::scratch("pty-record");
+    let scene = two_scene_file(&dir);
+    let file = dir.join("session.txt");
+    let _ = std::fs::remove_file(&file);
+    let args = [scene.clone(), "--record".into(), file.display().to_string()];
+    let mut p = Pty::spawn_args((110, 32), &[], true, &args);
+    p.wait_for_text(" r (", "the status line");
+    p.write(b"hh");
+    p.pump(Duration::from_millis(150));
+    p.write(b":ray 0,0,5 0,0.2,-1\r");
+    p.wait_for_text("0.2", "the typed ray");
+    p.write(b"\x1b[<0;30;12M\x1b[<0;30;12m"); // a left click at column 29, row 11
+    p.pump(Duration::from_millis(150));
+    p.write(b"\x1b[<65;30;12M"); // the wheel, down
+    p.pump(Duration::from_millis(150));
+    p.write(b"w  ");
+    p.pump(Duration::from_millis(150));
+    p.write(b"S");
+    p.wait_for_text("shifted", "scene 1");
+    p.resize(100, 30);
+    p.pump(Duration::from_millis(150));
+    p.write(b"l");
+    let live = settled_screen(&mut p);
+    p.quit("q after recording");
+    let err = p.stderr();
+    assert!(err.starts_with("trisect: recorded ") && err.contains("replay: trisect script"), "{err}");
+    let text = std::fs::read_to_string(&file).unwrap();
+    for part in [":ray 0,0,5 0,0.2,-1<Enter>", "<click:29,11>", "<wheel:down>", "<resize:100x30>", "S"] {
+        assert!(text.contains(part), "{part} is recorded:\n{text}");
+    }
+    let replay = replayed(&file, &scene, (110, 32));
+    assert!(shows(&live, &replay), "--- live\n{}\n--- replayed\n{}", live.join("\n"), replay.join("\n"));
+
+    // Recording again over a recording replaces it; over any other file it is refused.
+    let other = dir.join("notes.txt");
+    std::fs::write(&other, "my notes\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
+        .args([scene.as_str(), "--record"])
+        .arg(&other)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("is not a trisect recording: refusing to replace it")
+    );
+    assert_eq!(std::fs::read_to_string(&other).unwrap(), "my notes\n");
+}
+
+/// `:record start FILE` midway and `:record stop`: the file replays to the screen shown
+/// before `:record stop` was typed (what came before the start is in it, marked), and
+/// neither command is in it (#15).
+#[test]
+fn a_recording_started_midway_replays_too() {
+    let dir = crate::support::scratch("pty-record-mid");
+    let file = dir.join("mid.txt");
+    let _ = std::fs::remove_file(&file);
+    let mut p = Pty::spawn((100, 30), &[]);
+    p.wait_until_up();
+    p.write(b"kk");
+    p.pump(Duration::from_millis(150));
+    p.write(format!(":record start {}\r", file.display()).as_bytes());
+    p.wait_for_text("recording to", "the recording starts");
+    p.write(b"w:tri 0\r");
+    p.pump(Duration::from_millis(150));
+    p.write(b" ");
+    let live = settled_screen(&mut p);
+    p.write(b":record stop\r");
+    p.wait_for_text("recorded 9 events", "the recording stops");
+    p.write(b"j");
+    p.quit("q after :record stop");
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.lines().all(|l| l.starts_with('#') || !l.contains("record")), "{text}");
+    let body: Vec<&str> = text.lines().skip(4).collect();
+    assert_eq!(
+        body,
+        [
+            "# Before `:record start`: what brings the viewer to where the recording began.",
+            "kk",
+            "# :record start",
+            "w",
+            ":tri 0<Enter>",
+            "<Space>"
+        ],
+        "{text}"
+    );
+    let replay = replayed(&file, &scene(), (100, 30));
+    assert!(shows(&live, &replay), "--- live\n{}\n--- replayed\n{}", live.join("\n"), replay.join("\n"));
+}
+
+/// The built-in scene animates: the ticks the clock gave are recorded as they came, so that
+/// the replay stops the ray at the very angle the session stopped it (#15).
+#[test]
+fn a_recorded_animation_replays_to_the_same_angle() {
+    let dir = crate::support::scratch("pty-record-ticks");
+    let file = dir.join("ticks.txt");
+    let _ = std::fs::remove_file(&file);
+    let args = ["@assignment".to_string(), "--record".into(), file.display().to_string()];
+    let mut p = Pty::spawn_args((100, 30), &[], true, &args);
+    p.wait_for_text(" r (", "the status line");
+    std::thread::sleep(Duration::from_millis(700));
+    p.write(b"a"); // stop the animation
+    let live = settled_screen(&mut p);
+    p.quit("q after the animation");
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("<tick:"), "{text}");
+    let replay = replayed(&file, "@assignment", (100, 30));
+    assert!(shows(&live, &replay), "--- live\n{}\n--- replayed\n{}", live.join("\n"), replay.join("\n"));
+}

@@ -211,3 +211,39 @@ fn update_re_records_snapshots_in_bulk() {
     let r = trisect(&["script", "--update", dir.join("new.snap").to_str().unwrap()]);
     assert_eq!(r.code, 2, "{}", r.stderr);
 }
+
+/// A snapshot writes no files: its `:export` is refused on the status line when it is
+/// recorded or checked (a snapshot from someone else's repository cannot overwrite a file),
+/// while a script given on the command line exports; `:record` is the viewer's. `--record`
+/// belongs to the viewer, not to a subcommand (#15).
+#[test]
+fn snapshots_write_no_files() {
+    let dir = scratch("script-readonly");
+    let target = dir.join("victim.md");
+    std::fs::write(&target, "keep me\n").unwrap();
+    let snap = dir.join("export.snap");
+    let keys = format!(":export! {}<Enter>", target.display());
+    let r = trisect(&["script", "@assignment", "--keys", &keys, "--update", snap.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&snap).unwrap();
+    assert!(text.contains(":export: a snapshot check writes no files"), "{text}");
+    let r = trisect(&["script", "--check", snap.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}{}", r.stdout, r.stderr);
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep me\n");
+    // The same keys as a plain script do export.
+    let r = trisect(&["script", "@assignment", "--keys", &keys]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(std::fs::read_to_string(&target).unwrap().starts_with("# "), "the walkthrough was written");
+    let r = trisect(&["script", "@assignment", "--keys", ":record start x.txt<Enter>"]);
+    assert!(
+        r.stdout.contains(":record works in the viewer: a script is a recording already"),
+        "{}",
+        r.stdout
+    );
+    let r = trisect(&["--record", "x.txt", "inspect", "@assignment"]);
+    assert_eq!(r.code, 2);
+    assert_eq!(
+        r.stderr,
+        "trisect: --record is an option of the viewer (trisect [SCENE] --record …), not of a subcommand\n"
+    );
+}
