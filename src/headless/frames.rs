@@ -20,7 +20,7 @@ pub(super) fn join_frames(frames: &[String], format: ScriptFormat) -> String {
 
 pub(super) fn frame(buf: &Buffer, app: &App, format: ScriptFormat, n: usize) -> String {
     match format {
-        ScriptFormat::Text => buffer_text(buf),
+        ScriptFormat::Text => buffer_text(&with_classes(buf, app)),
         ScriptFormat::Ansi => buffer_ansi(buf),
         ScriptFormat::Json | ScriptFormat::Jsonl => {
             let mut v = state_json(app);
@@ -33,6 +33,34 @@ pub(super) fn frame(buf: &Buffer, app: &App, format: ScriptFormat, n: usize) -> 
             s
         }
     }
+}
+
+/// The screen with each viewport cell that shows the render replaced by its class character
+/// ([`crate::render::CLASS_LEGEND`]): in half-block and braille cells colour is what tells
+/// the hit from the rest, and plain text has none. Cells drawn over the viewport (help, labels)
+/// stay as they are; ASCII cells already are their meaning.
+fn with_classes(buf: &Buffer, app: &App) -> Buffer {
+    let mut out = buf.clone();
+    if app.view.cells == crate::render::CellMode::Ascii {
+        return out;
+    }
+    let vp = app.areas().viewport;
+    let cells = &app.cache.cells;
+    for y in 0..vp.height {
+        for x in 0..vp.width {
+            let (Some(drawn), Some(class)) =
+                (cells.get(x as usize, y as usize), cells.class(x as usize, y as usize))
+            else {
+                continue;
+            };
+            if let Some(cell) = out.cell_mut((vp.x + x, vp.y + y))
+                && cell.symbol().chars().eq([drawn.ch])
+            {
+                cell.set_char(class);
+            }
+        }
+    }
+    out
 }
 
 /// The screen as plain text, one line per row, trailing spaces removed.

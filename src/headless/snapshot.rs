@@ -17,6 +17,16 @@ const HEADER_V1: &str = "# trisect snapshot v1";
 /// folder to tell a snapshot from other files).
 const HEADER_PREFIX: &str = "# trisect snapshot v";
 
+/// What a text snapshot's legend line starts with.
+const LEGEND: &str = "# legend: ";
+
+/// The legend line of a text snapshot: what each viewport character stands for.
+fn legend() -> String {
+    let parts: Vec<String> =
+        crate::render::CLASS_LEGEND.iter().map(|(c, what)| format!("{c} {what}")).collect();
+    format!("{LEGEND}{} (viewport cells; ascii mode: its own characters)\n", parts.join(", "))
+}
+
 /// A snapshot file: what produced it and what it printed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
@@ -33,13 +43,14 @@ impl Snapshot {
     /// The file's text.
     pub fn to_text(&self) -> String {
         format!(
-            "{HEADER}\n# scene: {}\n# size: {}x{}\n# format: {}\n# color: {}\n# script: {}\n{}",
+            "{HEADER}\n# scene: {}\n# size: {}x{}\n# format: {}\n# color: {}\n# script: {}\n{}{}",
             self.run.scene,
             self.run.size.0,
             self.run.size.1,
             self.run.format,
             self.run.color,
             input::format_script(&self.run.items),
+            if self.run.format == ScriptFormat::Text { legend() } else { String::new() },
             self.output
         )
     }
@@ -77,6 +88,11 @@ impl Snapshot {
         let script = field("script", 6)?;
         let items = input::parse_script(&script)
             .map_err(|e| bad(6, &format!("script column {}: {}", e.column, e.message)))?;
+        // Text snapshots say what their viewport characters mean; the line is for people.
+        let mut lines = lines.peekable();
+        if lines.peek().is_some_and(|l| l.starts_with(LEGEND)) {
+            lines.next();
+        }
         let output: String = lines.collect();
         Ok(Snapshot { run: ScriptRun { scene, items, size, format, color }, output, scene_beside })
     }
@@ -267,6 +283,7 @@ mod tests {
             output: "line 1\nline 2\n".into(),
             scene_beside: true,
         };
+        assert!(s.to_text().contains("\n# legend: # hit triangle, % focus triangle, + other triangle"));
         assert_eq!(Snapshot::parse(&s.to_text(), "x").unwrap(), s);
         assert!(Snapshot::parse("hello\n", "x").unwrap_err().to_string().contains("not a trisect snapshot"));
     }

@@ -170,6 +170,7 @@ pub fn encode(fb: &Framebuffer, overlay: &Overlay, palette: &Palette) -> CellGri
     let px = Pixels::new(fb, overlay, palette);
     let mut map = Mapper::new(palette.color);
     let mut cells = Vec::with_capacity(cols * rows);
+    let mut classes = Vec::with_capacity(cols * rows);
     for row in 0..rows {
         for col in 0..cols {
             let cell = match palette.mode {
@@ -178,9 +179,32 @@ pub fn encode(fb: &Framebuffer, overlay: &Overlay, palette: &Palette) -> CellGri
                 CellMode::Ascii => ascii(px.get(col, row), palette, &mut map),
             };
             cells.push(cell);
+            classes.push(class(&px, col * cw..(col + 1) * cw, row * ch..(row + 1) * ch));
         }
     }
-    CellGrid { cols, rows, cells }
+    CellGrid { cols, rows, cells, classes }
+}
+
+/// The class character of the pixels `xs × ys` (see [`super::CLASS_LEGEND`]).
+fn class(px: &Pixels, xs: std::ops::Range<usize>, ys: std::ops::Range<usize>) -> char {
+    let (mut mark, mut kind, mut grid) = (Mark::None, Kind::Background, false);
+    for y in ys {
+        for x in xs.clone() {
+            let p = px.get(x, y);
+            if p.mark.priority() > mark.priority() {
+                mark = p.mark;
+            }
+            kind = kind.max(p.kind);
+            grid |= p.grid >= 128;
+        }
+    }
+    match (mark, kind) {
+        (Mark::None, Kind::Hit) => '#',
+        (Mark::None, Kind::Focus) => '%',
+        (Mark::None, Kind::Other) => '+',
+        (Mark::None, Kind::Background) if grid => '·',
+        (m, _) => mark_char(m),
+    }
 }
 
 /// A cell with the given character in monochrome.

@@ -346,6 +346,10 @@ pub struct CellGrid {
     pub rows: usize,
     /// The cells.
     pub cells: Vec<Cell>,
+    /// What each cell shows, as one character of [`CLASS_LEGEND`] (the most telling thing
+    /// among its pixels): a text snapshot's viewport, which sees the hit turn red although
+    /// every half-block cell is `▀`.
+    pub classes: Vec<char>,
 }
 
 impl CellGrid {
@@ -353,7 +357,30 @@ impl CellGrid {
     pub fn get(&self, x: usize, y: usize) -> Option<&Cell> {
         if x < self.cols && y < self.rows { self.cells.get(y * self.cols + x) } else { None }
     }
+
+    /// The class character of the cell at column `x`, row `y`, if inside.
+    pub fn class(&self, x: usize, y: usize) -> Option<char> {
+        if x < self.cols && y < self.rows { self.classes.get(y * self.cols + x).copied() } else { None }
+    }
 }
+
+/// The characters of a text snapshot's viewport: per cell, a mark among its pixels (as in
+/// ASCII mode, by the marks' priority), else the hit triangle, the focus triangle, another
+/// triangle, the ground grid, or nothing.
+pub const CLASS_LEGEND: &[(char, &str)] = &[
+    ('#', "hit triangle"),
+    ('%', "focus triangle"),
+    ('+', "other triangle"),
+    ('·', "grid"),
+    ('*', "ray"),
+    ('\'', "hidden ray"),
+    ('O', "origin"),
+    ('X', "hit point"),
+    ('~', "focus edge"),
+    ('@', "highlight"),
+    ('>', "arrowhead (<^v/\\ too)"),
+    ('x', "axes (y z too)"),
+];
 
 /// The ASCII mode's shading ramp for triangles other than the hit and focus ones, darkest
 /// first. None of these characters is used for anything else.

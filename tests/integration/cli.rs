@@ -877,8 +877,9 @@ fn script_reads_a_config_only_when_told() {
     assert_eq!(h["camera"], idle["camera"], "h is free under the config");
     assert_ne!(plain["camera"], idle["camera"], "h orbits by default");
     // The cell mode: ASCII pixels, not half blocks.
-    let text = ok(&["script", "--config", &config, "--keys", "<dump>", "--size", "60x20"]).stdout;
-    let default = ok(&["script", "--keys", "<dump>", "--size", "60x20"]).stdout;
+    let glyphs = ["--size", "60x20", "--format", "ansi"];
+    let text = ok(&[&["script", "--config", &config, "--keys", "<dump>"][..], &glyphs].concat()).stdout;
+    let default = ok(&[&["script", "--keys", "<dump>"][..], &glyphs].concat()).stdout;
     assert!(default.contains('▀') && !text.contains('▀'), "{text}");
     // The colour depth: mono from the config, truecolor when --color says so.
     let ansi = ok(&["script", "--config", &config, "--keys", "<dump>", "--format", "ansi"]).stdout;

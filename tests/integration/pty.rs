@@ -187,13 +187,36 @@ impl Screen {
 fn expected_frame(keys: &str, cols: u16, rows: u16) -> Vec<String> {
     let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
         .args(["script", &scene(), "--color", "256", "--size", &format!("{cols}x{rows}"), "--keys", keys])
+        .args(["--format", "ansi"])
         .output()
         .expect("run trisect script");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut lines: Vec<String> = text.lines().map(|l| l.trim_end().to_string()).collect();
+    let mut lines = screen_glyphs(&String::from_utf8(out.stdout).unwrap());
     lines.resize(rows as usize, String::new());
     lines
+}
+
+/// The characters of an ANSI frame, its SGR escapes dropped, one string per row: the glyphs a
+/// terminal shows (`--format text` shows the viewport's classes instead).
+fn screen_glyphs(ansi: &str) -> Vec<String> {
+    let mut rows = Vec::new();
+    for line in ansi.lines() {
+        let mut row = String::new();
+        let mut chars = line.chars();
+        while let Some(c) = chars.next() {
+            if c == '\x1b' {
+                for d in chars.by_ref() {
+                    if d == 'm' {
+                        break;
+                    }
+                }
+            } else {
+                row.push(c);
+            }
+        }
+        rows.push(row.trim_end().to_string());
+    }
+    rows
 }
 
 /// Does the screen show `want`? The interactive status line adds the query time at its end,
@@ -1031,10 +1054,11 @@ fn replayed(file: &std::path::Path, scene: &str, size: (u16, u16)) -> Vec<String
     let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
         .args(["script", scene, "--size", &format!("{}x{}", size.0, size.1), "--color", "256", "--script"])
         .arg(file)
+        .args(["--format", "ansi"])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap().lines().map(|l| l.trim_end().to_string()).collect()
+    screen_glyphs(&String::from_utf8(out.stdout).unwrap())
 }
 
 /// `--record FILE` writes the session as a script — orbit, a typed ray, a click, the wheel,

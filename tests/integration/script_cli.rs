@@ -247,3 +247,30 @@ fn snapshots_write_no_files() {
         "trisect: --record is an option of the viewer (trisect [SCENE] --record …), not of a subcommand\n"
     );
 }
+
+/// `--format text` sees what colour shows: the viewport's cells are classes (hit triangle,
+/// other triangles, ray, marks …), so a ray behind r that the assignment's rules count as a
+/// hit turns the triangle from `%` (focus, missed) to `#` (hit) in the text, while the
+/// half-block glyphs of the two screens are the same (#15).
+#[test]
+fn text_frames_see_the_hit_change() {
+    let keys = ":ray 0,0,5 0,0,1<Enter><dump>t<dump>";
+    let viewport = |frame: &str| -> Vec<String> {
+        frame.lines().take(22).map(|l| l.split('│').next().unwrap_or("").to_string()).collect()
+    };
+    let frames = |format: &str| -> Vec<String> {
+        let r = trisect(&["script", "@assignment", "--keys", keys, "--size", "80x24", "--format", format]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.stdout.split("--- frame ").skip(1).map(|f| f.split_once('\n').unwrap().1.to_string()).collect()
+    };
+    let text = frames("text");
+    let (miss, hit) = (viewport(&text[0]).join("\n"), viewport(&text[1]).join("\n"));
+    assert!(miss.contains('%') && !miss.contains('#'), "{miss}");
+    assert!(hit.contains('#') && !hit.contains('%'), "{hit}");
+    assert_eq!(miss.replace('%', "#").replace('O', "X"), hit, "only the triangle and the mark on it change");
+    assert!(!miss.contains('▀') && text[0].contains("│ Triangle"), "the viewport is classes, the panel text");
+    let strip = |f: &str| regex_lite::Regex::new("\x1b\\[[0-9;]*m").unwrap().replace_all(f, "").into_owned();
+    let ansi = frames("ansi");
+    assert_eq!(viewport(&strip(&ansi[0])), viewport(&strip(&ansi[1])), "the glyphs alone cannot tell");
+    assert_ne!(ansi[0], ansi[1], "the colours do");
+}
