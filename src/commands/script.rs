@@ -40,6 +40,11 @@ pub struct ScriptArgs {
     /// Write the output as a snapshot file (with the scene, size and script it came from).
     #[arg(long, value_name = "SNAPSHOT")]
     pub update: Option<PathBuf>,
+    /// With --update of a JSON snapshot: how far its numbers may move and still match, relative
+    /// to the larger (absolute below 1), e.g. 1e-12 for the last bits a CPU may change; stated in
+    /// the snapshot's header. Default: exact, or what the snapshot states when re-recorded.
+    #[arg(long, value_name = "TOL", requires = "update", value_parser = snapshot::parse_tolerance)]
+    pub tolerance: Option<f64>,
 }
 
 /// Runs `script`.
@@ -118,11 +123,12 @@ pub fn run(args: ScriptArgs, ctx: &Context) -> Result<()> {
         format: args.format.unwrap_or(ScriptFormat::Text),
         color: args.color.or(config.color).unwrap_or(ColorMode::TrueColor),
     };
+    refuse_tolerance(args.tolerance, run_spec.format)?;
     match &args.update {
         Some(path) => {
             let from = run_spec.scene.clone();
             let shown = crate::safe::safe(&path.display().to_string()).to_string();
-            if record(run_spec, &from, path, opts)? {
+            if record(run_spec, &from, path, opts, args.tolerance.unwrap_or(0.0))? {
                 ctx.note(format_args!("wrote {shown}"));
             } else {
                 ctx.note(format_args!("unchanged {shown} (the file is left as it was)"));
@@ -149,15 +155,15 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
     let mut broken = 0;
     for f in &files {
         let name = safe(&f.display().to_string()).to_string();
-        let result = (|| -> Result<(Snapshot, String)> {
+        let result = (|| -> Result<(Snapshot, String, serde_json::Value)> {
             let snap = read_snapshot(f)?;
             let from = snapshot::snapshot_scene(&snap, f, opts.allow_outside_uris)?;
-            let actual = headless::run_loading(&snap.run, opts, &from)?;
-            Ok((snap, actual))
+            let (actual, state) = headless::run_snapshot(&snap.run, opts, &from)?;
+            Ok((snap, actual, state))
         })();
         // One line per snapshot on stdout, in order with the diffs; one that cannot run (its
         // scene moved, say) does not stop the others.
-        let (snap, actual) = match result {
+        let (snap, actual, state) = match result {
             Ok(r) => r,
             Err(e) => {
                 super::print(&format!("could not run {name}: {e}\n"))?;
@@ -166,14 +172,19 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
                 continue;
             }
         };
-        if actual == snap.output {
+        if snap.matches(&actual) {
             if !ctx.quiet {
                 super::print(&format!("ok      {name}\n"))?;
             }
         } else {
-            // The stored body is foreign text (an ANSI snapshot holds escapes by design):
-            // the diff shows its control characters escaped.
-            super::print(&crate::safe::safe_text(&snapshot::diff(&snap.output, &actual, &name)))?;
+            // A JSON run's state is its last dump, as the snapshot's is.
+            let state = match snap.run.format {
+                ScriptFormat::Json | ScriptFormat::Jsonl => {
+                    headless::diff::last_value(&actual).map(|v| headless::diff::summary_state(&v))
+                }
+                _ => Some(state),
+            };
+            super::print(&snap.report(&actual, state.as_ref(), &name))?;
             super::print(&format!("DIFFERS {name}\n"))?;
             failed.push(name);
         }
@@ -218,10 +229,26 @@ fn record(
     from: &str,
     path: &std::path::Path,
     load: &crate::scene::LoadOptions,
+    tolerance: f64,
 ) -> Result<bool> {
     let run = ScriptRun { scene: snapshot::scene_beside(from, path)?, ..run };
-    let output = headless::run_loading(&run, load, from)?;
-    write_if_changed(path, &Snapshot { run, output, scene_beside: true }.to_text())
+    let (output, state) = headless::run_snapshot(&run, load, from)?;
+    // A JSON snapshot's state is its own last dump; the others keep it in the header.
+    let json = matches!(run.format, ScriptFormat::Json | ScriptFormat::Jsonl);
+    let state = (!json).then_some(state);
+    write_if_changed(path, &Snapshot { run, output, scene_beside: true, tolerance, state }.to_text())
+}
+
+/// A tolerance is for numbers: only JSON snapshots take one.
+fn refuse_tolerance(tolerance: Option<f64>, format: ScriptFormat) -> Result<()> {
+    match tolerance {
+        Some(t) if t > 0.0 && !matches!(format, ScriptFormat::Json | ScriptFormat::Jsonl) => {
+            Err(Error::Usage(format!(
+                "--tolerance is for json and jsonl snapshots (their numbers); a {format} snapshot matches exactly"
+            )))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Writes `text` to `path` atomically unless the file already holds exactly it (then the
@@ -268,7 +295,9 @@ fn update_all(args: &ScriptArgs, target: &std::path::Path, ctx: &Context) -> Res
             let snap = read_snapshot(f)?;
             let from = snapshot::snapshot_scene(&snap, f, ctx.load.allow_outside_uris)?;
             // A v1 snapshot (scene relative to where it was made) is rewritten as v2.
-            record(snap.run, &from, f, &ctx.load)
+            let tolerance = args.tolerance.unwrap_or(snap.tolerance);
+            refuse_tolerance(Some(tolerance), snap.run.format)?;
+            record(snap.run, &from, f, &ctx.load, tolerance)
         })();
         match result {
             Ok(true) => {

@@ -3,6 +3,7 @@
 //! snapshot files that keep them ([`snapshot`]). Output depends only on the inputs: no clock,
 //! no environment, one float formatter.
 
+pub mod diff;
 pub mod frames;
 pub mod snapshot;
 
@@ -17,6 +18,10 @@ use crate::input::ScriptItem;
 use crate::render::ColorMode;
 use crate::scene::{LoadOptions, Progress};
 use clap::ValueEnum;
+
+/// `TRISECT_NODE_TEST=portable` makes `script` test BVH nodes one lane at a time (not with
+/// AVX2): the frames must not change.
+pub const PORTABLE: &str = "TRISECT_NODE_TEST";
 
 /// Output formats of `script`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -76,13 +81,18 @@ pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
 /// `run.scene` (a snapshot's scene path is relative to the snapshot, not to where the check
 /// runs). A snapshot writes no files: its `:export` is refused on the status line.
 pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
+    run_in(run, opts, from, &Config::default(), true).map(|(out, _)| out)
+}
+
+/// [`run_loading`], with the summary state ([`diff::summary_state`]) at the end of the run.
+pub fn run_snapshot(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<(String, serde_json::Value)> {
     run_in(run, opts, from, &Config::default(), true)
 }
 
 /// A script given on the command line, with a config file's theme, cell mode and keys
 /// (`script --config`; its colour depth is already in `run.color`); its `:export` writes.
 pub fn run_configured(run: &ScriptRun, opts: &LoadOptions, from: &str, config: &Config) -> Result<String> {
-    run_in(run, opts, from, config, false)
+    run_in(run, opts, from, config, false).map(|(out, _)| out)
 }
 
 fn run_in(
@@ -91,8 +101,13 @@ fn run_in(
     from: &str,
     config: &Config,
     read_only: bool,
-) -> Result<String> {
+) -> Result<(String, serde_json::Value)> {
     let (mut world, _) = crate::scene::open(from, opts, &Progress::new())?;
+    // The portable node test instead of the AVX2 one, to show that a snapshot does not
+    // depend on the CPU's path (both visit the same nodes and give the same hits).
+    if std::env::var_os(PORTABLE).is_some_and(|v| v == "portable") {
+        world.set_wide(false);
+    }
     world.rename(run.scene.clone());
     let app_opts = AppOptions {
         color: run.color,
@@ -121,7 +136,7 @@ fn run_in(
             .map_err(|e| Error::io("terminal", std::io::Error::other(e)))?;
         frames.push(frames::frame(terminal.backend().buffer(), &app, format, 1));
     }
-    Ok(frames::join_frames(&frames, format))
+    Ok((frames::join_frames(&frames, format), diff::summary_state(&state_json(&app))))
 }
 
 /// The state at a dump: `cast --format json`'s object plus the camera and the view.

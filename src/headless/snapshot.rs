@@ -27,6 +27,11 @@ fn legend() -> String {
     format!("{LEGEND}{} (viewport cells; ascii mode: its own characters)\n", parts.join(", "))
 }
 
+/// What a JSON snapshot's tolerance line starts with.
+const TOLERANCE: &str = "# tolerance: ";
+/// What a text or ANSI snapshot's state line starts with.
+const STATE: &str = "# state: ";
+
 /// A snapshot file: what produced it and what it printed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
@@ -37,20 +42,71 @@ pub struct Snapshot {
     /// Its scene path is relative to the snapshot's folder (v2), not to the folder the
     /// snapshot was made in (v1).
     pub scene_beside: bool,
+    /// How far a JSON snapshot's numbers may move and still match, relative to the larger
+    /// (absolute below 1); 0 is exact. Its header states it when it is not 0.
+    pub tolerance: f64,
+    /// The state at the end (a text or ANSI snapshot's, [`super::diff::summary_state`]):
+    /// what a failed check's summary compares. A JSON snapshot's is its last dump.
+    pub state: Option<serde_json::Value>,
+}
+
+impl Snapshot {
+    /// Whether `actual` (a run's output) matches: exactly, or for JSON within the tolerance.
+    pub fn matches(&self, actual: &str) -> bool {
+        actual == self.output || self.aligned(actual).is_some_and(|a| a == self.output)
+    }
+
+    /// `actual` with the numbers within the tolerance of the stored ones written as those.
+    pub fn aligned(&self, actual: &str) -> Option<String> {
+        let jsonl = self.run.format == ScriptFormat::Jsonl;
+        super::diff::within_tolerance(&self.output, actual, jsonl, self.tolerance)
+    }
+
+    /// The summary state of the stored output (a JSON snapshot's last dump, else the header's).
+    pub fn summary_state(&self) -> Option<serde_json::Value> {
+        match self.run.format {
+            ScriptFormat::Json | ScriptFormat::Jsonl => {
+                super::diff::last_value(&self.output).map(|v| super::diff::summary_state(&v))
+            }
+            _ => self.state.clone(),
+        }
+    }
+
+    /// What a failed check prints: the summary line, then the diff (the stored body is
+    /// foreign text — an ANSI snapshot holds escapes by design — so its control characters
+    /// are shown escaped). `state` is the run's summary state.
+    pub fn report(&self, actual: &str, state: Option<&serde_json::Value>, name: &str) -> String {
+        let summary = match state {
+            Some(s) => super::diff::summary(self.summary_state().as_ref(), s),
+            None => "summary: the run dumped no state".into(),
+        };
+        let shown = self.aligned(actual).unwrap_or_else(|| actual.to_string());
+        let diff = super::diff::unified(&self.output, &shown, name);
+        crate::safe::safe_text(&format!("{summary}\n{diff}"))
+    }
 }
 
 impl Snapshot {
     /// The file's text.
     pub fn to_text(&self) -> String {
+        let mut optional = String::new();
+        if self.tolerance > 0.0 {
+            optional += &format!("{TOLERANCE}{:e}\n", self.tolerance);
+        }
+        if let Some(state) = &self.state {
+            optional += &format!("{STATE}{}\n", crate::safe::json_compact(state));
+        }
+        if self.run.format == ScriptFormat::Text {
+            optional += &legend();
+        }
         format!(
-            "{HEADER}\n# scene: {}\n# size: {}x{}\n# format: {}\n# color: {}\n# script: {}\n{}{}",
+            "{HEADER}\n# scene: {}\n# size: {}x{}\n# format: {}\n# color: {}\n# script: {}\n{optional}{}",
             self.run.scene,
             self.run.size.0,
             self.run.size.1,
             self.run.format,
             self.run.color,
             input::format_script(&self.run.items),
-            if self.run.format == ScriptFormat::Text { legend() } else { String::new() },
             self.output
         )
     }
@@ -88,23 +144,40 @@ impl Snapshot {
         let script = field("script", 6)?;
         let items = input::parse_script(&script)
             .map_err(|e| bad(6, &format!("script column {}: {}", e.column, e.message)))?;
-        // Text snapshots say what their viewport characters mean; the line is for people.
-        let mut lines = lines.peekable();
-        if lines.peek().is_some_and(|l| l.starts_with(LEGEND)) {
-            lines.next();
+        // Optional lines, in this order: a JSON snapshot's tolerance, a text or ANSI
+        // snapshot's state, a text snapshot's legend (for people; not read).
+        let mut lines = lines.enumerate().map(|(i, l)| (i + 7, l)).peekable();
+        let mut tolerance = 0.0;
+        let json = matches!(format, ScriptFormat::Json | ScriptFormat::Jsonl);
+        if json && let Some((n, l)) = lines.next_if(|(_, l)| l.starts_with(TOLERANCE)) {
+            tolerance = parse_tolerance(l[TOLERANCE.len()..].trim_end()).map_err(|e| bad(n, &e))?;
         }
-        let output: String = lines.collect();
-        Ok(Snapshot { run: ScriptRun { scene, items, size, format, color }, output, scene_beside })
+        let mut state = None;
+        if !json && let Some((n, l)) = lines.next_if(|(_, l)| l.starts_with(STATE)) {
+            let v = serde_json::from_str(l[STATE.len()..].trim_end())
+                .map_err(|e| bad(n, &format!("the state line is not JSON: {e}")))?;
+            state = Some(v);
+        }
+        if format == ScriptFormat::Text {
+            lines.next_if(|(_, l)| l.starts_with(LEGEND));
+        }
+        let output: String = lines.map(|(_, l)| l).collect();
+        Ok(Snapshot {
+            run: ScriptRun { scene, items, size, format, color },
+            output,
+            scene_beside,
+            tolerance,
+            state,
+        })
     }
 }
 
-/// A unified diff of two outputs, for a failed check.
-pub fn diff(expected: &str, actual: &str, name: &str) -> String {
-    similar::TextDiff::from_lines(expected, actual)
-        .unified_diff()
-        .context_radius(3)
-        .header(&format!("{name} (expected)"), "actual")
-        .to_string()
+/// Parses a tolerance: a number from 0 to 1 (`1e-12`).
+pub fn parse_tolerance(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("tolerance '{s}': expected a number from 0 (exact) to 1, e.g. 1e-12")),
+    }
 }
 
 /// The snapshot files named by `--check` arguments: files, folders (every regular file in
@@ -282,9 +355,23 @@ mod tests {
             },
             output: "line 1\nline 2\n".into(),
             scene_beside: true,
+            tolerance: 0.0,
+            state: Some(serde_json::json!({"verdict": "HIT"})),
         };
         assert!(s.to_text().contains("\n# legend: # hit triangle, % focus triangle, + other triangle"));
         assert_eq!(Snapshot::parse(&s.to_text(), "x").unwrap(), s);
         assert!(Snapshot::parse("hello\n", "x").unwrap_err().to_string().contains("not a trisect snapshot"));
+        let json = Snapshot {
+            run: ScriptRun { format: ScriptFormat::Json, ..s.run.clone() },
+            output: "{\n  \"a\": 1.0\n}\n".into(),
+            tolerance: 1e-12,
+            state: None,
+            ..s
+        };
+        assert!(json.to_text().contains("\n# tolerance: 1e-12\n"));
+        assert_eq!(Snapshot::parse(&json.to_text(), "x").unwrap(), json);
+        assert!(json.matches("{\n  \"a\": 1.0000000000000002\n}\n"));
+        assert!(!json.matches("{\n  \"a\": 1.001\n}\n"));
+        assert!(!Snapshot { tolerance: 0.0, ..json }.matches("{\n  \"a\": 1.0000000000000002\n}\n"));
     }
 }

@@ -14,8 +14,14 @@ struct Run {
 }
 
 fn trisect(args: &[&str]) -> Run {
+    trisect_in(std::path::Path::new("."), args)
+}
+
+/// [`trisect`] run in the folder `dir`.
+fn trisect_in(dir: &std::path::Path, args: &[&str]) -> Run {
     let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
         .args(args)
+        .current_dir(dir)
         .stdin(Stdio::null())
         .output()
         .expect("the binary runs");
@@ -273,4 +279,139 @@ fn text_frames_see_the_hit_change() {
     let ansi = frames("ansi");
     assert_eq!(viewport(&strip(&ansi[0])), viewport(&strip(&ansi[1])), "the glyphs alone cannot tell");
     assert_ne!(ansi[0], ansi[1], "the colours do");
+}
+
+/// A failed check starts with what changed in the state, then the diff of the changed rows
+/// only: the scene moved under a recorded hit (#15).
+#[test]
+fn diffs_start_with_a_summary() {
+    let dir = scratch("script-summary");
+    let scene = dir.join("tri.gltf");
+    let original =
+        std::fs::read_to_string(format!("{}/scenes/assignment.gltf", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    std::fs::write(&scene, &original).unwrap();
+    let (text, json) = (dir.join("hit.snap"), dir.join("hit.json.snap"));
+    let keys = ":ray 0,0,5 0,0,-1<Enter><dump>";
+    for (snap, format) in [(&text, "text"), (&json, "json")] {
+        let r = trisect(&[
+            "script",
+            scene.to_str().unwrap(),
+            "--keys",
+            keys,
+            "--format",
+            format,
+            "--update",
+            snap.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+    }
+    assert!(std::fs::read_to_string(&text).unwrap().contains("\n# state: {\"beta\":0.25,"));
+    // The triangle moves up by 3: the same ray now misses it.
+    let mut doc: serde_json::Value = serde_json::from_str(&original).unwrap();
+    doc["nodes"][0]["translation"] = serde_json::json!([0.0, 3.0, 0.0]);
+    std::fs::write(&scene, serde_json::to_vec(&doc).unwrap()).unwrap();
+    for snap in [&text, &json] {
+        let r = trisect_in(&dir, &["script", "--check", snap.to_str().unwrap()]);
+        assert_eq!(r.code, 1, "{}", r.stdout);
+        let first = r.stdout.lines().next().unwrap();
+        assert!(
+            first.starts_with("summary: verdict HIT → MISS")
+                && first.contains("hit triangle 0 → none")
+                && first.contains("β 0.25 → "),
+            "{first}"
+        );
+        let removed = r.stdout.lines().filter(|l| l.starts_with('-') && !l.starts_with("---")).count();
+        if snap == &text {
+            // The diff removes exactly the rows that changed (context around them is kept).
+            let stored = std::fs::read_to_string(snap).unwrap();
+            let stored: Vec<&str> = stored.lines().skip_while(|l| l.starts_with('#')).collect();
+            let now = trisect_in(&dir, &["script", "tri.gltf", "--keys", keys]).stdout;
+            let differ = stored.iter().zip(now.lines()).filter(|(a, b)| **a != *b).count();
+            assert!(differ > 0 && differ < stored.len(), "{differ}");
+            assert_eq!(removed, differ, "{}", r.stdout);
+        }
+    }
+    // A snapshot of v2 without a state line still checks, and says it has no state.
+    let bare: String = std::fs::read_to_string(&text)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("# state: "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&text, bare).unwrap();
+    let r = trisect_in(&dir, &["script", "--check", text.to_str().unwrap()]);
+    assert!(r.stdout.starts_with("summary: the snapshot stores no state"), "{}", r.stdout);
+}
+
+/// JSON snapshots compare numbers within the tolerance their header states (default
+/// exact): one taken with the portable node test checks against the AVX2 path exactly;
+/// a last-bit change fails an exact snapshot and passes one with 1e-12, and a change beyond
+/// it is the only line of its diff; re-recording in bulk keeps the tolerance (#15).
+#[test]
+fn json_snapshots_take_a_tolerance() {
+    let dir = scratch("script-tolerance");
+    let snap = dir.join("ico.snap");
+    let scene = format!("{}/scenes/icosphere.glb", env!("CARGO_MANIFEST_DIR"));
+    let keys = ":ray 0,0,5 0.1,0.2,-1<Enter><dump><Left><Left><dump>:ray 3,1,2 -1,-0.3,-0.7<Enter><dump>";
+    let record = |extra: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_trisect"))
+            .args(["script", &scene, "--keys", keys, "--format", "json", "--update", snap.to_str().unwrap()])
+            .args(extra)
+            .env("TRISECT_NODE_TEST", "portable")
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    };
+    let check = || trisect(&["script", "--check", snap.to_str().unwrap()]);
+    record(&[]);
+    assert_eq!(check().code, 0, "portable and AVX2 give the same snapshot: {}", check().stdout);
+    // Move the first t of the file by one ulp, then by a millionth.
+    let nudge = |by: f64| {
+        let text = std::fs::read_to_string(&snap).unwrap();
+        let at = regex_lite::Regex::new(r#""t": (-?[0-9][0-9.eE+-]*)"#).unwrap();
+        // The first ray parameter of size (the tolerance is absolute below 1).
+        let num = at
+            .captures_iter(&text)
+            .map(|c| c.get(1).unwrap())
+            .find(|m| m.as_str().parse::<f64>().is_ok_and(|v| v.abs() > 1.0))
+            .unwrap();
+        let v: f64 = num.as_str().parse().unwrap();
+        let moved = if by == 0.0 { f64::from_bits(v.to_bits() + 1) } else { v * (1.0 + by) };
+        std::fs::write(&snap, format!("{}{moved:?}{}", &text[..num.start()], &text[num.end()..])).unwrap();
+        (v, moved)
+    };
+    nudge(0.0);
+    let r = check();
+    assert_eq!(r.code, 1, "exact by default: {}", r.stdout);
+    record(&["--tolerance", "1e-12"]);
+    assert!(std::fs::read_to_string(&snap).unwrap().contains("\n# tolerance: 1e-12\n"));
+    nudge(0.0);
+    assert_eq!(check().code, 0, "one ulp is within 1e-12: {}", check().stdout);
+    let (_, moved) = nudge(1e-6);
+    let r = check();
+    assert_eq!(r.code, 1, "{}", r.stdout);
+    let changed: Vec<&str> = r
+        .stdout
+        .lines()
+        .filter(|l| l.starts_with(['+', '-']) && !l.starts_with("+++") && !l.starts_with("---"))
+        .collect();
+    assert_eq!(changed.len(), 2, "only the moved number: {}", r.stdout);
+    assert!(changed[0].contains(&format!("{moved:?}")), "{changed:?}");
+    // Accepting in bulk keeps the header's tolerance.
+    let r = trisect(&["script", "--update", dir.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(std::fs::read_to_string(&snap).unwrap().contains("\n# tolerance: 1e-12\n"));
+    assert_eq!(check().code, 0);
+    // Text matches exactly: a tolerance there is refused.
+    let r = trisect(&[
+        "script",
+        "--keys",
+        "<dump>",
+        "--update",
+        dir.join("t.snap").to_str().unwrap(),
+        "--tolerance",
+        "1e-9",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--tolerance is for json and jsonl snapshots"), "{}", r.stderr);
 }
