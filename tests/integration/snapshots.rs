@@ -160,9 +160,9 @@ fn the_readme_capture_is_current() {
     let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let section = readme.split("## What you see").nth(1).expect("README has the section");
     let block = section.split("```text\n").nth(1).and_then(|b| b.split("```").next()).expect("a text block");
-    let actual = text("@assignment", "mm:ray 0,0.5,5 0,0,-1<Enter>", (100, 30));
+    let actual = text("@assignment", ":ray 0,0.5,5 0,0,-1<Enter>", (100, 30));
     assert_eq!(
         block, actual,
-        "update the README capture with: trisect script --keys 'mm:ray 0,0.5,5 0,0,-1<Enter>' --size 100x30"
+        "update the README capture with: trisect script --keys ':ray 0,0.5,5 0,0,-1<Enter>' --size 100x30"
     );
 }
