@@ -47,6 +47,7 @@ pub(super) fn refresh(app: &mut App) {
         ray: Some(q.ray),
         ray_length: render::reach_past(scene.bounds, &q.ray),
         hit_point: q.closest.map(|h| q.ray.at(h.t)),
+        plane_point: q.solution.as_ref().and_then(|s| s.x).map(|x| (q.ray.at(x[2]), x[2])),
         focus: q.focus.map(|f| scene.triangle(f)),
         emphasis: app.walk.as_ref().and_then(|w| w.emphasis()),
         gizmo: true,

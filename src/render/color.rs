@@ -95,6 +95,8 @@ pub const ORIGIN: Rgb = Rgb(175, 255, 175);
 pub const ARROW: Rgb = Rgb(215, 255, 95);
 /// The hit point: white (entry 231).
 pub const HIT_POINT: Rgb = Rgb(255, 255, 255);
+/// The plane point of a miss: orange, apart from the hit point's white.
+pub const PLANE_POINT: Rgb = Rgb(255, 150, 40);
 /// Focus triangle edges: yellow (entry 220).
 pub const FOCUS_EDGE: Rgb = Rgb(255, 215, 0);
 /// The walkthrough's emphasis: magenta.

@@ -109,6 +109,8 @@ fn mark_rgb_in(mark: Mark, colors: &color::SceneColors) -> Rgb {
         Mark::Origin => color::ORIGIN,
         Mark::Arrow(_) => color::ARROW,
         Mark::HitPoint => color::HIT_POINT,
+        Mark::PlanePoint => color::PLANE_POINT,
+        Mark::Behind => colors.ray_hidden,
         Mark::FocusEdge => color::FOCUS_EDGE,
         Mark::Emphasis => color::EMPHASIS,
         Mark::AxisX => color::AXIS_X,
@@ -457,6 +459,8 @@ mod tests {
             Mark::Arrow(ArrowDir::Right),
             Mark::Arrow(ArrowDir::UpLeft),
             Mark::HitPoint,
+            Mark::PlanePoint,
+            Mark::Behind,
             Mark::FocusEdge,
             Mark::Emphasis,
             Mark::AxisX,
@@ -483,8 +487,8 @@ mod tests {
         };
         let cells = encode(&fb, &ov, &pal);
         let line = |r: usize| cells.cells[r * w..(r + 1) * w].iter().map(|c| c.ch).collect::<String>();
-        assert_eq!(line(0), "*'O>\\X~@xyz");
-        assert_eq!(line(1), " +.#%·     ");
+        assert_eq!(line(0), "*'O>\\XP,~@xyz");
+        assert_eq!(line(1), " +.#%·       ");
         let meaning = |ch: char| ASCII_LEGEND.iter().find(|(c, _)| *c == ch).map(|(_, m)| *m);
         let expect = [
             (cells.cells[0].ch, "ray"),
@@ -492,8 +496,10 @@ mod tests {
             (cells.cells[2].ch, "ray origin r"),
             (cells.cells[3].ch, "ray direction, right"),
             (cells.cells[5].ch, "hit point"),
-            (cells.cells[6].ch, "focus triangle edge"),
-            (cells.cells[8].ch, "X axis"),
+            (cells.cells[6].ch, "plane point: where the ray's line meets the plane (a miss)"),
+            (cells.cells[7].ch, "the ray's line behind r, up to the plane (t < 0)"),
+            (cells.cells[8].ch, "focus triangle edge"),
+            (cells.cells[10].ch, "X axis"),
             (cells.cells[row].ch, "background"),
             (cells.cells[row + 1].ch, "triangle, lightest shade"),
             (cells.cells[row + 2].ch, "triangle, darkest shade"),

@@ -208,6 +208,10 @@ pub struct OverlayInput {
     pub ray_length: f64,
     /// The closest hit, world space: the ray is drawn up to here and marked.
     pub hit_point: Option<DVec3>,
+    /// Where the line of the ray meets the focus triangle's plane, `r + t·d` for the
+    /// system's t: marked when there is no hit (the point the conditions judged), and joined
+    /// to r by a dashed line when t < 0 (behind the origin, where the ray does not go).
+    pub plane_point: Option<(DVec3, f64)>,
     /// The focus triangle, whose three edges are drawn.
     pub focus: Option<Triangle>,
     /// What the walkthrough highlights.
@@ -225,6 +229,12 @@ pub enum Emphasis {
     EdgeAC,
     /// The ray segment along d (column d).
     Ray,
+    /// The focus triangle's edge from b to c (β + γ > 1 is outside it).
+    EdgeBC,
+    /// The focus triangle's edge from c to a (β < 0 is outside it).
+    EdgeCA,
+    /// The line from r back to the plane point (t < 0).
+    Behind,
 }
 
 /// What the overlay put on a pixel. When two marks land on one pixel the one with the
@@ -244,6 +254,10 @@ pub enum Mark {
     Arrow(ArrowDir),
     /// The hit point.
     HitPoint,
+    /// Where the ray's line meets the focus triangle's plane, on a miss.
+    PlanePoint,
+    /// The ray's line behind r, dashed, up to the plane point (t < 0).
+    Behind,
     /// An edge of the focus triangle, where it is not hidden.
     FocusEdge,
     /// The emphasised edge or ray segment (not depth tested, drawn thick).
@@ -261,13 +275,13 @@ impl Mark {
     pub fn priority(self) -> u8 {
         match self {
             Mark::None => 0,
-            Mark::RayHidden => 1,
+            Mark::RayHidden | Mark::Behind => 1,
             Mark::FocusEdge => 2,
             Mark::RayVisible => 3,
             Mark::Emphasis => 4,
             Mark::Arrow(_) => 5,
             Mark::Origin => 6,
-            Mark::HitPoint => 7,
+            Mark::HitPoint | Mark::PlanePoint => 7,
             Mark::AxisX | Mark::AxisY | Mark::AxisZ => 8,
         }
     }
@@ -376,6 +390,8 @@ pub const CLASS_LEGEND: &[(char, &str)] = &[
     ('\'', "hidden ray"),
     ('O', "origin"),
     ('X', "hit point"),
+    ('P', "plane point (a miss)"),
+    (',', "line behind r (t < 0)"),
     ('~', "focus edge"),
     ('@', "highlight"),
     ('>', "arrowhead (<^v/\\ too)"),
@@ -407,6 +423,8 @@ pub const ASCII_LEGEND: &[(char, &str)] = &[
     ('/', "ray direction, up-right or down-left"),
     ('\\', "ray direction, up-left or down-right"),
     ('X', "hit point"),
+    ('P', "plane point: where the ray's line meets the plane (a miss)"),
+    (',', "the ray's line behind r, up to the plane (t < 0)"),
     ('~', "focus triangle edge"),
     ('@', "highlighted edge or ray (walkthrough)"),
     ('x', "X axis"),
@@ -430,6 +448,8 @@ pub fn mark_char(mark: Mark) -> char {
             ArrowDir::UpLeft | ArrowDir::DownRight => '\\',
         },
         Mark::HitPoint => 'X',
+        Mark::PlanePoint => 'P',
+        Mark::Behind => ',',
         Mark::FocusEdge => '~',
         Mark::Emphasis => '@',
         Mark::AxisX => 'x',

@@ -25,7 +25,8 @@ const EDGE_TOL: f64 = 1e-2;
 ///
 /// Depth-tested: the ray (`RayVisible` in front of the surface, `RayHidden` behind it) and
 /// the focus edges. Always drawn: the origin, the arrowhead (at the far end, or just before
-/// the hit point), the hit point, the emphasis (thick) and the gizmo (last, over everything).
+/// the hit point), the hit point, on a miss the plane point, when t < 0 the dashed line back
+/// to it, the emphasis (thick) and the gizmo (last, over everything).
 pub fn draw_overlay(fb: &Framebuffer, view: &View, input: &OverlayInput) -> Overlay {
     let (w, h) = clamp_size(fb.width, fb.height);
     let view = View { width: w, height: h, ..*view };
@@ -47,12 +48,26 @@ pub fn draw_overlay(fb: &Framebuffer, view: &View, input: &OverlayInput) -> Over
         None => (input.ray_length.is_finite() && input.ray_length > 0.0).then(|| ray.at(input.ray_length)),
     });
     if let Some(ray) = input.ray {
+        if let Some((p, t)) = input.plane_point
+            && t < 0.0
+        {
+            c.behind(ray.origin, p);
+        }
         c.ray(&ray, end, input.hit_point);
+        if let Some((p, _)) = input.plane_point
+            && input.hit_point.is_none()
+            && let Some((x, y)) = c.pixel_of(p)
+        {
+            c.put(x, y, Mark::PlanePoint);
+        }
     }
     let emphasised = match input.emphasis {
         Some(Emphasis::EdgeAB) => input.focus.map(|t| (t.a, t.b)),
         Some(Emphasis::EdgeAC) => input.focus.map(|t| (t.a, t.c)),
+        Some(Emphasis::EdgeBC) => input.focus.map(|t| (t.b, t.c)),
+        Some(Emphasis::EdgeCA) => input.focus.map(|t| (t.c, t.a)),
         Some(Emphasis::Ray) => input.ray.zip(end).map(|(r, e)| (r.origin, e)),
+        Some(Emphasis::Behind) => input.ray.zip(input.plane_point).map(|(r, (p, _))| (r.origin, p)),
         None => None,
     };
     if let Some((p, q)) = emphasised {
@@ -245,6 +260,17 @@ impl Canvas<'_> {
         }
         if let Some((x, y)) = hit_px {
             self.put(x, y, Mark::HitPoint);
+        }
+    }
+
+    /// The ray's line behind its origin, dashed (two pixels on, two off), not depth tested:
+    /// it is not the ray, only where its line meets the plane.
+    fn behind(&mut self, origin: DVec3, p: DVec3) {
+        let Some(tr) = self.trace(origin, p) else { return };
+        for (i, s) in tr.samples.iter().enumerate() {
+            if i % 4 < 2 {
+                self.put(s.x, s.y, Mark::Behind);
+            }
         }
     }
 

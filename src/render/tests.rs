@@ -210,6 +210,7 @@ fn overlay_ray_partly_hidden_with_arrow_and_hit_point() {
         ray: Some(ray),
         ray_length: 10.0,
         hit_point: Some(p),
+        plane_point: None,
         focus: None,
         emphasis: None,
         gizmo: false,
@@ -241,6 +242,69 @@ fn overlay_ray_partly_hidden_with_arrow_and_hit_point() {
     assert_eq!(count(&ov, |m| m == Mark::HitPoint), 0);
 }
 
+/// A miss marks where the ray's line meets the plane; with t < 0 that point is behind r and
+/// joined to it by a dashed line (issue 16: "but it crosses it").
+#[test]
+fn a_miss_marks_its_plane_point_and_a_line_behind_r() {
+    let w = assignment();
+    let view = assignment_view(160, 80);
+    let fb = render_scene(&w, &view, None, None);
+    let tri = w.scene().triangle(0);
+    // In front: r above the plane, d down, the plane point (1.5, 1.5, 1) outside edge bc.
+    let ahead = Ray::new(DVec3::new(1.5, 1.5, 3.0), DVec3::new(0.0, 0.0, -1.0)).expect("ray");
+    let p = ahead.at(2.0);
+    let input = OverlayInput {
+        ray: Some(ahead),
+        ray_length: 4.0,
+        hit_point: None,
+        plane_point: Some((p, 2.0)),
+        focus: Some(tri),
+        emphasis: None,
+        gizmo: false,
+    };
+    let ov = draw_overlay(&fb, &view, &input);
+    let (px, py, _) = view.project(p).expect("plane point in view");
+    assert_eq!(mark_at(&ov, px as usize, py as usize), Mark::PlanePoint);
+    assert_eq!(count(&ov, |m| m == Mark::PlanePoint), 1);
+    assert_eq!(count(&ov, |m| m == Mark::Behind), 0, "t ≥ 0: nothing behind r");
+    // A hit has no plane point mark: the hit point is that point.
+    let ov = draw_overlay(&fb, &view, &OverlayInput { hit_point: Some(p), ..input });
+    assert_eq!(count(&ov, |m| m == Mark::PlanePoint), 0);
+
+    // Behind: r = (0, 0, 3) with d = (0.5, 0.2, 1) meets z = 1 at t = −2, at (−1, −0.4, 1),
+    // inside the triangle: the dashed line runs from r back to there, every pixel of it
+    // between the two, about half of them drawn.
+    let away = Ray::new(DVec3::new(0.0, 0.0, 3.0), DVec3::new(0.5, 0.2, 1.0)).expect("ray");
+    let q = away.at(-2.0);
+    assert!((q - DVec3::new(-1.0, -0.4, 1.0)).length() < 1e-12);
+    let input = OverlayInput { ray: Some(away), plane_point: Some((q, -2.0)), ..input };
+    let ov = draw_overlay(&fb, &view, &input);
+    let (ox, oy, _) = view.project(away.origin).expect("r in view");
+    let (qx, qy, _) = view.project(q).expect("plane point in view");
+    let behind: Vec<(usize, usize)> = ov
+        .marks
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| **m == Mark::Behind)
+        .map(|(i, _)| (i % ov.width, i / ov.width))
+        .collect();
+    let span = (qx - ox).abs().max((qy - oy).abs());
+    assert!(
+        behind.len() as f64 >= 0.35 * span && (behind.len() as f64) <= 0.65 * span + 2.0,
+        "dashed: {} of {span}",
+        behind.len()
+    );
+    for (x, y) in behind {
+        let (x, y) = (x as f64 + 0.5, y as f64 + 0.5);
+        let inside = |v: f64, a: f64, b: f64| v >= a.min(b) - 1.0 && v <= a.max(b) + 1.0;
+        assert!(inside(x, ox, qx) && inside(y, oy, qy), "({x}, {y}) is between r and the plane point");
+    }
+    assert_eq!(mark_at(&ov, qx as usize, qy as usize), Mark::PlanePoint);
+    // The verdict page's emphasis of it: the same segment, solid and thick.
+    let ov = draw_overlay(&fb, &view, &OverlayInput { emphasis: Some(Emphasis::Behind), ..input });
+    assert!(count(&ov, |m| m == Mark::Emphasis) as f64 >= 1.5 * span);
+}
+
 #[test]
 fn focus_edges_emphasis_and_gizmo() {
     let w = assignment();
@@ -252,6 +316,7 @@ fn focus_edges_emphasis_and_gizmo() {
         ray: None,
         ray_length: 0.0,
         hit_point: None,
+        plane_point: None,
         focus: Some(tri),
         emphasis: None,
         gizmo: false,
@@ -304,6 +369,7 @@ fn rendering_is_deterministic_across_runs_and_threads() {
         ray: Some(ray),
         ray_length: reach_past(s.bounds, &ray),
         hit_point: hit.map(|h| ray.at(h.t)),
+        plane_point: None,
         focus: hit.map(|h| s.triangle(h.triangle)),
         emphasis: Some(Emphasis::Ray),
         gizmo: true,
@@ -380,6 +446,7 @@ fn degenerate_inputs_do_not_panic() {
                         ray: Some(*ray),
                         ray_length: reach_past(scene.bounds, ray),
                         hit_point: Some(ray.at(1.0)),
+                        plane_point: None,
                         focus: Some(tri),
                         emphasis: Some(Emphasis::Ray),
                         gizmo: true,

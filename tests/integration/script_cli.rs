@@ -273,7 +273,7 @@ fn text_frames_see_the_hit_change() {
     let (miss, hit) = (viewport(&text[0]).join("\n"), viewport(&text[1]).join("\n"));
     assert!(miss.contains('%') && !miss.contains('#'), "{miss}");
     assert!(hit.contains('#') && !hit.contains('%'), "{hit}");
-    assert_eq!(miss.replace('%', "#").replace('O', "X"), hit, "only the triangle and the mark on it change");
+    assert_eq!(miss.replace('%', "#").replace('P', "X"), hit, "only the triangle and the mark on it change");
     assert!(!miss.contains('▀') && text[0].contains("│ Triangle"), "the viewport is classes, the panel text");
     let strip = |f: &str| regex_lite::Regex::new("\x1b\\[[0-9;]*m").unwrap().replace_all(f, "").into_owned();
     let ansi = frames("ansi");

@@ -130,7 +130,7 @@ fn the_assignment_pages_in_order() {
         (st("Back substitution: β"), vec!["text", "eq", "text", "eq", "text", "eq", "matrix"]),
         (
             st("The four conditions and the verdict"),
-            vec!["eq", "check", "check", "check", "check", "text", "verdict"],
+            vec!["eq", "check", "check", "check", "check", "text", "verdict", "text"],
         ),
     ];
     assert_eq!(outline(&pages), want);
@@ -1098,4 +1098,46 @@ fn huge_origins_get_true_explanations() {
         panels_with_conditions >= 20,
         "the panel showed its conditions for {panels_with_conditions} lengths"
     );
+}
+
+/// A miss's verdict page says why its sign means a miss, in the vertices' shares, and
+/// highlights where: the edge the point is outside of, or the line behind r (#16).
+#[test]
+fn a_miss_explains_its_sign_and_shows_its_edge() {
+    let tri = assignment_tri();
+    let cases = [
+        // (r, d, the first failure's words, the emphasis)
+        (DVec3::new(-1.5, 0.0, 5.0), "β is the share of b", "far side of that line from b", Emphasis::EdgeCA),
+        (DVec3::new(0.0, -3.0, 5.0), "γ is the share of c", "far side of that line from c", Emphasis::EdgeAB),
+        (
+            DVec3::new(1.5, 1.5, 5.0),
+            "α = 1 − β − γ is the share of a",
+            "far side of that line from a",
+            Emphasis::EdgeBC,
+        ),
+    ];
+    for (origin, share, side, edge) in cases {
+        let r = Ray::new(origin, DVec3::new(0.0, 0.0, -1.0)).unwrap();
+        let (built, _) = walk(&tri, &r, Rules::default(), NumFmt::default(), false);
+        let p = page(&built.pages, "The four conditions and the verdict");
+        let why = p.blocks.iter().find_map(|b| match b {
+            Block::Text(t) if t.starts_with("Why: ") => Some(t.clone()),
+            _ => None,
+        });
+        let why = why.unwrap_or_else(|| panic!("{origin}: no Why"));
+        assert!(why.contains(share) && why.contains(side), "{origin}: {why}");
+        assert_eq!(p.emphasis, Some(edge), "{origin}");
+    }
+    // t < 0: the line behind r, and the words for it.
+    let r = Ray::new(DVec3::new(0.0, 0.0, 3.0), DVec3::new(0.0, 0.0, 1.0)).unwrap();
+    let (built, _) = walk(&tri, &r, Rules::default(), NumFmt::default(), false);
+    let p = page(&built.pages, "The four conditions and the verdict");
+    assert_eq!(p.emphasis, Some(Emphasis::Behind));
+    assert!(p.blocks.iter().any(|b| matches!(b, Block::Text(t) if t.contains("meets the plane behind r"))));
+    // A hit has no Why and no highlighted edge.
+    let r = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();
+    let (built, _) = walk(&tri, &r, Rules::default(), NumFmt::default(), false);
+    let p = page(&built.pages, "The four conditions and the verdict");
+    assert_eq!(p.emphasis, None);
+    assert!(!p.blocks.iter().any(|b| matches!(b, Block::Text(t) if t.starts_with("Why: "))));
 }

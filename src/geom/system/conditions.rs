@@ -158,6 +158,27 @@ impl Failure {
         }
     }
 
+    /// Why the sign means a miss, in terms of the point's shares of the vertices (the
+    /// picture: the failing edge is highlighted, the plane point marked, a line behind r
+    /// dashed). `None` for an unplaceable point, whose reason is not a sign.
+    pub fn why(self) -> Option<&'static str> {
+        Some(match self {
+            Failure::Beta => {
+                "β is the share of b in the point (r + t·d = αa + βb + γc, α + β + γ = 1). β = 0 on the line through c and a, edge ca extended; β < 0 puts the point on the far side of that line from b, so outside the triangle."
+            }
+            Failure::Gamma => {
+                "γ is the share of c in the point (r + t·d = αa + βb + γc, α + β + γ = 1). γ = 0 on the line through a and b, edge ab extended; γ < 0 puts the point on the far side of that line from c, so outside the triangle."
+            }
+            Failure::Sum => {
+                "α = 1 − β − γ is the share of a in the point (r + t·d = αa + βb + γc). β + γ = 1, that is α = 0, on the line through b and c, edge bc extended; β + γ > 1 makes α < 0 and puts the point on the far side of that line from a, so outside the triangle."
+            }
+            Failure::T => {
+                "t is how far along d the ray's line meets the triangle's plane. t < 0 means it meets the plane behind r (the dashed line in the viewport): the ray only goes forward from r, so it never reaches the triangle, even where on screen it seems to pass across it."
+            }
+            Failure::Unplaceable => return None,
+        })
+    }
+
     /// A stable key for JSON.
     pub fn key(self) -> &'static str {
         match self {

@@ -4,6 +4,7 @@ use super::Ctx;
 use crate::geom::mt;
 use crate::geom::system::Failure;
 use crate::geom::{Ray, Solution, Triangle};
+use crate::render::Emphasis;
 use crate::walkthrough::exact::Q;
 use crate::walkthrough::text;
 use crate::walkthrough::{Block, Num, Page};
@@ -132,8 +133,20 @@ pub(super) fn conditions_page(cx: &Ctx) -> Option<Page> {
     if rules.assignment && c.inside() && !c.t.holds {
         blocks.push(Block::Text("Assignment rules are on: t < 0 is accepted here, although the triangle is behind the ray's origin; the standard rules require t ≥ 0.".into()));
     }
+    let failure = c.first_failure(rules.assignment);
     blocks.push(Block::Verdict { hit, text });
-    Some(Page { title: "The four conditions and the verdict".into(), blocks, emphasis: None })
+    if let Some(why) = failure.and_then(Failure::why) {
+        blocks.push(Block::Text(format!("Why: {why}")));
+    }
+    // The picture shows where: the edge the point is outside of, or the line behind r.
+    let emphasis = match failure {
+        Some(Failure::Beta) => Some(Emphasis::EdgeCA),
+        Some(Failure::Gamma) => Some(Emphasis::EdgeAB),
+        Some(Failure::Sum) => Some(Emphasis::EdgeBC),
+        Some(Failure::T) => Some(Emphasis::Behind),
+        _ => None,
+    };
+    Some(Page { title: "The four conditions and the verdict".into(), blocks, emphasis })
 }
 
 /// The same hit in other libraries' conventions.
