@@ -359,7 +359,7 @@ fn a_ray_parallel_to_the_triangle_stops_with_the_explanation() {
             (st("Column 1: choose the pivot"), vec!["text", "text", "matrix", "holds"]),
             (st("Column 2: choose the pivot"), vec!["text", "text", "matrix", "holds"]),
             (st("Column 3: choose the pivot"), vec!["text", "text", "matrix"]),
-            (st("Stop: A is singular"), vec!["text", "text", "eq", "text", "text", "matrix", "verdict"]),
+            (st("Stop: A is singular"), vec!["text", "text", "eq", "text", "text", "matrix", "text", "verdict"]),
         ]
     );
     let last = built.pages.last().unwrap();
@@ -1140,4 +1140,39 @@ fn a_miss_explains_its_sign_and_shows_its_edge() {
     let p = page(&built.pages, "The four conditions and the verdict");
     assert_eq!(p.emphasis, None);
     assert!(!p.blocks.iter().any(|b| matches!(b, Block::Text(t) if t.starts_with("Why: "))));
+}
+
+/// The singular stop page reads its last row as an equation: `0·t = −2` has no solution
+/// (parallel), `0 = 0` infinitely many (in the plane, and why that is a miss); a triangle
+/// without area is said as such (#16).
+#[test]
+fn singular_pages_read_the_last_row() {
+    let stop_text = |tri: &Triangle, r: &Ray| -> String {
+        let (built, _) = walk(tri, r, standard(), NumFmt::default(), false);
+        let p = built.pages.iter().find(|p| p.title.starts_with("Stop: A is singular")).expect("a stop page");
+        p.blocks
+            .iter()
+            .filter_map(|b| match b {
+                Block::Text(t) => Some(t.clone()),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let tri = assignment_tri();
+    let parallel = stop_text(&tri, &ray(v(0.0, 0.0, 3.0), v(1.0, 0.0, 0.0)));
+    assert!(
+        parallel.contains("says 0·β + 0·γ + 0·t = -2. No t makes 0 equal to -2: the system has no solution"),
+        "{parallel}"
+    );
+    assert!(!parallel.contains("infinitely many"), "{parallel}");
+    let in_plane = stop_text(&tri, &ray(v(0.0, 0.0, 1.0), v(1.0, 1.0, 0.0)));
+    assert!(in_plane.contains("says 0·β + 0·γ + 0·t = 0, which holds for every t"), "{in_plane}");
+    assert!(
+        in_plane.contains("infinitely many solutions") && in_plane.contains("calls it a miss"),
+        "{in_plane}"
+    );
+    let flat = Triangle::new(v(0.0, 0.0, 1.0), v(1.0, 0.0, 1.0), v(2.0, 0.0, 1.0));
+    let degenerate = stop_text(&flat, &ray(v(0.5, 1.0, 3.0), v(0.0, 0.0, -1.0)));
+    assert!(degenerate.contains("the triangle has no area"), "{degenerate}");
 }

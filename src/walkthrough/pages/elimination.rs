@@ -4,7 +4,7 @@
 
 use super::{Ctx, LABELS, VARS, VARS_TEX, aug_block, cell};
 use crate::geom::Status;
-use crate::geom::system::{StepOp, condition_number};
+use crate::geom::system::{Singularity, Step, StepOp, condition_number};
 use crate::render::Emphasis;
 use crate::walkthrough::exact::Q;
 use crate::walkthrough::text::{self, NumFmt, Term, combination};
@@ -371,11 +371,55 @@ fn stop_page(
             st.labels,
             |i, j| if i >= col && j == col { Mark::Pivot } else { Mark::None },
         ),
-        Block::Verdict { hit: false, text: format!("MISS — singular system: {why}") },
     ];
+    let mut blocks = blocks;
+    if let Some(read) = last_row(cx, st, q, col) {
+        blocks.push(Block::Text(read));
+    }
+    blocks.push(Block::Verdict { hit: false, text: format!("MISS — singular system: {why}") });
     let title =
         if cx.s.det == 0.0 { "Stop: A is singular" } else { "Stop: A is singular to working precision" };
     (title.to_string(), blocks, Some(Emphasis::Ray))
+}
+
+/// What the row without a pivot says, read as an equation: `0·t = −2` has no solution (the
+/// ray is parallel to the plane), `0 = 0` holds for every t (the ray lies in the plane:
+/// infinitely many solutions, and why the convention calls that a miss); a column 1 or 2
+/// without a pivot is a triangle without area.
+fn last_row(cx: &Ctx, st: &Step, q: Option<[[Q; 4]; 3]>, col: usize) -> Option<String> {
+    let name = format!("R{}", st.labels[2] + 1);
+    if col < 2 {
+        return Some(format!(
+            "Read the rows: below the pivots, column {} holds only zeros (to working precision), so a−b and a−c are dependent — the triangle has no area — and β and γ cannot be told apart: no single solution, whatever d is.",
+            col + 1
+        ));
+    }
+    let rhs = Num::new(st.matrix[2][3], q.map(|m| m[2][3]));
+    let exact_zero = q.map(|m| m[2][2] == Q::ZERO);
+    let zero_rhs = match q {
+        Some(m) => m[2][3] == Q::ZERO,
+        None => matches!(cx.s.status, Status::Singular(Singularity::RayInPlane)),
+    };
+    let reads = if exact_zero == Some(true) {
+        format!("0·β + 0·γ + 0·t = {}", text::num(rhs, cx.f))
+    } else {
+        format!(
+            "{}·t = {}, whose coefficient is below the threshold: to working precision it reads 0·t = {}",
+            text::sci(st.matrix[2][2]),
+            text::num(rhs, cx.f),
+            if zero_rhs { "0".to_string() } else { text::num(rhs, cx.f) }
+        )
+    };
+    Some(if zero_rhs {
+        format!(
+            "Read the last row: {name} says {reads}, which holds for every t. R1 and R2 then give β and γ for each t: infinitely many solutions, one for every point of the ray's line — the whole line lies in the triangle's plane. There is no single intersection point — a ray in the plane meets the triangle, if at all, along a whole segment — so the convention calls it a miss: the test needs one point, any answer about that segment's ends would be decided by rounding, and Möller–Trumbore (det = 0) and Embree report no hit either."
+        )
+    } else {
+        format!(
+            "Read the last row: {name} says {reads}. No t makes 0 equal to {}: the system has no solution. The ray's line never meets the plane: it runs parallel to it.",
+            text::num(rhs, cx.f)
+        )
+    })
 }
 
 pub(super) fn grazing_page(cx: &Ctx, digits_lost: f64) -> Page {
