@@ -359,7 +359,10 @@ fn a_ray_parallel_to_the_triangle_stops_with_the_explanation() {
             (st("Column 1: choose the pivot"), vec!["text", "text", "matrix", "holds"]),
             (st("Column 2: choose the pivot"), vec!["text", "text", "matrix", "holds"]),
             (st("Column 3: choose the pivot"), vec!["text", "text", "matrix"]),
-            (st("Stop: A is singular"), vec!["text", "text", "eq", "text", "text", "matrix", "text", "verdict"]),
+            (
+                st("Stop: A is singular"),
+                vec!["text", "text", "eq", "text", "text", "matrix", "text", "verdict"]
+            ),
         ]
     );
     let last = built.pages.last().unwrap();
@@ -526,9 +529,32 @@ fn cramer_determinants_are_det_a_times_x() {
     assert_eq!(q(c.det), "16");
     assert_eq!(c.dets.map(q), ["2", "-20", "-16"]);
     let (built, _) = walk(&assignment_tri(), &assignment_ray(), standard(), NumFmt::default(), true);
-    assert_eq!(eqs(page(&built.pages, "Cramer's rule: β")), ["β = det(A_β) / det(A) = 2 / 16 = 1/8"]);
-    assert_eq!(eqs(page(&built.pages, "Cramer's rule: γ")), ["γ = det(A_γ) / det(A) = -20 / 16 = -5/4"]);
-    assert_eq!(eqs(page(&built.pages, "Cramer's rule: t")), ["t = det(A_t) / det(A) = -16 / 16 = -1"]);
+    let last_eq = |title: &str| eqs(page(&built.pages, title)).last().cloned().unwrap();
+    assert_eq!(last_eq("Cramer's rule: β"), "β = det(A_β) / det(A) = 2 / 16 = 1/8");
+    assert_eq!(last_eq("Cramer's rule: γ"), "γ = det(A_γ) / det(A) = -20 / 16 = -5/4");
+    assert_eq!(last_eq("Cramer's rule: t"), "t = det(A_t) / det(A) = -16 / 16 = -1");
+    // The expansion of det A, step by step, and what its sign says.
+    let det_page = page(&built.pages, "Cramer's rule: det A");
+    assert_eq!(
+        eqs(det_page)[1..],
+        [
+            "  = (-4)·((-4)·1 − 4·0) − (-2)·(0·1 − 4·0) + 4·(0·0 − (-4)·0)",
+            "  = (-4)·(-4) − (-2)·0 + 4·0",
+            "  = 16 − 0 + 0 = 16",
+        ][..],
+        "{}",
+        det_page.text()
+    );
+    // Möller–Trumbore divides minus the same determinants.
+    assert_eq!(
+        eqs(page(&built.pages, "Cramer's rule and Möller–Trumbore")),
+        [
+            "det_MT = e1·P = -16   and   −det A = -16",
+            "u·det_MT = s·P = -2   and   −det(A_β) = -2",
+            "v·det_MT = d·Q = 20   and   −det(A_γ) = 20",
+            "t·det_MT = e2·Q = 16   and   −det(A_t) = 16",
+        ]
+    );
     let titles: Vec<&str> = built.pages.iter().map(|p| p.title.as_str()).collect();
     assert_eq!(
         titles[6..],
@@ -537,6 +563,7 @@ fn cramer_determinants_are_det_a_times_x() {
             "Cramer's rule: β",
             "Cramer's rule: γ",
             "Cramer's rule: t",
+            "Cramer's rule and Möller–Trumbore",
             "The four conditions and the verdict",
             "The same solution in other conventions"
         ]
@@ -1175,4 +1202,53 @@ fn singular_pages_read_the_last_row() {
     let flat = Triangle::new(v(0.0, 0.0, 1.0), v(1.0, 0.0, 1.0), v(2.0, 0.0, 1.0));
     let degenerate = stop_text(&flat, &ray(v(0.5, 1.0, 3.0), v(0.0, 0.0, -1.0)));
     assert!(degenerate.contains("the triangle has no area"), "{degenerate}");
+}
+
+/// Cramer's determinants are expanded by cofactors on their pages, and the arithmetic shown
+/// is right: for exact random systems each product m1j·Mj and the sum p1 − p2 + p3 = det
+/// check out in exact rationals; det A's sign is read as the side the ray comes from (#16).
+#[test]
+fn cramer_expansions_add_up() {
+    let frac = regex_lite::Regex::new(r"\(?(-?\d+)(?:/(\d+))?\)?").unwrap();
+    let nums = |s: &str| -> Vec<(i128, i128)> {
+        frac.captures_iter(s)
+            .map(|c| (c[1].parse().unwrap(), c.get(2).map_or(1, |d| d.as_str().parse().unwrap())))
+            .collect()
+    };
+    let eq = |a: (i128, i128), b: (i128, i128)| a.0 * b.1 == b.0 * a.1;
+    let mul = |a: (i128, i128), b: (i128, i128)| (a.0 * b.0, a.1 * b.1);
+    let add = |a: (i128, i128), b: (i128, i128)| (a.0 * b.1 + b.0 * a.1, a.1 * b.1);
+    let neg = |a: (i128, i128)| (-a.0, a.1);
+    let mut rng = Rng::new(23);
+    let mut checked = 0;
+    for _ in 0..40 {
+        let q = |rng: &mut Rng| {
+            v((rng.f64() * 8.0).round() / 2.0, (rng.f64() * 8.0).round() / 2.0, (rng.f64() * 6.0).round())
+        };
+        let tri = Triangle::new(q(&mut rng), q(&mut rng), q(&mut rng));
+        let r = ray(q(&mut rng) + v(0.0, 0.0, 4.0), q(&mut rng) - v(1.0, 1.0, 3.0));
+        let (built, s) = walk(&tri, &r, standard(), NumFmt::default(), true);
+        if s.x.is_none() {
+            continue;
+        }
+        for p in built.pages.iter().filter(|p| p.title.starts_with("Cramer's rule: ")) {
+            let e = eqs(p);
+            let Some(at) = e.iter().position(|l| l.contains(" = m11·(")) else { continue };
+            let (worked, summed) = (nums(&e[at + 2]), nums(&e[at + 3]));
+            if worked.len() != 6 || summed.len() != 4 {
+                continue; // decimals (a number too large for the exact path)
+            }
+            let products = [mul(worked[0], worked[1]), mul(worked[2], worked[3]), mul(worked[4], worked[5])];
+            for j in 0..3 {
+                assert!(eq(products[j], summed[j]), "{}: term {j} of\n{}\n{}", p.title, e[at + 2], e[at + 3]);
+            }
+            let total = add(add(summed[0], neg(summed[1])), summed[2]);
+            assert!(eq(total, summed[3]), "{}: the sum of {}", p.title, e[at + 3]);
+            checked += 1;
+        }
+        let det_page = page(&built.pages, "Cramer's rule: det A").text();
+        let side = if s.det < 0.0 { "det A < 0: d runs against n" } else { "det A > 0: d runs along n" };
+        assert!(det_page.contains(side), "{det_page}");
+    }
+    assert!(checked >= 40, "only {checked} expansions checked");
 }
