@@ -57,6 +57,8 @@ pub enum Setting {
     ScenePanel,
     /// Cramer's rule instead of elimination in the walkthrough.
     Cramer,
+    /// The rotation sweep in the panel.
+    Sweep,
 }
 
 /// Everything the viewer can do.
@@ -99,6 +101,10 @@ pub enum Action {
     ToggleAssignmentRules,
     /// Start or stop the assignment's animation (d rotates about y at 90°/s).
     ToggleAnimation,
+    /// Show or hide the rotation sweep (β, γ, t as d turns about y).
+    ToggleSweep,
+    /// Turn d to the next (+1) or previous (−1) transition of the rotation sweep.
+    SweepJump(i32),
     /// Advance the animation clock by N ticks (30 ticks per second).
     Tick(u32),
     /// Orbit the camera around its target (yaw, pitch in degrees).

@@ -17,8 +17,9 @@ pub(super) fn apply(app: &mut App, action: Action) -> Change {
     let ray = app.query.ray;
     match action {
         Action::Yaw(sign) => {
-            let a = (sign * app.angle_step()).to_radians();
-            set_dir(app, DQuat::from_rotation_y(a) * ray.dir);
+            let deg = sign * app.angle_step();
+            set_dir(app, DQuat::from_rotation_y(deg.to_radians()) * ray.dir);
+            app.aim.angle = (app.aim.angle + deg).rem_euclid(360.0);
         }
         Action::Pitch(sign) => set_dir(app, pitch(ray.dir, (sign * app.angle_step()).to_radians())),
         Action::MoveWorld(axis, sign) => {
@@ -51,7 +52,11 @@ pub(super) fn apply(app: &mut App, action: Action) -> Change {
             info(app, what);
             return Change::NONE;
         }
-        Action::ResetRay => app.query.ray = app.aim.home,
+        Action::ResetRay => {
+            app.query.ray = app.aim.home;
+            app.aim.angle = 0.0;
+        }
+        Action::SweepJump(step) => sweep_jump(app, step),
         Action::AimAtCentroid => match app.query.focus {
             Some(f) => {
                 let to = app.world.scene().triangle(f).centroid() - ray.origin;
@@ -102,9 +107,10 @@ pub(super) fn apply(app: &mut App, action: Action) -> Change {
                 return Change::NONE;
             }
             // Reduce the angle first so that long runs stay exact to the tick.
-            let a = ((DEGREES_PER_TICK * n as f64) % 360.0).to_radians();
-            set_dir(app, DQuat::from_rotation_y(a) * ray.dir);
+            let deg = (DEGREES_PER_TICK * n as f64) % 360.0;
+            set_dir(app, DQuat::from_rotation_y(deg.to_radians()) * ray.dir);
             app.aim.ticks += n as u64;
+            app.aim.angle = (app.aim.angle + deg).rem_euclid(360.0);
         }
         Action::SetRay { origin, dir } => match Ray::new(origin, dir) {
             Ok(r) => app.query.ray = r,
@@ -116,6 +122,39 @@ pub(super) fn apply(app: &mut App, action: Action) -> Change {
         other => unreachable!("not an aiming action: {other:?}"),
     }
     Change::QUERY
+}
+
+/// The rotation sweep of the focus triangle for the ray as it is: d turning about y through
+/// r, θ = 0 where the sweep's angle says d started (`None` without a focus triangle).
+pub(super) fn sweep_of(app: &App) -> Option<crate::geom::sweep::Sweep> {
+    let f = app.query.focus?;
+    let ray = app.query.ray;
+    let base = crate::geom::sweep::rotate_y(ray.dir, -app.aim.angle);
+    Some(crate::geom::sweep::Sweep::new(
+        &app.world.scene().triangle(f),
+        ray.origin,
+        base,
+        app.query.rules.assignment,
+    ))
+}
+
+/// Turns d to the next or previous transition of the sweep, and holds it there.
+fn sweep_jump(app: &mut App, step: i32) {
+    let Some(sweep) = sweep_of(app) else {
+        return error(app, "no focus triangle to sweep");
+    };
+    let found =
+        if step >= 0 { sweep.next_after(app.aim.angle) } else { sweep.previous_before(app.aim.angle) };
+    let Some(t) = found.copied() else {
+        return error(app, "no transition: no condition changes sign as d turns about y");
+    };
+    app.aim.animating = false;
+    set_dir(app, sweep.dir(t.angle));
+    app.aim.angle = t.angle;
+    let verdict = |hit: bool| if hit { "HIT" } else { "MISS" };
+    let text =
+        format!("θ = {:.2}°: {} — {} → {}", t.angle, t.crossing.label(), verdict(t.hit.0), verdict(t.hit.1));
+    info(app, &text);
 }
 
 fn focus_triangle(app: &mut App, i: usize) {

@@ -240,6 +240,11 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
         "grid" => set(Setting::Grid, on_off(args.first().copied(), "grid")?),
         "panel" => set(Setting::Panel, on_off(args.first().copied(), "panel")?),
         "walk" | "walkthrough" => set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?),
+        "sweep" => match args.as_slice() {
+            ["next"] => act(Action::SweepJump(1)),
+            ["prev"] => act(Action::SweepJump(-1)),
+            _ => set(Setting::Sweep, on_off(args.first().copied(), "sweep")?),
+        },
         "fractions" => set(Setting::Fractions, on_off(args.first().copied(), "fractions")?),
         "method" => match args.as_slice() {
             ["cramer"] => set(Setting::Cramer, Some(true)),

@@ -136,6 +136,13 @@ pub fn normal() -> Vec<Binding> {
         b(ch('a'), A::ToggleAnimation, "Aim the ray", "animation on / off: d rotates about y at 90°/s")
             .hint(6, "anim"),
         b(ch('t'), A::ToggleAssignmentRules, "Aim the ray", "assignment rules on / off (t ≥ 0 ignored)"),
+        b(
+            ch('d'),
+            A::ToggleSweep,
+            "Aim the ray",
+            "rotation sweep: β, γ, t as d turns about y, with the transitions",
+        ),
+        b(ch('D'), A::SweepJump(1), "Aim the ray", "turn d to the sweep's next transition"),
         b(code(K::Tab), A::CycleAlongRay(1), "Focus", "next / previous triangle along the ray")
             .hint(4, "focus"),
         b(code(K::BackTab), A::CycleAlongRay(-1), "Focus", "next / previous triangle along the ray"),
@@ -457,6 +464,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":grid on|off", "ground grid"),
     (":panel on|off", "system panel"),
     (":walk [on|off]", "the step-by-step walkthrough"),
+    (":sweep [on|off|next|prev]", "the rotation sweep; next / prev turn d to a transition"),
     (":fractions [on|off]", "walkthrough: exact fractions or decimals"),
     (":precision N", "walkthrough: decimals with N places (0 to 17)"),
     (":method elimination|cramer", "walkthrough: Gaussian elimination or Cramer's rule"),

@@ -116,6 +116,9 @@ pub struct Aim {
     pub animating: bool,
     /// Ticks elapsed since start (the animation clock).
     pub ticks: u64,
+    /// Degrees d has turned about y since the home ray — the animation's ticks, the ← → keys,
+    /// the sweep's jumps; 0 after `r` — in [0, 360): the rotation sweep's cursor.
+    pub angle: f64,
     /// How long the last hit query and solve took.
     pub query_time: Option<Duration>,
 }
@@ -149,6 +152,8 @@ pub struct View {
     pub scale: f64,
     /// Show timings (false in scripts, whose output must not depend on the clock).
     pub clock: bool,
+    /// The rotation sweep is shown in the panel (`d`).
+    pub sweep: bool,
 }
 
 impl View {
@@ -193,6 +198,8 @@ pub struct App {
     pub nav: Nav,
     /// The walkthrough, when open.
     pub walk: Option<Walkthrough>,
+    /// The rotation sweep of the focus triangle (`d`), when shown.
+    pub sweep: Option<crate::geom::sweep::Sweep>,
     /// The viewport as drawn.
     pub cache: Cache,
     /// What the keys do (the defaults, or remapped by a config file).
@@ -264,6 +271,7 @@ impl App {
                 coarse: false,
                 animating: assignment,
                 ticks: 0,
+                angle: 0.0,
                 query_time: None,
             },
             view: View {
@@ -280,10 +288,12 @@ impl App {
                 size: opts.size,
                 scale,
                 clock: opts.clock,
+                sweep: false,
             },
             input: Input { mode: Mode::Normal, line: LineEdit::default(), help_scroll: 0, message: None },
             nav,
             walk: None,
+            sweep: None,
             cache: Cache::default(),
             keymap: keymap::Keymap::default(),
         };
@@ -298,7 +308,11 @@ impl App {
 
     /// What is open besides the viewport.
     pub fn shown(&self) -> layout::Shown {
-        layout::Shown { panel: self.view.panel, tree: self.nav.show, walk: self.walk.is_some() }
+        layout::Shown {
+            panel: self.view.panel,
+            tree: self.nav.show,
+            walk: self.walk.is_some() || self.view.sweep,
+        }
     }
 
     /// Where things go on screen now.

@@ -56,6 +56,7 @@ impl App {
         self.aim.home = ray;
         self.aim.focus = Focus::Follow;
         self.aim.along.clear();
+        self.aim.angle = 0.0;
         self.view.camera = camera;
         self.view.home = camera;
         self.view.grid = grid;

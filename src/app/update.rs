@@ -69,6 +69,11 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
         A::FollowHit | A::FocusInMesh(_) | A::ToggleAssignmentRules | A::ToggleAnimation | A::Tick(_) => {
             return aim::apply(app, action);
         }
+        A::SweepJump(_) => return aim::apply(app, action),
+        A::ToggleSweep => {
+            app.view.sweep = !app.view.sweep;
+            return Change::QUERY;
+        }
         A::SetRay { .. } | A::SetOrigin(_) | A::SetDir(_) | A::AimThroughCell(..) => {
             return aim::apply(app, action);
         }
@@ -133,6 +138,9 @@ pub(crate) fn refresh(app: &mut App, change: Change) {
             w.rebuild(app.world.scene(), q.focus, q.solution.as_ref(), &q.ray, q.rules);
         }
     }
+    if change.query {
+        app.sweep = if app.view.sweep { aim::sweep_of(app) } else { None };
+    }
     if change.query || change.walk || change.view {
         cache::refresh(app);
     }
@@ -165,6 +173,7 @@ fn set(app: &mut App, setting: Setting, value: Option<bool>, effect: &mut Option
         Setting::Fractions => (w.is_some_and(|w| w.exact), Action::ToggleFractions),
         Setting::ScenePanel => (app.nav.show, Action::ToggleScenePanel),
         Setting::Cramer => (w.is_some_and(|w| w.cramer), Action::ToggleMethod),
+        Setting::Sweep => (app.view.sweep, Action::ToggleSweep),
     };
     if value.unwrap_or(!current) != current { apply(app, toggle, effect) } else { Change::NONE }
 }

@@ -7,6 +7,7 @@
 pub mod camera;
 pub mod mt;
 pub mod parse;
+pub mod sweep;
 pub mod system;
 
 pub use camera::Camera;

@@ -2,6 +2,7 @@
 //! help. Nothing here computes what a test would want to check; `update` did that.
 
 pub mod panel;
+pub mod sweep;
 pub mod theme;
 pub mod tree;
 pub mod walk;
@@ -102,6 +103,9 @@ fn draw_panel(frame: &mut Frame, app: &App, th: &Theme, rect: Rect, style: Panel
     let inner = block.inner(rect);
     frame.render_widget(block, rect);
     let inner = Rect { x: inner.x + 1, width: inner.width.saturating_sub(1), ..inner };
+    if app.walk.is_none() && app.view.sweep {
+        return sweep::draw(frame, app, th, inner);
+    }
     let scroll = app.walk.as_ref().map(|w| w.scroll).unwrap_or(0);
     let lines = match &app.walk {
         Some(w) => walk::lines(w, th, inner.width),

@@ -415,3 +415,50 @@ fn json_snapshots_take_a_tolerance() {
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("--tolerance is for json and jsonl snapshots"), "{}", r.stderr);
 }
+
+/// The rotation sweep (`d`): the assignment ray's transitions listed with the verdict on each
+/// side, the cursor following the animation and the arrows, `D` and `:sweep next|prev`
+/// turning d to a transition exactly (#16).
+#[test]
+fn the_rotation_sweep_lists_and_jumps_to_transitions() {
+    let frame = |keys: &str| {
+        let r = trisect(&["script", "@assignment", "--keys", keys, "--size", "130x44"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.stdout
+    };
+    let shown = frame("d");
+    for line in [
+        "2.61° β = 0 (line ca)  MISS → MISS",
+        "14.04° det A = 0 (d ∥ plane)  MISS → MISS",
+        "46.22° β + γ = 1 (line bc)  MISS → HIT",
+        "90.00° γ = 0 (line ab)  HIT → MISS",
+        "118.07° γ = 0 (line ab)  MISS → HIT",
+        "161.86° β = 0 (line ca)  HIT → MISS",
+    ] {
+        assert!(shown.contains(line), "{line} in\n{shown}");
+    }
+    assert!(shown.contains("θ 0.00°  β 0.125  γ -1.25"), "{shown}");
+    // The cursor is the animation's angle: 15 ticks of 3°; ← turns d by one more degree.
+    assert!(frame("d<tick:15>").contains("θ 45.00°"));
+    assert!(frame("da<Left>").contains("θ 1.00°"));
+    // D: to 2.61°, then 14.04°, then 46.22° where the ray starts to hit.
+    let jumped = frame("dDDD");
+    assert!(jumped.contains("θ = 46.22°: β + γ = 1 (line bc) — MISS → HIT"), "{jumped}");
+    let state = |keys: &str| -> serde_json::Value {
+        let r = trisect(&["script", "@assignment", "--keys", &format!("{keys}<dump>"), "--format", "json"]);
+        serde_json::from_str(&r.stdout).unwrap()
+    };
+    let s = state("dDDD");
+    let d: Vec<f64> = s["ray"]["direction"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let sum = s["system"]["beta"].as_f64().unwrap() + s["system"]["gamma"].as_f64().unwrap();
+    assert!((sum - 1.0).abs() < 1e-12, "on the line bc: β + γ = {sum}");
+    assert!((d[1] - 4.0).abs() < 1e-12 && ((d[0] * d[0] + d[2] * d[2]) - 17.0).abs() < 1e-9, "{d:?}");
+    assert_eq!(s["animating"], false, "a jump holds the ray still");
+    let dir = |s: &serde_json::Value| -> Vec<f64> {
+        s["ray"]["direction"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+    };
+    let near = |a: Vec<f64>, b: Vec<f64>| a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12);
+    assert!(near(dir(&state(":sweep next<Enter>:sweep next<Enter>:sweep next<Enter>")), dir(&s)));
+    assert!(near(dir(&state("dDDD:sweep prev<Enter>")), dir(&state("dDD"))));
+    assert_eq!(d[1], 4.0, "turning about y keeps d's y exactly");
+}
