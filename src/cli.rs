@@ -127,6 +127,10 @@ pub enum Command {
     /// Cast one ray (--origin/--dir) or many (--rays FILE) and report the hit and its system.
     #[command(after_help = CAST_EXAMPLES)]
     Cast(commands::cast::CastArgs),
+    /// Check a student's answers (β, γ, t, hit per ray, as CSV or JSON Lines) against
+    /// trisect's: every wrong one said, the first explained; exit 1 on a wrong answer.
+    #[command(after_help = CHECK_EXAMPLES)]
+    Check(commands::check::CheckArgs),
     /// Describe a scene: nodes, meshes, primitives, triangle count, bounds, warnings.
     #[command(after_help = INSPECT_EXAMPLES)]
     Inspect(commands::inspect::InspectArgs),
@@ -157,6 +161,13 @@ pub const EXAMPLES: &str = "Examples:
   trisect model.glb                        a file; ? shows the keys, q quits
   trisect model.gltf --scene 1 --theme light
   trisect script --keys 'w<Space><dump>'   a frame without a terminal";
+
+/// `trisect check --help`'s examples.
+pub const CHECK_EXAMPLES: &str = "Examples:
+  trisect check answers.csv --assignment-rules        ox,oy,oz,dx,dy,dz,beta,gamma,t,hit per line
+  python3 solve.py | trisect check - --assignment-rules
+  trisect check answers.jsonl model.glb --tolerance 1e-6
+  trisect check results.csv --rays rays.txt           answers without their rays, line by line";
 
 /// `trisect cast --help`'s examples.
 pub const CAST_EXAMPLES: &str = "Examples:
@@ -234,6 +245,7 @@ impl Cli {
                 )))
             }
             Some(Command::Cast(args)) => commands::cast::run(args, &ctx),
+            Some(Command::Check(args)) => commands::check::run(args, &ctx),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &ctx),
             Some(Command::Completions(args)) => commands::shell::completions(args, Cli::command()),
             Some(Command::Schema(args)) => commands::schema::run(args),

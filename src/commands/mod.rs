@@ -1,6 +1,7 @@
 //! The subcommands: each module defines its options (clap) and what it does.
 
 pub mod cast;
+pub mod check;
 pub mod generate;
 pub mod inspect;
 mod progress;

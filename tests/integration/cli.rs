@@ -787,17 +787,18 @@ fn completions_complete_in_bash() {
 fn man_pages_describe_every_subcommand() {
     let page = ok(&["man"]).stdout;
     assert!(page.starts_with(".ie") || page.contains(".TH trisect 1"), "{}", &page[..200.min(page.len())]);
-    for sub in ["cast", "inspect", "gen", "script", "completions", "man"] {
+    for sub in ["cast", "check", "inspect", "gen", "script", "completions", "man"] {
         assert!(page.contains(&format!("trisect\\-{sub}")), "trisect(1) lists {sub}");
     }
     let dir = scratch("man");
     let r = ok(&["man", "--out-dir", dir.to_str().unwrap()]);
-    assert!(r.stderr.starts_with("wrote 8 man pages"), "{}", r.stderr);
+    assert!(r.stderr.starts_with("wrote 9 man pages"), "{}", r.stderr);
     for (sub, option) in [
         ("cast", "\\-\\-origin"),
         ("inspect", "\\-\\-format"),
         ("gen", "\\-\\-subdivisions"),
         ("script", "\\-\\-check"),
+        ("check", "\\-\\-tolerance"),
     ] {
         let text = std::fs::read_to_string(dir.join(format!("trisect-{sub}.1"))).unwrap();
         assert!(text.contains(&format!(".TH trisect-{sub} 1")), "{sub}: {}", &text[..200]);
@@ -928,4 +929,116 @@ fn script_reads_a_config_only_when_told() {
     let snap = dir.join("s.snap").display().to_string();
     let e = fails(&["script", "--config", &config, "--keys", "<dump>", "--update", &snap], None, 2);
     assert!(e.contains("--update takes no --config"), "{e}");
+}
+
+/// `trisect check`: a student's answers for the assignment's turning ray, computed here by
+/// Cramer's rule the way their numpy code would, pass; one wrong β, a wrong verdict and a
+/// number where the system is singular are each one line, the first explained by a command;
+/// exit 1 on a wrong answer, 2 on a file that cannot be read as answers (#16).
+#[test]
+fn check_grades_answers() {
+    use glam::DVec3;
+    let dir = common::scratch("check");
+    let (a, b, c, r) = (
+        DVec3::new(-2.0, -2.0, 1.0),
+        DVec3::new(2.0, -2.0, 1.0),
+        DVec3::new(0.0, 2.0, 1.0),
+        DVec3::new(0.0, -3.0, 2.0),
+    );
+    let det = |x: DVec3, y: DVec3, z: DVec3| x.dot(y.cross(z));
+    let mut rows = vec!["ox,oy,oz,dx,dy,dz,beta,gamma,t,hit".to_string()];
+    let mut jsonl = Vec::new();
+    let mut rays = Vec::new();
+    let mut answers_only = vec!["beta,gamma,t,hit".to_string()];
+    for k in 0..24 {
+        let th = (k as f64 * 15.0).to_radians();
+        let d = DVec3::new(4.0 * th.cos() + th.sin(), 4.0, th.cos() - 4.0 * th.sin());
+        let (e, f, rhs) = (a - b, a - c, a - r);
+        let dd = det(e, f, d);
+        let (beta, gamma, t) = (det(rhs, f, d) / dd, det(e, rhs, d) / dd, det(e, f, rhs) / dd);
+        let hit = beta >= 0.0 && gamma >= 0.0 && beta + gamma <= 1.0;
+        rows.push(format!("{},{},{},{},{},{},{beta},{gamma},{t},{hit}", r.x, r.y, r.z, d.x, d.y, d.z));
+        jsonl.push(serde_json::json!({"origin": [r.x, r.y, r.z], "direction": [d.x, d.y, d.z], "beta": beta, "gamma": gamma, "t": t, "hit": hit}).to_string());
+        rays.push(format!("{} {} {} {} {} {}", r.x, r.y, r.z, d.x, d.y, d.z));
+        answers_only.push(format!("{beta},{gamma},{t},{hit}"));
+    }
+    let write = |name: &str, lines: &[String]| {
+        let p = dir.join(name);
+        std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+        p.display().to_string()
+    };
+    let csv = write("answers.csv", &rows);
+    let out = ok(&["check", &csv, "--assignment-rules"]).stdout;
+    assert_eq!(out, "checked 24 answers: 24 right, 0 wrong (tolerance 1e-9, assignment rules)\n");
+    ok(&["check", &write("answers.jsonl", &jsonl), "--assignment-rules"]);
+    ok(&[
+        "check",
+        &write("only.csv", &answers_only),
+        "--rays",
+        &write("rays.txt", &rays),
+        "--assignment-rules",
+    ]);
+    let piped = trisect(&["check", "-", "--assignment-rules"], Some(&(rows.join("\n") + "\n")));
+    assert_eq!(piped.code, 0, "{}", piped.stderr);
+    // Behind r (t = −4) but inside: a hit by the assignment's rules, a miss by the standard
+    // ones, which the answer's "true" then gets wrong.
+    let behind = [rows[0].clone(), "0,0,5,0,0,1,0.25,0.5,-4,true".to_string()];
+    let behind = write("behind.csv", &behind);
+    ok(&["check", &behind, "--assignment-rules"]);
+    let standard = trisect(&["check", &behind], None);
+    assert_eq!(standard.code, 1, "{}", standard.stdout);
+    assert!(standard.stdout.contains("the verdict is MISS — t < 0"), "{}", standard.stdout);
+
+    // Break three answers: β off by 0.01, a verdict flipped, a number where d ∥ plane.
+    let mut broken = rows.clone();
+    let cells = |row: &str| row.split(',').map(str::to_string).collect::<Vec<_>>();
+    let mut r7 = cells(&broken[7]);
+    r7[6] = (r7[6].parse::<f64>().unwrap() + 0.01).to_string();
+    broken[7] = r7.join(",");
+    let mut r10 = cells(&broken[10]);
+    r10[9] = if r10[9] == "true" { "false".into() } else { "true".into() };
+    broken[10] = r10.join(",");
+    let r = trisect(&["check", &write("broken.csv", &broken), "--assignment-rules"], None);
+    assert_eq!(r.code, 1, "{}", r.stdout);
+    let wrong: Vec<&str> = r.stdout.lines().filter(|l| l.starts_with("wrong")).collect();
+    assert_eq!(wrong.len(), 2, "{}", r.stdout);
+    assert!(
+        wrong[0].starts_with("wrong   line 8: r (0, -3, 2)")
+            && wrong[0].contains("the answer says")
+            && wrong[0].contains("off by 1.000e-2"),
+        "{}",
+        wrong[0]
+    );
+    assert!(wrong[1].starts_with("wrong   line 11:") && wrong[1].contains("the verdict is "), "{}", wrong[1]);
+    assert!(r.stdout.contains("checked 24 answers: 22 right, 2 wrong"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("explained step by step: trisect cast @assignment --origin 0,-3,2 --dir "),
+        "{}",
+        r.stdout
+    );
+    assert_eq!(r.stderr, "trisect: 2 of 24 answers wrong\n");
+    // A ray parallel to the plane: no single β; "nan" is right, a number is wrong.
+    let parallel =
+        ["ox,oy,oz,dx,dy,dz,beta,gamma,t,hit".to_string(), "0,0,5,1,0,0,nan,nan,nan,false".to_string()];
+    ok(&["check", &write("parallel.csv", &parallel)]);
+    let said = ["ox,oy,oz,dx,dy,dz,beta,hit".to_string(), "0,0,5,1,0,0,0.5,false".to_string()];
+    let r = trisect(&["check", &write("said.csv", &said)], None);
+    assert!(
+        r.code == 1 && r.stdout.contains("β has no single value (the system is singular"),
+        "{}",
+        r.stdout
+    );
+    // Files that are not answers: one line, where and why, exit 2.
+    let e = fails(&["check", &write("bad.csv", &["beta,gamma".to_string(), "0.1,zz".to_string()])], None, 2);
+    assert!(e.ends_with("bad.csv:2: gamma: 'zz' is not a number"), "{e}");
+    let e = fails(&["check", &write("norays.csv", &answers_only)], None, 2);
+    assert!(e.contains("does not give every ray") && e.contains("give --rays FILE"), "{e}");
+    let e = fails(&["check", &csv, "--rays", &write("rays.txt", &rays)], None, 2);
+    assert!(e.contains("gives its own rays; drop --rays"), "{e}");
+    let e = fails(
+        &["check", &write("few.csv", &answers_only[..5]), "--rays", &write("rays.txt", &rays)],
+        None,
+        2,
+    );
+    assert!(e.contains("4 answers for 24 rays"), "{e}");
 }

@@ -166,3 +166,16 @@ fn the_readme_capture_is_current() {
         "update the README capture with: trisect script --keys ':ray 0,0.5,5 0,0,-1<Enter>' --size 100x30"
     );
 }
+
+/// The sweep capture in the README's teaching section is what the program prints.
+#[test]
+fn the_readme_sweep_capture_is_current() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let section = readme.split("## Teaching with trisect").nth(1).expect("README has the section");
+    let block = section.split("```text\n").nth(1).and_then(|b| b.split("```").next()).expect("a text block");
+    assert_eq!(
+        block,
+        text("@assignment", "dDDD", (100, 30)),
+        "update the README capture with: trisect script --keys 'dDDD' --size 100x30"
+    );
+}
