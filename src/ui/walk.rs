@@ -36,6 +36,10 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
             Block::Text(t) => {
                 out.extend(wrap(t, width).into_iter().map(|l| Line::from(Span::styled(l, th.text))));
             }
+            Block::Figure(lines) => {
+                // As drawn: a row wider than the panel is cut, never wrapped.
+                out.extend(lines.iter().map(|l| Line::from(Span::styled(l.clone(), th.heading))));
+            }
             Block::Eq { plain, .. } => {
                 out.extend(
                     wrap(plain, width.saturating_sub(2))

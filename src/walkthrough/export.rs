@@ -101,6 +101,7 @@ fn md_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
         }
         match b {
             Block::Text(t) => out.push_str(&format!("{}\n\n", md_text(t))),
+            Block::Figure(lines) => out.push_str(&format!("```text\n{}\n```\n\n", lines.join("\n"))),
             Block::Eq { latex, .. } => out.push_str(&format!("$$\n{latex}\n$$\n\n")),
             Block::Matrix { .. } => out.push_str(&format!("$$\n{}\n$$\n\n", tex_matrix(b, fmt))),
             Block::Holds(h) => out.push_str(&format!("*Now:* {}.\n\n", md_text(h))),
@@ -329,6 +330,9 @@ fn tex_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
         }
         match b {
             Block::Text(t) => out.push_str(&format!("{}\n\n", tex_text(t))),
+            Block::Figure(lines) => {
+                out.push_str(&format!("\\begin{{verbatim}}\n{}\n\\end{{verbatim}}\n\n", lines.join("\n")))
+            }
             Block::Eq { latex, .. } => out.push_str(&format!("\\[\n{latex}\n\\]\n")),
             Block::Matrix { .. } => out.push_str(&format!("\\[\n{}\n\\]\n", tex_matrix(b, fmt))),
             Block::Holds(h) => out.push_str(&format!("\\emph{{Now:}} {}.\n\n", tex_text(h))),

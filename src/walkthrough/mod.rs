@@ -89,6 +89,9 @@ pub enum Block {
     Check { label: String, value: Num, holds: bool, meaning: String },
     /// The verdict.
     Verdict { hit: bool, text: String },
+    /// A diagram drawn in ASCII characters, one string a row (shown as it is, in a fixed-width
+    /// font).
+    Figure(Vec<String>),
 }
 
 impl Block {
@@ -102,6 +105,7 @@ impl Block {
             Block::Holds(_) => "holds",
             Block::Check { .. } => "check",
             Block::Verdict { .. } => "verdict",
+            Block::Figure(_) => "figure",
         }
     }
 
@@ -113,6 +117,7 @@ impl Block {
             Block::Matrix { .. } => String::new(),
             Block::Check { label, meaning, .. } => format!("{label}: {meaning}"),
             Block::Verdict { text, .. } => text.clone(),
+            Block::Figure(lines) => lines.join("\n"),
         }
     }
 }

@@ -128,6 +128,7 @@ fn the_assignment_pages_in_order() {
         (st("Back substitution: t"), vec!["text", "eq", "text", "eq", "matrix"]),
         (st("Back substitution: γ"), vec!["text", "eq", "text", "eq", "text", "eq", "matrix"]),
         (st("Back substitution: β"), vec!["text", "eq", "text", "eq", "text", "eq", "matrix"]),
+        (st("Where the point is: the sign map"), vec!["text", "figure", "text"]),
         (
             st("The four conditions and the verdict"),
             vec!["eq", "check", "check", "check", "check", "text", "verdict", "text"],
@@ -431,7 +432,8 @@ fn a_grazing_ray_says_how_many_digits_are_lost() {
     let titles: Vec<&str> = built.pages.iter().map(|p| p.title.as_str()).collect();
     let gi = titles.iter().position(|t| t.starts_with("A grazing ray")).unwrap();
     assert_eq!(titles[gi - 1], "Back substitution: β");
-    assert_eq!(titles[gi + 1], "The four conditions and the verdict");
+    assert_eq!(titles[gi + 1], "Where the point is: the sign map");
+    assert_eq!(titles[gi + 2], "The four conditions and the verdict");
 }
 
 #[test]
@@ -564,6 +566,7 @@ fn cramer_determinants_are_det_a_times_x() {
             "Cramer's rule: γ",
             "Cramer's rule: t",
             "Cramer's rule and Möller–Trumbore",
+            "Where the point is: the sign map",
             "The four conditions and the verdict",
             "The same solution in other conventions"
         ]
@@ -630,7 +633,8 @@ fn every_triangle_of_an_icosphere_walks_through() {
                 assert!(!t.contains("NaN") && !t.contains("inf"), "triangle {i}: {t}");
             }
             if !cramer {
-                assert_eq!(built.pages.len(), 6 + s.steps.len() + 1, "triangle {i}");
+                // The set-up, one page a step, the sign map, the verdict.
+                assert_eq!(built.pages.len(), 6 + s.steps.len() + 2, "triangle {i}");
                 assert_marks_are_the_changes(&built.pages, &s, &format!("icosphere triangle {i}"));
             }
             let conditions = page(&built.pages, "The four conditions and the verdict");
@@ -1154,6 +1158,15 @@ fn a_miss_explains_its_sign_and_shows_its_edge() {
         let why = why.unwrap_or_else(|| panic!("{origin}: no Why"));
         assert!(why.contains(share) && why.contains(side), "{origin}: {why}");
         assert_eq!(p.emphasis, Some(edge), "{origin}");
+        // The sign map before it puts the point in the region of that one failure.
+        let map = page(&built.pages, "Where the point is: the sign map").text();
+        let signs = match edge {
+            Emphasis::EdgeCA => "signs (+, -, +) — outside edge ca only (β < 0)",
+            Emphasis::EdgeAB => "signs (+, +, -) — outside edge ab only (γ < 0)",
+            _ => "signs (-, +, +) — outside edge bc only (β + γ > 1)",
+        };
+        assert!(map.contains(signs), "{origin}: {map}");
+        assert_eq!(map.matches('P').count(), 2, "P on the map, and in the sentence: {map}");
     }
     // t < 0: the line behind r, and the words for it.
     let r = Ray::new(DVec3::new(0.0, 0.0, 3.0), DVec3::new(0.0, 0.0, 1.0)).unwrap();

@@ -7,6 +7,7 @@
 mod cramer;
 mod elimination;
 mod setup;
+pub mod signs;
 mod verdict;
 
 use glam::DVec3;
@@ -211,6 +212,10 @@ pub(super) fn build_pages(
     }
     if matches!(s.status, Status::Singular(_)) {
         return pages;
+    }
+    // Where the point is, then what that means for the four conditions.
+    if let Some(p) = signs::sign_map_page(&cx) {
+        pages.push(p);
     }
     if let Some(p) = conditions_page(&cx) {
         pages.push(p);
