@@ -59,6 +59,8 @@ pub enum Setting {
     Cramer,
     /// The rotation sweep in the panel.
     Sweep,
+    /// The sign lines in the viewport.
+    SignLines,
 }
 
 /// Everything the viewer can do.
@@ -103,6 +105,8 @@ pub enum Action {
     ToggleAnimation,
     /// Show or hide the rotation sweep (β, γ, t as d turns about y).
     ToggleSweep,
+    /// Show or hide the focus triangle's edge lines across the plane.
+    ToggleSignLines,
     /// Turn d to the next (+1) or previous (−1) transition of the rotation sweep.
     SweepJump(i32),
     /// Advance the animation clock by N ticks (30 ticks per second).

@@ -50,6 +50,15 @@ pub(super) fn refresh(app: &mut App) {
         plane_point: q.solution.as_ref().and_then(|s| s.x).map(|x| (q.ray.at(x[2]), x[2])),
         focus: q.focus.map(|f| scene.triangle(f)),
         emphasis: app.walk.as_ref().and_then(|w| w.emphasis()),
+        // Across the scene: its diagonal, or ten times the triangle's longest edge.
+        sign_lines: app.view.sign_lines.then(|| {
+            let edge = q.focus.map(|f| {
+                let t = scene.triangle(f);
+                (t.b - t.a).length().max((t.c - t.b).length()).max((t.a - t.c).length())
+            });
+            let diag = scene.bounds.map(|b| b.diagonal()).unwrap_or(0.0);
+            diag.max(10.0 * edge.unwrap_or(1.0))
+        }),
         gizmo: true,
     };
     let overlay = render::draw_overlay(fb, view, &input);

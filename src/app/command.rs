@@ -240,6 +240,7 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
         "grid" => set(Setting::Grid, on_off(args.first().copied(), "grid")?),
         "panel" => set(Setting::Panel, on_off(args.first().copied(), "panel")?),
         "walk" | "walkthrough" => set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?),
+        "signs" => set(Setting::SignLines, on_off(args.first().copied(), "signs")?),
         "sweep" => match args.as_slice() {
             ["next"] => act(Action::SweepJump(1)),
             ["prev"] => act(Action::SweepJump(-1)),

@@ -143,6 +143,12 @@ pub fn normal() -> Vec<Binding> {
             "rotation sweep: β, γ, t as d turns about y, with the transitions",
         ),
         b(ch('D'), A::SweepJump(1), "Aim the ray", "turn d to the sweep's next transition"),
+        b(
+            ch('b'),
+            A::ToggleSignLines,
+            "Aim the ray",
+            "sign lines: the focus triangle's edges extended, β = 0, γ = 0, β + γ = 1",
+        ),
         b(code(K::Tab), A::CycleAlongRay(1), "Focus", "next / previous triangle along the ray")
             .hint(4, "focus"),
         b(code(K::BackTab), A::CycleAlongRay(-1), "Focus", "next / previous triangle along the ray"),
@@ -465,6 +471,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":panel on|off", "system panel"),
     (":walk [on|off]", "the step-by-step walkthrough"),
     (":sweep [on|off|next|prev]", "the rotation sweep; next / prev turn d to a transition"),
+    (":signs [on|off]", "the focus triangle's edge lines across the plane"),
     (":fractions [on|off]", "walkthrough: exact fractions or decimals"),
     (":precision N", "walkthrough: decimals with N places (0 to 17)"),
     (":method elimination|cramer", "walkthrough: Gaussian elimination or Cramer's rule"),

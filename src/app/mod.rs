@@ -154,6 +154,8 @@ pub struct View {
     pub clock: bool,
     /// The rotation sweep is shown in the panel (`d`).
     pub sweep: bool,
+    /// The focus triangle's edge lines drawn across the plane (`b`).
+    pub sign_lines: bool,
 }
 
 impl View {
@@ -289,6 +291,7 @@ impl App {
                 scale,
                 clock: opts.clock,
                 sweep: false,
+                sign_lines: false,
             },
             input: Input { mode: Mode::Normal, line: LineEdit::default(), help_scroll: 0, message: None },
             nav,

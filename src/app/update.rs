@@ -74,6 +74,10 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
             app.view.sweep = !app.view.sweep;
             return Change::QUERY;
         }
+        A::ToggleSignLines => {
+            app.view.sign_lines = !app.view.sign_lines;
+            return Change::VIEW;
+        }
         A::SetRay { .. } | A::SetOrigin(_) | A::SetDir(_) | A::AimThroughCell(..) => {
             return aim::apply(app, action);
         }
@@ -174,6 +178,7 @@ fn set(app: &mut App, setting: Setting, value: Option<bool>, effect: &mut Option
         Setting::ScenePanel => (app.nav.show, Action::ToggleScenePanel),
         Setting::Cramer => (w.is_some_and(|w| w.cramer), Action::ToggleMethod),
         Setting::Sweep => (app.view.sweep, Action::ToggleSweep),
+        Setting::SignLines => (app.view.sign_lines, Action::ToggleSignLines),
     };
     if value.unwrap_or(!current) != current { apply(app, toggle, effect) } else { Change::NONE }
 }

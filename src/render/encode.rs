@@ -111,6 +111,7 @@ fn mark_rgb_in(mark: Mark, colors: &color::SceneColors) -> Rgb {
         Mark::HitPoint => color::HIT_POINT,
         Mark::PlanePoint => color::PLANE_POINT,
         Mark::Behind => colors.ray_hidden,
+        Mark::SignLine => color::FOCUS_EDGE.scale(150),
         Mark::FocusEdge => color::FOCUS_EDGE,
         Mark::Emphasis => color::EMPHASIS,
         Mark::AxisX => color::AXIS_X,
@@ -461,6 +462,7 @@ mod tests {
             Mark::HitPoint,
             Mark::PlanePoint,
             Mark::Behind,
+            Mark::SignLine,
             Mark::FocusEdge,
             Mark::Emphasis,
             Mark::AxisX,
@@ -487,8 +489,8 @@ mod tests {
         };
         let cells = encode(&fb, &ov, &pal);
         let line = |r: usize| cells.cells[r * w..(r + 1) * w].iter().map(|c| c.ch).collect::<String>();
-        assert_eq!(line(0), "*'O>\\XP,~@xyz");
-        assert_eq!(line(1), " +.#%·       ");
+        assert_eq!(line(0), "*'O>\\XP,;~@xyz");
+        assert_eq!(line(1), " +.#%·        ");
         let meaning = |ch: char| ASCII_LEGEND.iter().find(|(c, _)| *c == ch).map(|(_, m)| *m);
         let expect = [
             (cells.cells[0].ch, "ray"),
@@ -498,8 +500,9 @@ mod tests {
             (cells.cells[5].ch, "hit point"),
             (cells.cells[6].ch, "plane point: where the ray's line meets the plane (a miss)"),
             (cells.cells[7].ch, "the ray's line behind r, up to the plane (t < 0)"),
-            (cells.cells[8].ch, "focus triangle edge"),
-            (cells.cells[10].ch, "X axis"),
+            (cells.cells[8].ch, "an edge's line extended across the plane: β = 0, γ = 0, β + γ = 1 (b)"),
+            (cells.cells[9].ch, "focus triangle edge"),
+            (cells.cells[11].ch, "X axis"),
             (cells.cells[row].ch, "background"),
             (cells.cells[row + 1].ch, "triangle, lightest shade"),
             (cells.cells[row + 2].ch, "triangle, darkest shade"),

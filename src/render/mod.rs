@@ -216,6 +216,9 @@ pub struct OverlayInput {
     pub focus: Option<Triangle>,
     /// What the walkthrough highlights.
     pub emphasis: Option<Emphasis>,
+    /// Draw the focus triangle's three edge lines extended this far past its vertices (world
+    /// units): the lines β = 0, γ = 0, β + γ = 1 across the plane (`b`, the sign lines).
+    pub sign_lines: Option<f64>,
     /// Draw the axes gizmo in the bottom-left corner.
     pub gizmo: bool,
 }
@@ -258,6 +261,8 @@ pub enum Mark {
     PlanePoint,
     /// The ray's line behind r, dashed, up to the plane point (t < 0).
     Behind,
+    /// A focus edge's line extended past the triangle (the sign lines).
+    SignLine,
     /// An edge of the focus triangle, where it is not hidden.
     FocusEdge,
     /// The emphasised edge or ray segment (not depth tested, drawn thick).
@@ -275,7 +280,7 @@ impl Mark {
     pub fn priority(self) -> u8 {
         match self {
             Mark::None => 0,
-            Mark::RayHidden | Mark::Behind => 1,
+            Mark::RayHidden | Mark::Behind | Mark::SignLine => 1,
             Mark::FocusEdge => 2,
             Mark::RayVisible => 3,
             Mark::Emphasis => 4,
@@ -392,6 +397,7 @@ pub const CLASS_LEGEND: &[(char, &str)] = &[
     ('X', "hit point"),
     ('P', "plane point (a miss)"),
     (',', "line behind r (t < 0)"),
+    (';', "sign line"),
     ('~', "focus edge"),
     ('@', "highlight"),
     ('>', "arrowhead (<^v/\\ too)"),
@@ -425,6 +431,7 @@ pub const ASCII_LEGEND: &[(char, &str)] = &[
     ('X', "hit point"),
     ('P', "plane point: where the ray's line meets the plane (a miss)"),
     (',', "the ray's line behind r, up to the plane (t < 0)"),
+    (';', "an edge's line extended across the plane: β = 0, γ = 0, β + γ = 1 (b)"),
     ('~', "focus triangle edge"),
     ('@', "highlighted edge or ray (walkthrough)"),
     ('x', "X axis"),
@@ -450,6 +457,7 @@ pub fn mark_char(mark: Mark) -> char {
         Mark::HitPoint => 'X',
         Mark::PlanePoint => 'P',
         Mark::Behind => ',',
+        Mark::SignLine => ';',
         Mark::FocusEdge => '~',
         Mark::Emphasis => '@',
         Mark::AxisX => 'x',

@@ -39,6 +39,12 @@ pub fn draw_overlay(fb: &Framebuffer, view: &View, input: &OverlayInput) -> Over
         marks: vec![Mark::None; w * h],
     };
     if let Some(t) = input.focus {
+        if let Some(reach) = input.sign_lines {
+            for (p, q) in [(t.a, t.b), (t.b, t.c), (t.c, t.a)] {
+                let u = (q - p).normalize_or_zero();
+                c.sign_line(p - u * reach, q + u * reach);
+            }
+        }
         for (p, q) in [(t.a, t.b), (t.b, t.c), (t.c, t.a)] {
             c.focus_edge(p, q);
         }
@@ -225,6 +231,16 @@ impl Canvas<'_> {
             samples.push(Sample { x, y, dist: lens.distance(a + (b - a) * tau) });
         }
         Some(Trace { samples, dx, dy })
+    }
+
+    /// An edge's line across the plane, depth tested as the edges are.
+    fn sign_line(&mut self, p: DVec3, q: DVec3) {
+        let Some(tr) = self.trace(p, q) else { return };
+        for s in tr.samples {
+            if s.dist <= self.surface_around(s.x, s.y) * (1.0 + EDGE_TOL) {
+                self.put(s.x, s.y, Mark::SignLine);
+            }
+        }
     }
 
     fn focus_edge(&mut self, p: DVec3, q: DVec3) {

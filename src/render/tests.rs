@@ -213,6 +213,7 @@ fn overlay_ray_partly_hidden_with_arrow_and_hit_point() {
         plane_point: None,
         focus: None,
         emphasis: None,
+        sign_lines: None,
         gizmo: false,
     };
     let ov = draw_overlay(&fb, &view, &input);
@@ -260,6 +261,7 @@ fn a_miss_marks_its_plane_point_and_a_line_behind_r() {
         plane_point: Some((p, 2.0)),
         focus: Some(tri),
         emphasis: None,
+        sign_lines: None,
         gizmo: false,
     };
     let ov = draw_overlay(&fb, &view, &input);
@@ -300,6 +302,31 @@ fn a_miss_marks_its_plane_point_and_a_line_behind_r() {
         assert!(inside(x, ox, qx) && inside(y, oy, qy), "({x}, {y}) is between r and the plane point");
     }
     assert_eq!(mark_at(&ov, qx as usize, qy as usize), Mark::PlanePoint);
+    // The sign lines: the three edges' lines drawn on past the vertices, every mark of them
+    // on one of the three lines through the projected vertices.
+    let ov = draw_overlay(&fb, &view, &OverlayInput { sign_lines: Some(6.0), ..input });
+    let proj = |p: DVec3| view.project(p).map(|(x, y, _)| (x, y)).expect("in view");
+    let (a, b, c) = (proj(tri.a), proj(tri.b), proj(tri.c));
+    let dist = |p: (f64, f64), q: (f64, f64), x: (f64, f64)| {
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        ((x.0 - p.0) * dy - (x.1 - p.1) * dx).abs() / dx.hypot(dy)
+    };
+    let lines: Vec<(f64, f64)> = ov
+        .marks
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| **m == Mark::SignLine)
+        .map(|(i, _)| ((i % ov.width) as f64 + 0.5, (i / ov.width) as f64 + 0.5))
+        .collect();
+    assert!(lines.len() > 40, "{} sign-line pixels", lines.len());
+    for x in &lines {
+        let near =
+            [(a, b), (b, c), (c, a)].iter().map(|(p, q)| dist(*p, *q, *x)).fold(f64::INFINITY, f64::min);
+        assert!(near < 1.5, "{x:?} is on none of the edge lines ({near})");
+    }
+    let beyond = lines.iter().filter(|x| x.1 > a.1.max(b.1) + 2.0 || x.1 < c.1 - 2.0).count();
+    assert!(beyond > 10, "the lines go on past the triangle: {beyond}");
+    assert_eq!(count(&draw_overlay(&fb, &view, &input), |m| m == Mark::SignLine), 0, "off by default");
     // The verdict page's emphasis of it: the same segment, solid and thick.
     let ov = draw_overlay(&fb, &view, &OverlayInput { emphasis: Some(Emphasis::Behind), ..input });
     assert!(count(&ov, |m| m == Mark::Emphasis) as f64 >= 1.5 * span);
@@ -319,6 +346,7 @@ fn focus_edges_emphasis_and_gizmo() {
         plane_point: None,
         focus: Some(tri),
         emphasis: None,
+        sign_lines: None,
         gizmo: false,
     };
     let ov = draw_overlay(&fb, &view, &input);
@@ -372,6 +400,7 @@ fn rendering_is_deterministic_across_runs_and_threads() {
         plane_point: None,
         focus: hit.map(|h| s.triangle(h.triangle)),
         emphasis: Some(Emphasis::Ray),
+        sign_lines: None,
         gizmo: true,
     };
     let run = |threads: usize| {
@@ -449,6 +478,7 @@ fn degenerate_inputs_do_not_panic() {
                         plane_point: None,
                         focus: Some(tri),
                         emphasis: Some(Emphasis::Ray),
+                        sign_lines: None,
                         gizmo: true,
                     };
                     let ov = draw_overlay(&fb, &view, &input);

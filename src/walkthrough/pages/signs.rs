@@ -58,7 +58,8 @@ pub fn figure(beta: f64, gamma: f64) -> Vec<String> {
     let cell_of = |b: f64, g: f64| -> Option<(usize, usize)> {
         let col = ((b - lo) / dx).floor();
         let row = ((hi - g) / dy).floor();
-        (col >= 0.0 && row >= 0.0 && (col as usize) < W && (row as usize) < H).then(|| (col as usize, row as usize))
+        (col >= 0.0 && row >= 0.0 && (col as usize) < W && (row as usize) < H)
+            .then_some((col as usize, row as usize))
     };
     let mut put = |b: f64, g: f64, text: &str| {
         if let Some((col, row)) = cell_of(b, g) {
@@ -141,7 +142,8 @@ mod tests {
         let find = |f: &[String], ch: char| {
             f.iter().enumerate().find_map(|(r, l)| l.chars().position(|c| c == ch).map(|c| (c, r)))
         };
-        let (a, b, c, p) = (find(&f, 'a').unwrap(), find(&f, 'b').unwrap(), find(&f, 'c').unwrap(), find(&f, 'P').unwrap());
+        let (a, b, c, p) =
+            (find(&f, 'a').unwrap(), find(&f, 'b').unwrap(), find(&f, 'c').unwrap(), find(&f, 'P').unwrap());
         assert!(a.1 == b.1 && a.0 < b.0, "b right of a: {a:?} {b:?}");
         assert!(a.0 == c.0 && c.1 < a.1, "c above a: {a:?} {c:?}");
         assert!(p.0 > a.0 && p.0 < b.0 && p.1 < a.1 && p.1 > c.1, "P inside: {p:?}\n{}", f.join("\n"));
