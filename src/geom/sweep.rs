@@ -25,6 +25,16 @@ pub enum Crossing {
 }
 
 impl Crossing {
+    /// The short form, for a narrow list.
+    pub fn short(self) -> &'static str {
+        match self {
+            Crossing::Beta => "β = 0 (ca)",
+            Crossing::Gamma => "γ = 0 (ab)",
+            Crossing::Sum => "β+γ = 1 (bc)",
+            Crossing::Parallel => "d ∥ plane",
+        }
+    }
+
     /// How it is said beside its angle.
     pub fn label(self) -> &'static str {
         match self {

@@ -59,9 +59,9 @@ pub fn draw(frame: &mut Frame, app: &App, th: &Theme, area: Rect) {
             let flips = t.hit.0 != t.hit.1;
             Line::from(vec![
                 Span::styled(format!("{:>7.2}° ", t.angle), th.text),
-                Span::styled(t.crossing.label(), th.dim),
+                Span::styled(format!("{:<13}", t.crossing.short()), th.dim),
                 Span::styled(
-                    format!("  {} → {}", verdict(t.hit.0), verdict(t.hit.1)),
+                    format!("{}→{}", verdict(t.hit.0), verdict(t.hit.1)),
                     if flips { if t.hit.1 { th.good } else { th.bad } } else { th.dim },
                 ),
             ])

@@ -428,12 +428,12 @@ fn the_rotation_sweep_lists_and_jumps_to_transitions() {
     };
     let shown = frame("d");
     for line in [
-        "2.61° β = 0 (line ca)  MISS → MISS",
-        "14.04° det A = 0 (d ∥ plane)  MISS → MISS",
-        "46.22° β + γ = 1 (line bc)  MISS → HIT",
-        "90.00° γ = 0 (line ab)  HIT → MISS",
-        "118.07° γ = 0 (line ab)  MISS → HIT",
-        "161.86° β = 0 (line ca)  HIT → MISS",
+        "2.61° β = 0 (ca)   MISS→MISS",
+        "14.04° d ∥ plane    MISS→MISS",
+        "46.22° β+γ = 1 (bc) MISS→HIT",
+        "90.00° γ = 0 (ab)   HIT→MISS",
+        "118.07° γ = 0 (ab)   MISS→HIT",
+        "161.86° β = 0 (ca)   HIT→MISS",
     ] {
         assert!(shown.contains(line), "{line} in\n{shown}");
     }
