@@ -149,8 +149,9 @@ pub fn apply<B: Backend + Resizable>(
 }
 
 /// Runs until the app quits or the events end. `on_dump` is called with the drawn terminal
-/// at each `Event::Dump`. A recording in `session` is written when the loop ends (a failure
-/// to write it is said on the status line before that; the caller may flush once more).
+/// at each `Event::Dump`. A recording running in `session` is rewritten after a burst at
+/// most every two seconds (a failure is said on the status line and ends it); the caller
+/// writes it a last time when the loop is over (`Recording::stop`).
 pub fn run<B, S>(
     terminal: &mut Terminal<B>,
     app: &mut App,

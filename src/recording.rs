@@ -149,7 +149,7 @@ impl Recording {
         }
     }
 
-    /// Rewrites the file if the log grew and the last write is [`WRITE_EVERY`] old; when
+    /// Rewrites the file if the log grew and the last write is two seconds old; when
     /// `now` is set, whenever the log grew (the viewer is leaving). A failure is returned
     /// once, and ends the recording.
     pub fn flush(&mut self, now: bool) -> Result<(), String> {
