@@ -189,7 +189,11 @@ fn tex_text_math(s: &str) -> String {
 pub fn tex_text(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 16);
     let mut chars = s.chars().peekable();
+    // The character before, to tell an opening quote from a closing one.
+    let mut before: Option<char> = None;
     while let Some(c) = chars.next() {
+        let opens = before.is_none_or(|b| b.is_whitespace() || "([{—–-/".contains(b));
+        before = Some(c);
         let math = |out: &mut String, m: &str| {
             out.push_str("\\ensuremath{");
             out.push_str(m);
@@ -197,6 +201,14 @@ pub fn tex_text(s: &str) -> String {
         };
         match c {
             '\\' => out.push_str("\\textbackslash{}"),
+            // A_β, x_j, (c − a)_i in prose: a one-character subscript on a one-character base
+            // (or a bracket), not a literal underscore; `left_arm` and `mesh_1` stay as written.
+            '_' if subscript(&out, chars.clone()) => {
+                let n = chars.next().expect("peeked");
+                before = Some(n);
+                let sub = tex_symbol(n).map(str::to_string).unwrap_or_else(|| n.to_string());
+                math(&mut out, &format!("_{{{sub}}}"));
+            }
             '{' | '}' | '$' | '&' | '#' | '_' | '%' => {
                 out.push('\\');
                 out.push(c);
@@ -207,7 +219,9 @@ pub fn tex_text(s: &str) -> String {
             '<' => math(&mut out, "<"),
             '>' => math(&mut out, ">"),
             '|' => math(&mut out, "|"),
-            '"' | '“' | '”' => out.push_str("''"),
+            '"' if opens => out.push_str("``"),
+            '“' => out.push_str("``"),
+            '"' | '”' => out.push_str("''"),
             '‘' => out.push('`'),
             '’' | '′' => out.push('\''),
             '—' => out.push_str("---"),
@@ -228,6 +242,21 @@ pub fn tex_text(s: &str) -> String {
         }
     }
     out
+}
+
+/// Whether the `_` just read (with `written` so far and `rest` after it) is a subscript of
+/// one character on a base of one character or a closing bracket.
+fn subscript(written: &str, mut rest: std::iter::Peekable<std::str::Chars<'_>>) -> bool {
+    let mut back = written.chars().rev();
+    let base = match back.next() {
+        Some(')') => true,
+        Some(b) if b.is_ascii_alphanumeric() => {
+            !back.next().is_some_and(|p| p.is_ascii_alphanumeric() || p == '\\' || p == '_')
+        }
+        _ => false,
+    };
+    let sub = rest.next().is_some_and(|n| n.is_ascii_alphanumeric() || tex_symbol(n).is_some());
+    base && sub && !rest.next().is_some_and(|n| n.is_alphanumeric() || n == '_')
 }
 
 /// Accented letters as LaTeX accents (so that our own text stays ASCII).
@@ -300,7 +329,7 @@ fn tex_symbol(c: char) -> Option<&'static str> {
 pub fn latex(scene: &Scene, report: &CastReport, fmt: NumFmt) -> String {
     let d = doc(scene, report, fmt);
     let mut out = String::from(
-        "\\documentclass{article}\n\\usepackage[T1]{fontenc}\n\\usepackage{amsmath,amssymb}\n\\usepackage[margin=2cm]{geometry}\n\\begin{document}\n\\section*{Ray--triangle intersection, step by step}\n\\begin{itemize}\n",
+        "\\documentclass{article}\n\\usepackage[T1]{fontenc}\n\\usepackage{amsmath,amssymb}\n\\usepackage[margin=2cm]{geometry}\n\\renewcommand{\\arraystretch}{1.3}\n\\begin{document}\n\\section*{Ray--triangle intersection, step by step}\n\\begin{itemize}\n",
     );
     for l in &d.header {
         out.push_str(&format!("\\item {}\n", tex_text(l)));
@@ -392,8 +421,15 @@ mod tests {
             tex_text("β ≥ 0·γ"),
             "\\ensuremath{\\beta} \\ensuremath{\\geq} 0\\ensuremath{\\cdot}\\ensuremath{\\gamma}"
         );
-        assert_eq!(tex_text("x_j = 50% & #1 {a}"), "x\\_j = 50\\% \\& \\#1 \\{a\\}");
-        assert_eq!(tex_text("Möller–Trumbore — “ok”"), "M\\\"oller--Trumbore --- ''ok''");
+        assert_eq!(tex_text("x_j = 50% & #1 {a}"), "x\\ensuremath{_{j}} = 50\\% \\& \\#1 \\{a\\}");
+        assert_eq!(
+            tex_text("det(A_β), (c − a)_i"),
+            "det(A\\ensuremath{_{\\beta}}), (c \\ensuremath{-} a)\\ensuremath{_{i}}"
+        );
+        // Names keep their underscores.
+        assert_eq!(tex_text("left_arm mesh_1 a_b_c"), "left\\_arm mesh\\_1 a\\_b\\_c");
+        assert_eq!(tex_text("Möller–Trumbore — “ok”"), "M\\\"oller--Trumbore --- ``ok''");
+        assert_eq!(tex_text("node \"cube\" (\"x\")"), "node ``cube'' (``x'')");
         assert_eq!(tex_text("(-2, 3 - 1)"), "(\\ensuremath{-}2, 3 - 1)");
         assert_eq!(tex_text("a−b|c<d"), "a\\ensuremath{-}b\\ensuremath{|}c\\ensuremath{<}d");
         assert_eq!(tex_text("日本"), "??");

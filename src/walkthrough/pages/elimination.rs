@@ -197,9 +197,11 @@ fn det_from_pivots(cx: &Ctx, k: usize) -> Block {
             if swaps == 1 { "" } else { "s" }
         ),
         latex: format!(
-            "\\det A = {sign_tex}{} = {}",
+            "\\det A = {sign_tex}{} = {} \\qquad \\text{{({} row swap{})}}",
             pivots.iter().map(|p| text::tex_factor(*p, cx.f)).collect::<Vec<_>>().join("\\cdot "),
-            cx.t(det)
+            cx.t(det),
+            swaps,
+            if swaps == 1 { "" } else { "s" }
         ),
     }
 }
