@@ -18,53 +18,16 @@ use ratatui::backend::{Backend, TestBackend};
 use crate::app::effect::RecordRequest;
 use crate::app::{Action, App, Effect, Message, Mode, keymap, update};
 use crate::error::Error;
-use crate::input::{Key, KeyCode, ScriptItem};
+use crate::input::{Key, KeyCode};
 use crate::recording::Recording;
 use crate::scene::{self, LoadOptions, Progress, Timings, World};
 
-/// Something that happened.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Event {
-    /// A key press.
-    Key(Key),
-    /// A mouse click at (column, row).
-    Click(u16, u16),
-    /// The mouse wheel: +1 up (zoom in), −1 down.
-    Wheel(i8),
-    /// The terminal is now this size.
-    Resize(u16, u16),
-    /// The animation clock advanced by N ticks.
-    Tick(u32),
-    /// Emit the current frame (scripts).
-    Dump,
-}
+/// Something that happened: a key, a click, the wheel, a resize, animation ticks, or (in
+/// scripts) a dump — exactly the items of a script, which is what a recording writes.
+pub use crate::input::ScriptItem as Event;
 
-impl From<ScriptItem> for Event {
-    fn from(item: ScriptItem) -> Event {
-        match item {
-            ScriptItem::Key(k) => Event::Key(k),
-            ScriptItem::Dump => Event::Dump,
-            ScriptItem::Tick(n) => Event::Tick(n),
-            ScriptItem::Resize(w, h) => Event::Resize(w, h),
-            ScriptItem::Click(c, r) => Event::Click(c, r),
-            ScriptItem::Wheel(d) => Event::Wheel(d),
-        }
-    }
-}
-
-impl Event {
-    /// The event in the script notation (a recording writes it so).
-    pub fn item(self) -> ScriptItem {
-        match self {
-            Event::Key(k) => ScriptItem::Key(k),
-            Event::Dump => ScriptItem::Dump,
-            Event::Tick(n) => ScriptItem::Tick(n),
-            Event::Resize(w, h) => ScriptItem::Resize(w, h),
-            Event::Click(c, r) => ScriptItem::Click(c, r),
-            Event::Wheel(d) => ScriptItem::Wheel(d),
-        }
-    }
-}
+/// What `:record` says outside the viewer.
+const NO_RECORDING: &str = ":record works in the viewer: a script is a recording already";
 
 /// What the loop keeps beside the app: the session's log (the viewer; scripts are
 /// recordings already) and whether effects may write files.
@@ -179,7 +142,7 @@ where
             let in_command = app.input.mode == Mode::Command;
             let effect = apply(terminal, app, ev).map_err(err)?;
             if let Some(rec) = &mut session.recording {
-                rec.push(ev.item(), in_command, app.input.mode == Mode::Command);
+                rec.push(ev, in_command, app.input.mode == Mode::Command);
             }
             match effect {
                 None => {}
@@ -199,7 +162,7 @@ where
             next = events.pending()?;
         }
         if let Some(rec) = &mut session.recording
-            && let Err(e) = rec.flush(false)
+            && let Err(e) = rec.flush()
         {
             say(app, e, true);
         }
@@ -216,7 +179,7 @@ fn say(app: &mut App, text: String, error: bool) {
 /// log (a replay does not record).
 fn record(app: &mut App, session: &mut Session, request: RecordRequest) {
     let Some(rec) = &mut session.recording else {
-        return say(app, ":record works in the viewer: a script is a recording already".into(), true);
+        return say(app, NO_RECORDING.into(), true);
     };
     rec.drop_action();
     let result = match request {
@@ -237,9 +200,7 @@ pub fn perform(app: &mut App, effect: Effect) -> bool {
         Effect::Quit => return false,
         Effect::Suspend => {}
         Effect::Export { path, force } => export(app, &path, force),
-        Effect::Record(_) => {
-            say(app, ":record works in the viewer: a script is a recording already".into(), true)
-        }
+        Effect::Record(_) => say(app, NO_RECORDING.into(), true),
         Effect::OpenScene(n) => {
             let (name, opts) = crate::app::scenes::request(app, n);
             match scene::open(&name, &opts, &Progress::new()) {
@@ -309,7 +270,7 @@ where
     {
         update(app, Action::Resize(size.width, size.height));
         if let Some(rec) = &mut session.recording {
-            rec.push(ScriptItem::Resize(size.width, size.height), false, false);
+            rec.push(Event::Resize(size.width, size.height), false, false);
         }
     }
     Ok(())

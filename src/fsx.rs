@@ -38,6 +38,15 @@ pub fn open_regular(path: &Path) -> std::io::Result<std::fs::File> {
     Ok(file)
 }
 
+/// At most the first `n` bytes of the regular file at `path` (all of it when shorter);
+/// `None` when it is not a regular file that can be read ([`open_regular`]: never blocks).
+pub fn read_head(path: &Path, n: usize) -> Option<Vec<u8>> {
+    use std::io::Read as _;
+    let mut head = Vec::with_capacity(n.min(1 << 20));
+    open_regular(path).ok()?.take(n as u64).read_to_end(&mut head).ok()?;
+    Some(head)
+}
+
 /// The whole of the file at `path`, like `std::fs::read`. A large regular file is read in
 /// as many pieces as there are cores, at once: the copy out of the page cache, and the
 /// faulting-in of the buffer's pages, then take a fraction of the time.

@@ -149,13 +149,12 @@ impl Recording {
         }
     }
 
-    /// Rewrites the file if the log grew and the last write is two seconds old; when
-    /// `now` is set, whenever the log grew (the viewer is leaving). A failure is returned
-    /// once, and ends the recording.
-    pub fn flush(&mut self, now: bool) -> Result<(), String> {
+    /// Rewrites the file if the log grew and the last write is two seconds old. A failure is
+    /// returned once, and ends the recording.
+    pub fn flush(&mut self) -> Result<(), String> {
         let Some(mut target) = self.target.take() else { return Ok(()) };
         let due = match target.written {
-            Some((len, at)) => len != self.log.len() && (now || at.elapsed() >= WRITE_EVERY),
+            Some((len, at)) => len != self.log.len() && at.elapsed() >= WRITE_EVERY,
             None => true,
         };
         if due {
@@ -289,15 +288,8 @@ const HEADER: &str = "# trisect recording:";
 /// Whether `--record FILE` may write `path`: nothing is there, or an earlier recording (which
 /// is replaced); any other file is refused, before the viewer takes the terminal.
 pub fn may_replace(path: &std::path::Path) -> crate::error::Result<()> {
-    use std::io::Read as _;
-    if path.symlink_metadata().is_err() {
-        return Ok(());
-    }
-    let mut head = Vec::new();
-    let ours = crate::fsx::open_regular(path)
-        .and_then(|f| f.take(HEADER.len() as u64).read_to_end(&mut head))
-        .is_ok_and(|_| head == HEADER.as_bytes());
-    if ours {
+    let ours = || crate::fsx::read_head(path, HEADER.len()).is_some_and(|h| h == HEADER.as_bytes());
+    if path.symlink_metadata().is_err() || ours() {
         return Ok(());
     }
     Err(crate::error::Error::Usage(format!(

@@ -32,7 +32,7 @@ pub struct CheckArgs {
     #[arg(long, value_name = "FILE")]
     pub rays: Option<String>,
     /// How far an answer may be from trisect's: relative to the larger, absolute below 1.
-    #[arg(long, value_name = "TOL", default_value_t = 1e-9, value_parser = tolerance)]
+    #[arg(long, value_name = "TOL", default_value_t = 1e-9, value_parser = crate::headless::snapshot::parse_tolerance)]
     pub tolerance: f64,
     /// Ignore t ≥ 0, as the assignment did: a hit is β ≥ 0, γ ≥ 0, β + γ ≤ 1.
     #[arg(long)]
@@ -41,10 +41,6 @@ pub struct CheckArgs {
     /// the scene's only triangle).
     #[arg(long, value_name = "N")]
     pub triangle: Option<usize>,
-}
-
-fn tolerance(s: &str) -> std::result::Result<f64, String> {
-    crate::headless::snapshot::parse_tolerance(s)
 }
 
 /// One answer: where it is in the file, its ray (if the file gives it), what it says.
@@ -172,7 +168,7 @@ pub fn compare(a: &Answer, report: &CastReport, scene: &crate::scene::Scene, tol
     for k in 0..3 {
         let Some(given) = a.x[k] else { continue };
         match (x, given.is_finite()) {
-            (Some(x), true) if close(x[k], given, tol) => {}
+            (Some(x), true) if crate::headless::diff::close(x[k], given, tol) => {}
             (Some(x), true) => faults.push(format!(
                 "{} is {}, the answer says {given} (off by {:.3e})",
                 names[k],
@@ -199,10 +195,6 @@ pub fn compare(a: &Answer, report: &CastReport, scene: &crate::scene::Scene, tol
         }
     }
     faults
-}
-
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    a == b || (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
 }
 
 /// A whole file, or standard input for `-`, as text.

@@ -177,14 +177,7 @@ fn check(args: &ScriptArgs, ctx: &Context) -> Result<()> {
                 super::print(&format!("ok      {name}\n"))?;
             }
         } else {
-            // A JSON run's state is its last dump, as the snapshot's is.
-            let state = match snap.run.format {
-                ScriptFormat::Json | ScriptFormat::Jsonl => {
-                    headless::diff::last_value(&actual).map(|v| headless::diff::summary_state(&v))
-                }
-                _ => Some(state),
-            };
-            super::print(&snap.report(&actual, state.as_ref(), &name))?;
+            super::print(&snap.report(&actual, &state, &name))?;
             super::print(&format!("DIFFERS {name}\n"))?;
             failed.push(name);
         }
@@ -234,19 +227,16 @@ fn record(
     let run = ScriptRun { scene: snapshot::scene_beside(from, path)?, ..run };
     let (output, state) = headless::run_snapshot(&run, load, from)?;
     // A JSON snapshot's state is its own last dump; the others keep it in the header.
-    let json = matches!(run.format, ScriptFormat::Json | ScriptFormat::Jsonl);
-    let state = (!json).then_some(state);
+    let state = (!run.format.is_json()).then_some(state);
     write_if_changed(path, &Snapshot { run, output, scene_beside: true, tolerance, state }.to_text())
 }
 
 /// A tolerance is for numbers: only JSON snapshots take one.
 fn refuse_tolerance(tolerance: Option<f64>, format: ScriptFormat) -> Result<()> {
     match tolerance {
-        Some(t) if t > 0.0 && !matches!(format, ScriptFormat::Json | ScriptFormat::Jsonl) => {
-            Err(Error::Usage(format!(
-                "--tolerance is for json and jsonl snapshots (their numbers); a {format} snapshot matches exactly"
-            )))
-        }
+        Some(t) if t > 0.0 && !format.is_json() => Err(Error::Usage(format!(
+            "--tolerance is for json and jsonl snapshots (their numbers); a {format} snapshot matches exactly"
+        ))),
         _ => Ok(()),
     }
 }
@@ -255,12 +245,7 @@ fn refuse_tolerance(tolerance: Option<f64>, format: ScriptFormat) -> Result<()> 
 /// file, and its modification time, are left alone); returns whether it wrote.
 fn write_if_changed(path: &std::path::Path, text: &str) -> Result<bool> {
     // Only a regular file is read (a FIFO would block), and no more of it than could match.
-    let same = crate::fsx::open_regular(path).is_ok_and(|file| {
-        use std::io::Read as _;
-        let mut old = Vec::with_capacity(text.len());
-        file.take(text.len() as u64 + 1).read_to_end(&mut old).is_ok() && old == text.as_bytes()
-    });
-    if same {
+    if crate::fsx::read_head(path, text.len() + 1).is_some_and(|old| old == text.as_bytes()) {
         return Ok(false);
     }
     crate::fsx::write_atomic(path, text.as_bytes(), true).map_err(|e| Error::io(path.display(), e))?;

@@ -35,8 +35,9 @@ fn values(output: &str) -> Option<Vec<Value>> {
     serde_json::Deserializer::from_str(output).into_iter::<Value>().collect::<Result<_, _>>().ok()
 }
 
-/// Whether two numbers agree within `tol`, relative to the larger (absolute below 1).
-fn close(a: f64, b: f64, tol: f64) -> bool {
+/// Whether two numbers agree within `tol`, relative to the larger (absolute below 1): a
+/// JSON snapshot's tolerance, and `check`'s.
+pub fn close(a: f64, b: f64, tol: f64) -> bool {
     a == b || (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
 }
 
@@ -96,30 +97,33 @@ pub fn summary(expected: Option<&Value>, actual: &Value) -> String {
         }
         other => other.to_string(),
     };
-    let mut parts = Vec::new();
-    let mut changed = |key: &str, label: &str, whole: bool| {
-        let (e, a) = (&expected[key], &actual[key]);
-        if e != a {
-            parts.push(if whole {
+    // Each key of the summary state, how it is named, and whether only "moved" is said.
+    const SAID: [(&str, &str, bool); 13] = [
+        ("verdict", "verdict", false),
+        ("hit_triangle", "hit triangle", false),
+        ("triangle", "tested triangle", false),
+        ("beta", "β", false),
+        ("gamma", "γ", false),
+        ("t", "t", false),
+        ("origin", "r", false),
+        ("direction", "d", false),
+        ("rules", "rules", false),
+        ("camera", "camera", true),
+        ("scene", "scene", false),
+        ("walkthrough", "walkthrough step", false),
+        ("size", "size", false),
+    ];
+    let parts: Vec<String> = SAID
+        .iter()
+        .filter(|(key, ..)| expected[*key] != actual[*key])
+        .map(|&(key, label, whole)| {
+            if whole {
                 format!("{label} moved")
             } else {
-                format!("{label} {} → {}", shown(e), shown(a))
-            });
-        }
-    };
-    changed("verdict", "verdict", false);
-    changed("hit_triangle", "hit triangle", false);
-    changed("triangle", "tested triangle", false);
-    changed("beta", "β", false);
-    changed("gamma", "γ", false);
-    changed("t", "t", false);
-    changed("origin", "r", false);
-    changed("direction", "d", false);
-    changed("rules", "rules", false);
-    changed("camera", "camera", true);
-    changed("scene", "scene", false);
-    changed("walkthrough", "walkthrough step", false);
-    changed("size", "size", false);
+                format!("{label} {} → {}", shown(&expected[key]), shown(&actual[key]))
+            }
+        })
+        .collect();
     if parts.is_empty() {
         "summary: the same state; only the drawing differs".into()
     } else {

@@ -7,7 +7,7 @@ use super::{ScriptFormat, state_json};
 use crate::app::App;
 
 pub(super) fn join_frames(frames: &[String], format: ScriptFormat) -> String {
-    if frames.len() == 1 || matches!(format, ScriptFormat::Json | ScriptFormat::Jsonl) {
+    if frames.len() == 1 || format.is_json() {
         return frames.concat();
     }
     let mut out = String::new();

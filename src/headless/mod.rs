@@ -36,6 +36,14 @@ pub enum ScriptFormat {
     Jsonl,
 }
 
+impl ScriptFormat {
+    /// The state as JSON (`json`, `jsonl`), not the screen: its numbers can take a tolerance,
+    /// and its last dump is its state.
+    pub fn is_json(self) -> bool {
+        matches!(self, ScriptFormat::Json | ScriptFormat::Jsonl)
+    }
+}
+
 impl std::fmt::Display for ScriptFormat {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.to_possible_value().expect("no variant is skipped").get_name())
@@ -63,7 +71,7 @@ struct ScriptEvents {
 
 impl EventSource for ScriptEvents {
     fn next(&mut self, _animating: bool) -> std::io::Result<Option<Event>> {
-        Ok(self.items.next().map(Event::from))
+        Ok(self.items.next())
     }
 
     fn pending(&mut self) -> std::io::Result<Option<Event>> {
@@ -72,19 +80,15 @@ impl EventSource for ScriptEvents {
     }
 }
 
-/// Runs a snapshot's script and returns the output text (every dump, or the last frame).
+/// Runs a snapshot's script and returns the output text (every dump, or the last frame). A
+/// snapshot writes no files: its `:export` is refused on the status line.
 pub fn run(run: &ScriptRun, opts: &LoadOptions) -> Result<String> {
-    run_loading(run, opts, &run.scene)
+    run_snapshot(run, opts, &run.scene).map(|(out, _)| out)
 }
 
 /// [`run`] with the scene loaded from `from` while the frames and the state name it as
 /// `run.scene` (a snapshot's scene path is relative to the snapshot, not to where the check
-/// runs). A snapshot writes no files: its `:export` is refused on the status line.
-pub fn run_loading(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<String> {
-    run_in(run, opts, from, &Config::default(), true).map(|(out, _)| out)
-}
-
-/// [`run_loading`], with the summary state ([`diff::summary_state`]) at the end of the run.
+/// runs), and the summary state ([`diff::summary_state`]) at the end of the run.
 pub fn run_snapshot(run: &ScriptRun, opts: &LoadOptions, from: &str) -> Result<(String, serde_json::Value)> {
     run_in(run, opts, from, &Config::default(), true)
 }

@@ -62,22 +62,24 @@ impl Snapshot {
         super::diff::within_tolerance(&self.output, actual, jsonl, self.tolerance)
     }
 
-    /// The summary state of the stored output (a JSON snapshot's last dump, else the header's).
-    pub fn summary_state(&self) -> Option<serde_json::Value> {
-        match self.run.format {
-            ScriptFormat::Json | ScriptFormat::Jsonl => {
-                super::diff::last_value(&self.output).map(|v| super::diff::summary_state(&v))
-            }
-            _ => self.state.clone(),
+    /// The summary state of an output of this snapshot's format: a JSON output's last dump,
+    /// else `state` (the header's, or a run's final one).
+    fn summary_state(&self, output: &str, state: Option<&serde_json::Value>) -> Option<serde_json::Value> {
+        if self.run.format.is_json() {
+            super::diff::last_value(output).map(|v| super::diff::summary_state(&v))
+        } else {
+            state.cloned()
         }
     }
 
     /// What a failed check prints: the summary line, then the diff (the stored body is
     /// foreign text — an ANSI snapshot holds escapes by design — so its control characters
-    /// are shown escaped). `state` is the run's summary state.
-    pub fn report(&self, actual: &str, state: Option<&serde_json::Value>, name: &str) -> String {
-        let summary = match state {
-            Some(s) => super::diff::summary(self.summary_state().as_ref(), s),
+    /// are shown escaped). `state` is the run's summary state at its end.
+    pub fn report(&self, actual: &str, state: &serde_json::Value, name: &str) -> String {
+        let summary = match self.summary_state(actual, Some(state)) {
+            Some(s) => {
+                super::diff::summary(self.summary_state(&self.output, self.state.as_ref()).as_ref(), &s)
+            }
             None => "summary: the run dumped no state".into(),
         };
         let shown = self.aligned(actual).unwrap_or_else(|| actual.to_string());
@@ -148,7 +150,7 @@ impl Snapshot {
         // snapshot's state, a text snapshot's legend (for people; not read).
         let mut lines = lines.enumerate().map(|(i, l)| (i + 7, l)).peekable();
         let mut tolerance = 0.0;
-        let json = matches!(format, ScriptFormat::Json | ScriptFormat::Jsonl);
+        let json = format.is_json();
         if json && let Some((n, l)) = lines.next_if(|(_, l)| l.starts_with(TOLERANCE)) {
             tolerance = parse_tolerance(l[TOLERANCE.len()..].trim_end()).map_err(|e| bad(n, &e))?;
         }
@@ -235,10 +237,7 @@ fn collect_dir(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 
 /// Whether the file begins with the snapshot header (only its first bytes are read).
 fn starts_like_a_snapshot(path: &Path) -> bool {
-    use std::io::Read as _;
-    let Ok(file) = crate::fsx::open_regular(path) else { return false };
-    let mut head = Vec::with_capacity(HEADER_PREFIX.len());
-    file.take(HEADER_PREFIX.len() as u64).read_to_end(&mut head).is_ok() && head == HEADER_PREFIX.as_bytes()
+    crate::fsx::read_head(path, HEADER_PREFIX.len()).is_some_and(|h| h == HEADER_PREFIX.as_bytes())
 }
 
 /// The path a snapshot's scene is loaded from: a built-in as named; a path relative to the

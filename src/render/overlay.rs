@@ -42,11 +42,11 @@ pub fn draw_overlay(fb: &Framebuffer, view: &View, input: &OverlayInput) -> Over
         if let Some(reach) = input.sign_lines {
             for (p, q) in [(t.a, t.b), (t.b, t.c), (t.c, t.a)] {
                 let u = (q - p).normalize_or_zero();
-                c.sign_line(p - u * reach, q + u * reach);
+                c.on_surface(p - u * reach, q + u * reach, Mark::SignLine);
             }
         }
         for (p, q) in [(t.a, t.b), (t.b, t.c), (t.c, t.a)] {
-            c.focus_edge(p, q);
+            c.on_surface(p, q, Mark::FocusEdge);
         }
     }
     let end = input.ray.and_then(|ray| match input.hit_point {
@@ -233,21 +233,13 @@ impl Canvas<'_> {
         Some(Trace { samples, dx, dy })
     }
 
-    /// An edge's line across the plane, depth tested as the edges are.
-    fn sign_line(&mut self, p: DVec3, q: DVec3) {
+    /// A segment lying on the surface (a focus edge, or its line across the plane), shown
+    /// where no nearer surface hides it.
+    fn on_surface(&mut self, p: DVec3, q: DVec3, mark: Mark) {
         let Some(tr) = self.trace(p, q) else { return };
         for s in tr.samples {
             if s.dist <= self.surface_around(s.x, s.y) * (1.0 + EDGE_TOL) {
-                self.put(s.x, s.y, Mark::SignLine);
-            }
-        }
-    }
-
-    fn focus_edge(&mut self, p: DVec3, q: DVec3) {
-        let Some(tr) = self.trace(p, q) else { return };
-        for s in tr.samples {
-            if s.dist <= self.surface_around(s.x, s.y) * (1.0 + EDGE_TOL) {
-                self.put(s.x, s.y, Mark::FocusEdge);
+                self.put(s.x, s.y, mark);
             }
         }
     }

@@ -50,16 +50,13 @@ pub fn figure(beta: f64, gamma: f64) -> Vec<String> {
     }
     let r = row_of(0.0);
     if inside(r, H) {
-        for (col, cell) in grid[r as usize].iter_mut().enumerate() {
-            let _ = col;
+        for cell in grid[r as usize].iter_mut() {
             *cell = if *cell == ' ' { '-' } else { '+' };
         }
     }
     let cell_of = |b: f64, g: f64| -> Option<(usize, usize)> {
-        let col = ((b - lo) / dx).floor();
-        let row = ((hi - g) / dy).floor();
-        (col >= 0.0 && row >= 0.0 && (col as usize) < W && (row as usize) < H)
-            .then_some((col as usize, row as usize))
+        let (col, row) = (col_of(b), row_of(g));
+        (inside(col, W) && inside(row, H)).then_some((col as usize, row as usize))
     };
     let mut put = |b: f64, g: f64, text: &str| {
         if let Some((col, row)) = cell_of(b, g) {
