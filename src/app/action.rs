@@ -61,6 +61,25 @@ pub enum Setting {
     Sweep,
     /// The sign lines in the viewport.
     SignLines,
+    /// Practice mode in the walkthrough (the student does the elimination).
+    Practice,
+    /// Predict mode in the walkthrough (the student says each result before it is shown).
+    Predict,
+}
+
+/// A key on the quiz's answer line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AnswerKey {
+    /// A character of the answer.
+    Char(char),
+    /// Delete the last character.
+    Backspace,
+    /// Check the answer.
+    Submit,
+    /// Show the answer (counted as revealed).
+    Reveal,
+    /// Take back the last settled question.
+    Undo,
 }
 
 /// Everything the viewer can do.
@@ -97,6 +116,9 @@ pub enum Action {
     FocusTriangle(usize),
     /// Focus the triangle with this origin (node/mesh/primitive/local) and keep it.
     FocusByOrigin(TriangleOrigin),
+    /// Replace the scene by one triangle with these vertices a, b, c (`:tri a b c`),
+    /// keeping the ray.
+    TypedTriangle([DVec3; 3]),
     /// Follow the closest hit again (the default focus).
     FollowHit,
     /// Ignore (or again require) t ≥ 0, as the assignment did.
@@ -193,6 +215,12 @@ pub enum Action {
     CyclePrecision,
     /// Walkthrough: show decimals with exactly N places (at most 17).
     SetPrecision(usize),
+    /// Walkthrough: turn practice or predict mode on or off (opening the walkthrough).
+    ToggleQuiz(crate::walkthrough::quiz::QuizMode),
+    /// Walkthrough quiz: a key of the answer line.
+    Answer(AnswerKey),
+    /// Walkthrough quiz: answer the open question with this text (`:answer TEXT`).
+    AnswerText(String),
     /// Show a message in the status line (e.g. an error).
     Message(String),
     /// Focus the next (or previous) triangle of the focus triangle's mesh instance (its

@@ -98,6 +98,10 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
         },
         "origin" | "o" => act(Action::SetOrigin(vec3(one("origin")?, ":origin")?)),
         "dir" | "d" => act(Action::SetDir(vec3(one("dir")?, ":dir")?)),
+        "tri" | "t" if args.len() == 3 => {
+            let v = [vec3(args[0], ":tri a")?, vec3(args[1], ":tri b")?, vec3(args[2], ":tri c")?];
+            act(Action::TypedTriangle(v))
+        }
         "tri" | "t" => {
             let a = one("tri")?;
             if a == "next" || a == "prev" {
@@ -184,6 +188,14 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
             }
             act(Action::FindNode(name.to_string()))
         }
+        "answer" => {
+            if rest.is_empty() {
+                return Err(
+                    ":answer TEXT: give the answer, e.g. :answer -1/2, :answer 3, :answer miss".into()
+                );
+            }
+            act(Action::AnswerText(rest.to_string()))
+        }
         "hide" => act(Action::SetHidden(node_arg(&args, "hide")?, true)),
         "show" => match args.as_slice() {
             ["all"] => act(Action::ShowAll),
@@ -241,6 +253,8 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
         "panel" => set(Setting::Panel, on_off(args.first().copied(), "panel")?),
         "walk" | "walkthrough" => set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?),
         "signs" => set(Setting::SignLines, on_off(args.first().copied(), "signs")?),
+        "practice" => set(Setting::Practice, on_off(args.first().copied(), "practice")?),
+        "predict" => set(Setting::Predict, on_off(args.first().copied(), "predict")?),
         "sweep" => match args.as_slice() {
             ["next"] => act(Action::SweepJump(1)),
             ["prev"] => act(Action::SweepJump(-1)),

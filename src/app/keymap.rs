@@ -2,8 +2,9 @@
 //! and the status line's key hints are generated from the same table, so they can never
 //! disagree with what the keys do.
 
-use super::action::{Action, Axis, CamDir};
+use super::action::{Action, AnswerKey, Axis, CamDir};
 use crate::input::{Key, KeyCode};
+use crate::walkthrough::quiz::QuizMode;
 
 /// One key binding.
 #[derive(Debug, Clone, PartialEq)]
@@ -211,11 +212,25 @@ pub fn walkthrough() -> Vec<Binding> {
         b(ch('e'), A::ToggleFractions, "Walkthrough", "exact fractions / decimals").hint(3, "fractions"),
         b(ch('C'), A::ToggleMethod, "Walkthrough", "Gaussian elimination / Cramer's rule").hint(4, "Cramer"),
         b(
-            ch('P'),
+            ch('#'),
             A::CyclePrecision,
             "Walkthrough",
             "decimal places 2 / 4 / 6 / 8 / 10 / 12 / 15 (:precision N: 0 to 17)",
         ),
+        b(
+            ch('P'),
+            A::ToggleQuiz(QuizMode::Practice),
+            "Walkthrough",
+            "practice: you pick each pivot, type each multiplier and unknown, call the verdict",
+        )
+        .hint(6, "practice"),
+        b(
+            ch('Q'),
+            A::ToggleQuiz(QuizMode::Predict),
+            "Walkthrough",
+            "predict: say each step's result before it is shown; a score at the end",
+        )
+        .hint(7, "predict"),
         b(ch('}'), A::Scroll(3), "Walkthrough", "scroll a long page down / up"),
         b(ch('{'), A::Scroll(-3), "Walkthrough", "scroll a long page down / up"),
         b(code(K::Esc), A::ToggleWalkthrough, "Walkthrough", "close the walkthrough").hint(5, "close"),
@@ -289,8 +304,31 @@ pub fn action_for(app: &super::App, key: &Key) -> Option<Action> {
         super::Mode::Normal if app.nav.keys => {
             find(&app.keymap.nodes, key).or_else(|| app.keymap.lookup(key, app.walk.is_some()))
         }
-        super::Mode::Normal => app.keymap.lookup(key, app.walk.is_some()),
+        super::Mode::Normal => quiz_key(app, key).or_else(|| app.keymap.lookup(key, app.walk.is_some())),
     }
+}
+
+/// While a practice or predict question is open, the keys that type its answer (digits,
+/// `. - + /`, `r`, and the letters of hit and miss), Enter (check), Backspace, `?` (reveal)
+/// and `u` (undo, also once the question is settled). Every other key keeps its meaning.
+fn quiz_key(app: &super::App, key: &Key) -> Option<Action> {
+    let w = app.walk.as_ref()?;
+    w.quiz.as_ref()?;
+    let open = w.open_question().is_some();
+    if key.mods.ctrl || key.mods.alt {
+        return None;
+    }
+    let k = match key.code {
+        KeyCode::Char('u') => AnswerKey::Undo,
+        KeyCode::Char('?') if open => AnswerKey::Reveal,
+        KeyCode::Enter if open => AnswerKey::Submit,
+        KeyCode::Backspace if open => AnswerKey::Backspace,
+        KeyCode::Char(c) if open && (c.is_ascii_digit() || ".-+/rRhitmsHITMS".contains(c)) => {
+            AnswerKey::Char(c)
+        }
+        _ => return None,
+    };
+    Some(Action::Answer(k))
 }
 
 fn find(table: &[Binding], key: &Key) -> Option<Action> {
@@ -439,6 +477,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":tri N", "focus triangle N (global index) and keep it"),
     (":tri node/mesh/primitive/local", "focus a triangle by its origin"),
     (":tri next|prev", "next / previous triangle of the focus mesh instance"),
+    (":tri A B C", "replace the scene by the triangle a, b, c (each X,Y,Z; fractions allowed)"),
     (":along next|prev", "next / previous triangle the ray crosses (Tab / S-Tab)"),
     (":hit", "follow the closest hit again"),
     (":aim", "aim d at the focus triangle's centroid"),
@@ -470,6 +509,9 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":grid on|off", "ground grid"),
     (":panel on|off", "system panel"),
     (":walk [on|off]", "the step-by-step walkthrough"),
+    (":practice [on|off]", "walkthrough practice: you do the elimination"),
+    (":predict [on|off]", "walkthrough predict: say each result first"),
+    (":answer TEXT", "answer the open practice or predict question"),
     (":sweep [on|off|next|prev]", "the rotation sweep; next / prev turn d to a transition"),
     (":signs [on|off]", "the focus triangle's edge lines across the plane"),
     (":fractions [on|off]", "walkthrough: exact fractions or decimals"),
@@ -532,7 +574,17 @@ mod tests {
         let walk: Vec<String> = status_hints(false, true).iter().map(|(k, l)| format!("{k} {l}")).collect();
         assert_eq!(
             walk,
-            ["Space next", "Bksp back", "Home/End ends", "e fractions", "C Cramer", "Esc close", "? help"]
+            [
+                "Space next",
+                "Bksp back",
+                "Home/End ends",
+                "e fractions",
+                "C Cramer",
+                "Esc close",
+                "P practice",
+                "Q predict",
+                "? help"
+            ]
         );
         // Each hinted key does what its table says in that state (walkthrough keys first).
         for (table, walk) in [(normal(), false), (walkthrough(), true)] {

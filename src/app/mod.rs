@@ -18,7 +18,7 @@ pub mod nav;
 pub mod scenes;
 mod update;
 
-pub use action::{Action, Setting};
+pub use action::{Action, AnswerKey, Setting};
 pub use cache::Cache;
 pub use camera::frame_camera;
 pub use effect::Effect;

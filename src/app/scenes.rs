@@ -39,6 +39,30 @@ pub fn request(app: &App, n: usize) -> (String, LoadOptions) {
 }
 
 impl App {
+    /// Puts a typed triangle (`:tri a b c`) in place of the scene: the camera frames it, the
+    /// ray stays, the triangle is the focus; display settings kept.
+    pub fn install_typed(&mut self, world: World) {
+        let (_, camera, grid, scale) = initial_view(&world, false);
+        let show = self.nav.show;
+        self.nav = Nav::new(world.scene());
+        self.nav.show = show;
+        self.world = world;
+        self.query.focus = Some(0);
+        self.query.closest = None;
+        self.query.solution = None;
+        self.aim.focus = Focus::Follow;
+        self.aim.along.clear();
+        self.view.camera = camera;
+        self.view.home = camera;
+        self.view.grid = grid;
+        self.view.scale = scale;
+        self.view.mode = ViewMode::Free;
+        self.cache.framebuffer = None;
+        let t = self.world.scene().triangle(0);
+        let v = |p: glam::DVec3| crate::fmt::vec_short(p);
+        info(self, &format!("typed triangle a = {}, b = {}, c = {}", v(t.a), v(t.b), v(t.c)));
+    }
+
     /// Starts the viewer over on `world`, scene `n` of the same file (opened as
     /// [`request`] says): focus, hidden nodes and the panel's selection reset, the view
     /// framed; display settings kept.

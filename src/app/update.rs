@@ -3,10 +3,11 @@
 //! the walkthrough, the viewport — and nothing for an action that changes none of them
 //! (typing after `:` recomputes nothing).
 
-use super::action::Setting;
+use super::action::{AnswerKey, Setting};
 use super::effect::Effect;
 use super::{Action, App, Message, Mode, aim, cache, camera, command, nav, scenes};
 use crate::walkthrough::Walkthrough;
+use crate::walkthrough::quiz::QuizMode;
 
 /// What an action changed, so what must be recomputed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -70,6 +71,13 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
             return aim::apply(app, action);
         }
         A::SweepJump(_) => return aim::apply(app, action),
+        A::TypedTriangle(v) => match crate::scene::builtin::typed_triangle(v) {
+            Ok(scene) => {
+                app.install_typed(crate::scene::World::new(scene));
+                return Change::QUERY;
+            }
+            Err(e) => error(app, &format!(":tri: {e}")),
+        },
         A::ToggleSweep => {
             app.view.sweep = !app.view.sweep;
             return Change::QUERY;
@@ -121,6 +129,7 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
             return walk(app, action);
         }
         A::CyclePrecision | A::SetPrecision(_) => return walk(app, action),
+        A::ToggleQuiz(_) | A::Answer(_) | A::AnswerText(_) => return walk(app, action),
         A::SwitchScene(_) | A::CycleScene(_) => {
             let (change, e) = scenes::apply(app, action);
             *effect = e;
@@ -166,6 +175,7 @@ fn run_command(app: &mut App, text: &str, effect: &mut Option<Effect>) -> Change
 /// Turns a setting on, off or over, as its key would.
 fn set(app: &mut App, setting: Setting, value: Option<bool>, effect: &mut Option<Effect>) -> Change {
     let w = app.walk.as_ref();
+    let quiz_mode = w.and_then(|w| w.quiz.as_ref()).map(|q| q.mode);
     let (current, toggle) = match setting {
         Setting::AssignmentRules => (app.query.rules.assignment, Action::ToggleAssignmentRules),
         Setting::Animation => (app.aim.animating, Action::ToggleAnimation),
@@ -179,6 +189,8 @@ fn set(app: &mut App, setting: Setting, value: Option<bool>, effect: &mut Option
         Setting::Cramer => (w.is_some_and(|w| w.cramer), Action::ToggleMethod),
         Setting::Sweep => (app.view.sweep, Action::ToggleSweep),
         Setting::SignLines => (app.view.sign_lines, Action::ToggleSignLines),
+        Setting::Practice => (quiz_mode == Some(QuizMode::Practice), Action::ToggleQuiz(QuizMode::Practice)),
+        Setting::Predict => (quiz_mode == Some(QuizMode::Predict), Action::ToggleQuiz(QuizMode::Predict)),
     };
     if value.unwrap_or(!current) != current { apply(app, toggle, effect) } else { Change::NONE }
 }
@@ -257,18 +269,25 @@ fn keyboard(app: &mut App, action: Action) {
     }
 }
 
-/// The walkthrough: opening it, its pages, its number format and method.
+/// The walkthrough: opening it, its pages, its number format and method, and its practice
+/// and predict modes.
 fn walk(app: &mut App, action: Action) -> Change {
     let Some(w) = &mut app.walk else {
         match action {
-            Action::ToggleWalkthrough => {
+            Action::ToggleWalkthrough | Action::ToggleQuiz(_) => {
                 // Hold the ray still while the learner steps through its system (`a` starts
                 // the animation again).
                 app.aim.animating = false;
-                app.walk = Some(Walkthrough::new());
+                let mut w = Walkthrough::new();
+                if let Action::ToggleQuiz(mode) = action {
+                    w.set_quiz(Some(mode));
+                    info(app, quiz_started(mode));
+                }
+                app.walk = Some(w);
                 return Change::WALK;
             }
             Action::SetPrecision(_) => error(app, ":precision: open the walkthrough first (w)"),
+            Action::Answer(_) | Action::AnswerText(_) => error(app, NO_QUESTION),
             _ => {}
         }
         return Change::NONE;
@@ -278,8 +297,19 @@ fn walk(app: &mut App, action: Action) -> Change {
             app.walk = None;
             return Change::VIEW;
         }
-        Action::WalkStep(d) => w.step_by(d),
-        Action::WalkJump(end) => w.jump(end),
+        Action::WalkStep(_) | Action::WalkJump(_) => {
+            let held = match action {
+                Action::WalkStep(d) => w.step_by(d),
+                Action::WalkJump(end) => w.jump(end),
+                _ => false,
+            };
+            if held {
+                info(
+                    app,
+                    "answer the question first: Enter checks it, ? reveals it, u takes back the last one",
+                );
+            }
+        }
         Action::ToggleFractions => w.exact = !w.exact,
         Action::ToggleMethod => w.cramer = !w.cramer,
         Action::CyclePrecision | Action::SetPrecision(_) => {
@@ -291,7 +321,87 @@ fn walk(app: &mut App, action: Action) -> Change {
             let text = format!("decimals with {} places", w.precision);
             info(app, &text);
         }
+        Action::ToggleQuiz(mode) => {
+            let on = w.quiz.as_ref().map(|q| q.mode) != Some(mode);
+            w.set_quiz(on.then_some(mode));
+            app.aim.animating = false;
+            if on {
+                info(app, quiz_started(mode));
+            } else {
+                info(app, &format!("{} mode off", mode.name().to_lowercase()));
+            }
+        }
+        Action::Answer(key) => return answer(app, key, None),
+        Action::AnswerText(text) => return answer(app, AnswerKey::Submit, Some(text)),
         other => unreachable!("not a walkthrough action: {other:?}"),
+    }
+    Change::WALK
+}
+
+const NO_QUESTION: &str = "no question is open: in the walkthrough, P starts practice and Q predict";
+
+fn quiz_started(mode: QuizMode) -> &'static str {
+    match mode {
+        QuizMode::Practice => {
+            "practice: you pick each pivot, type each multiplier and unknown, call the verdict (? reveals, u undoes, P ends)"
+        }
+        QuizMode::Predict => {
+            "predict: say each step's result before it is shown (? reveals, u undoes, Q ends)"
+        }
+    }
+}
+
+/// A key of the quiz's answer line (or a whole answer typed with `:answer`).
+fn answer(app: &mut App, key: AnswerKey, text: Option<String>) -> Change {
+    let Some(w) = &mut app.walk else { return Change::NONE };
+    let fmt = w.fmt();
+    if key == AnswerKey::Undo {
+        let taken = w.quiz.as_mut().and_then(|q| q.undo());
+        match taken {
+            Some(q) => {
+                w.index = w.questions[q].page;
+                w.scroll = 0;
+                info(app, "took back the last answer");
+            }
+            None => info(app, "nothing to take back"),
+        }
+        return Change::WALK;
+    }
+    let open = w.open_question().map(|(i, q)| (i, q.ask.clone()));
+    let (Some(quiz), Some((qi, ask))) = (&mut w.quiz, open) else {
+        error(app, NO_QUESTION);
+        return Change::NONE;
+    };
+    let submit = match key {
+        AnswerKey::Char(c) => {
+            quiz.input.push(c);
+            ask.one_key()
+        }
+        AnswerKey::Backspace => {
+            quiz.input.pop();
+            false
+        }
+        AnswerKey::Submit => {
+            if let Some(t) = text {
+                quiz.input = t;
+            }
+            true
+        }
+        AnswerKey::Reveal => {
+            quiz.reveal(qi, &ask, fmt);
+            return Change::WALK;
+        }
+        AnswerKey::Undo => false,
+    };
+    if submit {
+        let j = quiz.answer(qi, &ask, fmt);
+        if j.unreadable {
+            error(app, &j.text);
+        } else if j.right {
+            info(app, "right");
+        } else {
+            error(app, "not right: the panel says why");
+        }
     }
     Change::WALK
 }

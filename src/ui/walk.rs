@@ -30,8 +30,64 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
     };
     let mode = format!("{} · {numbers}", if w.cramer { "Cramer's rule" } else { "Gaussian elimination" });
     out.extend(wrap(&mode, width).into_iter().map(|l| Line::from(Span::styled(l, th.dim))));
+    if let Some(score) = w.score() {
+        out.extend(wrap(&score, width).into_iter().map(|l| Line::from(Span::styled(l, th.key))));
+    }
     out.push(Line::default());
-    for b in &page.blocks {
+    let open = w.open_question();
+    for (i, b) in page.blocks.iter().enumerate() {
+        if open.is_some_and(|(_, q)| q.hide.contains(&i)) {
+            continue;
+        }
+        block(b, th, fmt, width, &mut out);
+    }
+    match (open, &w.quiz) {
+        (Some((_, q)), Some(quiz)) => {
+            for b in &q.context {
+                block(b, th, fmt, width, &mut out);
+            }
+            out.extend(
+                wrap(&format!("▸ {}", q.ask.prompt(fmt)), width)
+                    .into_iter()
+                    .map(|l| Line::from(Span::styled(l, th.heading))),
+            );
+            out.push(Line::from(vec![
+                Span::styled("> ", th.key),
+                Span::styled(format!("{}_", quiz.input), th.text),
+            ]));
+            if let Some((_, why)) = &quiz.tries {
+                out.extend(
+                    wrap(&format!("✗ {why}"), width).into_iter().map(|l| Line::from(Span::styled(l, th.bad))),
+                );
+            }
+            let keys = if q.ask.one_key() { "type it" } else { "type it, Enter checks" };
+            out.extend(
+                wrap(&format!("{keys} · ? reveals · u takes back"), width)
+                    .into_iter()
+                    .map(|l| Line::from(Span::styled(l, th.dim))),
+            );
+        }
+        _ => {
+            for o in w.settled_here() {
+                let (mark, st) = match (o.right, o.revealed) {
+                    (true, _) => ("✓", th.good),
+                    (false, true) => ("·", th.dim),
+                    (false, false) => ("✗", th.bad),
+                };
+                out.extend(
+                    wrap(&format!("{mark} {}", o.text), width)
+                        .into_iter()
+                        .map(|l| Line::from(Span::styled(l, st))),
+                );
+            }
+        }
+    }
+    out
+}
+
+/// One block's lines, appended to `out` (with a blank line after it).
+fn block(b: &Block, th: &Theme, fmt: NumFmt, width: usize, out: &mut Vec<Line<'static>>) {
+    {
         match b {
             Block::Text(t) => {
                 out.extend(wrap(t, width).into_iter().map(|l| Line::from(Span::styled(l, th.text))));
@@ -78,7 +134,6 @@ pub fn lines(w: &Walkthrough, th: &Theme, width: u16) -> Vec<Line<'static>> {
         }
         out.push(Line::default());
     }
-    out
 }
 
 fn matrix(b: &Block, th: &Theme, fmt: NumFmt) -> Vec<Line<'static>> {

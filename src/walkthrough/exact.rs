@@ -58,6 +58,32 @@ impl Q {
         Q::new(digits, 10i128.pow(frac.len() as u32))
     }
 
+    /// A number as a person types it, exactly: an integer, a decimal (`-0.125`, at most 18
+    /// digits) or a fraction of two of them (`1/3`, `-2.5/4`). `None` for anything else
+    /// (exponents, division by zero, too many digits).
+    pub fn parse(s: &str) -> Option<Q> {
+        let s = s.trim();
+        if let Some((n, d)) = s.split_once('/') {
+            return Q::parse_decimal(n)?.checked_div(Q::parse_decimal(d)?);
+        }
+        Q::parse_decimal(s)
+    }
+
+    fn parse_decimal(s: &str) -> Option<Q> {
+        let s = s.trim();
+        let (neg, body) = match s.strip_prefix('-') {
+            Some(rest) => (true, rest),
+            None => (false, s.strip_prefix('+').unwrap_or(s)),
+        };
+        let (int, frac) = body.split_once('.').unwrap_or((body, ""));
+        let digits = format!("{int}{frac}");
+        if digits.is_empty() || digits.len() > 18 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        let n: i128 = digits.parse().ok()?;
+        Q::new(if neg { -n } else { n }, 10i128.pow(frac.len() as u32))
+    }
+
     /// The nearest f64.
     pub fn to_f64(self) -> f64 {
         self.num as f64 / self.den as f64

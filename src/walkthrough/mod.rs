@@ -10,6 +10,7 @@
 pub mod exact;
 pub mod export;
 mod pages;
+pub mod quiz;
 pub mod text;
 
 use crate::geom::{Ray, Solution, Triangle};
@@ -18,6 +19,7 @@ use crate::scene::Scene;
 use crate::scene::bvh::Rules;
 use exact::Q;
 pub use pages::{Conventions, Cramer, conventions, cramer};
+use quiz::{Question, Quiz, QuizMode};
 pub use text::NumFmt;
 
 /// A number shown two ways: its f64 value and, when the inputs are small exact numbers, the
@@ -157,6 +159,10 @@ pub struct Built {
     pub pages: Vec<Page>,
     /// Why exact fractions cannot be shown for this system (`None`: they can).
     pub exact_unavailable: Option<String>,
+    /// The questions of practice mode, by page.
+    pub practice: Vec<Question>,
+    /// The questions of predict mode, by page.
+    pub predict: Vec<Question>,
 }
 
 /// Builds the walkthrough of `ray` against `tri`: elimination (or Cramer's rule when
@@ -165,7 +171,8 @@ pub fn build(tri: &Triangle, ray: &Ray, s: &Solution, rules: Rules, fmt: NumFmt,
     let ex = pages::exact_for(tri, ray, s);
     let exact_unavailable = ex.as_ref().err().cloned();
     let use_ex = if fmt.exact { ex.as_ref().ok() } else { None };
-    Built { pages: pages::build_pages(tri, ray, s, rules, use_ex, fmt, cramer), exact_unavailable }
+    let built = pages::build_pages(tri, ray, s, rules, use_ex, fmt, cramer);
+    Built { pages: built.pages, exact_unavailable, practice: built.practice, predict: built.predict }
 }
 
 /// The walkthrough's state: the pages for the current ray and focus, and where the learner is.
@@ -187,6 +194,10 @@ pub struct Walkthrough {
     pub exact_available: bool,
     /// Why they are not, when they are not.
     pub exact_unavailable: Option<String>,
+    /// Practice or predict mode, when on.
+    pub quiz: Option<Quiz>,
+    /// The questions of the quiz's mode, in page order.
+    pub questions: Vec<Question>,
 }
 
 impl Default for Walkthrough {
@@ -207,6 +218,8 @@ impl Walkthrough {
             pages: Vec::new(),
             exact_available: false,
             exact_unavailable: None,
+            quiz: None,
+            questions: Vec::new(),
         }
     }
 
@@ -221,17 +234,64 @@ impl Walkthrough {
         self.precision = places.min(text::MAX_DECIMALS);
     }
 
-    /// Moves by `d` pages, staying in range.
-    pub fn step_by(&mut self, d: i32) {
+    /// Moves by `d` pages, staying in range; in a quiz, never past an open question.
+    /// Returns whether an open question held it back.
+    pub fn step_by(&mut self, d: i32) -> bool {
         let last = self.pages.len().saturating_sub(1) as i64;
-        self.index = (self.index as i64 + d as i64).clamp(0, last) as usize;
-        self.scroll = 0;
+        let want = (self.index as i64 + d as i64).clamp(0, last) as usize;
+        self.go(want)
     }
 
-    /// Jumps to the first or last page.
-    pub fn jump(&mut self, end: bool) {
-        self.index = if end { self.pages.len().saturating_sub(1) } else { 0 };
-        self.scroll = 0;
+    /// Jumps to the first or last page (in a quiz, the last is the first open question's).
+    pub fn jump(&mut self, end: bool) -> bool {
+        self.go(if end { self.pages.len().saturating_sub(1) } else { 0 })
+    }
+
+    fn go(&mut self, want: usize) -> bool {
+        let stop = self.first_open().map(|q| self.questions[q].page).unwrap_or(usize::MAX);
+        let held = want > stop;
+        let to = want.min(stop.max(self.index.min(want)));
+        if to != self.index {
+            self.scroll = 0;
+        }
+        self.index = to;
+        held
+    }
+
+    /// The first question not yet settled, in a quiz.
+    pub fn first_open(&self) -> Option<usize> {
+        let quiz = self.quiz.as_ref()?;
+        (0..self.questions.len()).find(|q| quiz.settled(*q).is_none())
+    }
+
+    /// The question open on the current page, if any.
+    pub fn open_question(&self) -> Option<(usize, &Question)> {
+        let q = self.first_open()?;
+        let question = &self.questions[q];
+        (question.page == self.index).then_some((q, question))
+    }
+
+    /// The settled questions of the current page, with how they went.
+    pub fn settled_here(&self) -> Vec<&quiz::Outcome> {
+        let Some(quiz) = &self.quiz else { return Vec::new() };
+        (0..self.questions.len())
+            .filter(|q| self.questions[*q].page == self.index)
+            .filter_map(|q| quiz.settled(q))
+            .collect()
+    }
+
+    /// Turns practice or predict mode on (from the first page), or off (`None`).
+    pub fn set_quiz(&mut self, mode: Option<QuizMode>) {
+        self.quiz = mode.map(Quiz::new);
+        if mode.is_some() {
+            self.index = 0;
+            self.scroll = 0;
+        }
+    }
+
+    /// The score line of the quiz, if one is on.
+    pub fn score(&self) -> Option<String> {
+        self.quiz.as_ref().map(|q| q.score(self.questions.len()))
     }
 
     /// The current page.
@@ -260,8 +320,32 @@ impl Walkthrough {
                 self.exact_available = built.exact_unavailable.is_none();
                 self.exact_unavailable = built.exact_unavailable;
                 self.pages = built.pages;
+                let mut m = [[0.0; 4]; 3];
+                for (i, row) in m.iter_mut().enumerate() {
+                    row[..3].copy_from_slice(&s.system.a[i]);
+                    row[3] = s.system.b[i];
+                }
+                let key = (m, self.cramer);
+                self.questions = match self.quiz.as_ref().map(|q| q.mode) {
+                    Some(QuizMode::Practice) => {
+                        self.pages.push(pages::pivoting_page(s, self.fmt()));
+                        built.practice
+                    }
+                    Some(QuizMode::Predict) => built.predict,
+                    None => Vec::new(),
+                };
+                if let Some(quiz) = &mut self.quiz
+                    && quiz.system != Some(key)
+                {
+                    if quiz.system.is_some() {
+                        quiz.restart();
+                        self.index = 0;
+                    }
+                    quiz.system = Some(key);
+                }
             }
             _ => {
+                self.questions.clear();
                 self.exact_available = false;
                 self.exact_unavailable = Some("there is no system to show".into());
                 self.pages = vec![Page {

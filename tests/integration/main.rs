@@ -16,6 +16,7 @@ mod hostile;
 mod invalid;
 mod nav;
 mod numeric;
+mod practice;
 mod pty;
 mod schema;
 mod screen;

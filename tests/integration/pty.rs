@@ -979,12 +979,12 @@ fn the_viewer_reads_its_config() {
     let home = crate::support::scratch("pty-config");
     std::fs::create_dir_all(home.join("trisect")).unwrap();
     let file = home.join("trisect").join("config.toml");
-    std::fs::write(&file, "cells = \"ascii\"\n[keys]\n\"<F2>\" = \"?\"\n\"Q\" = \"q\"\n").unwrap();
+    std::fs::write(&file, "cells = \"ascii\"\n[keys]\n\"<F2>\" = \"?\"\n\"E\" = \"q\"\n").unwrap();
     let xdg = home.display().to_string();
     let mut p = Pty::spawn((100, 30), &[("XDG_CONFIG_HOME", xdg.as_str())]);
     p.wait_for_text(" r (", "the status line");
     // The hints show the moved keys.
-    p.wait_for_text("Q quit", "the status line's hint for the moved quit key");
+    p.wait_for_text("E quit", "the status line's hint for the moved quit key");
     p.write(b"\x1bOQ"); // F2
     p.wait_for_text("generated from the keymap", "help opened by F2");
     p.wait_for_text("F2", "help lists F2");
@@ -993,8 +993,8 @@ fn the_viewer_reads_its_config() {
     std::thread::sleep(Duration::from_millis(200));
     p.pump(Duration::from_millis(100));
     assert!(p.child.try_wait().unwrap().is_none(), "q no longer quits");
-    p.write(b"Q");
-    assert_eq!(p.wait_exit(BOUND, "Q quits").0, 0);
+    p.write(b"E");
+    assert_eq!(p.wait_exit(BOUND, "E quits").0, 0);
 
     std::fs::write(&file, "theme = \"pink\"\n").unwrap();
     let mut p = Pty::spawn((100, 30), &[("XDG_CONFIG_HOME", xdg.as_str())]);

@@ -92,7 +92,7 @@ fn walkthrough_pages() {
     // Decimals with 6 places, and Cramer's rule.
     insta::assert_snapshot!(
         "walkthrough_cramer_decimals",
-        text("@assignment", "weP:ray 0,0,5 0.3,0.1,-1<Enter>C<End><Backspace>", (120, 40))
+        text("@assignment", "we#:ray 0,0,5 0.3,0.1,-1<Enter>C<End><Backspace>", (120, 40))
     );
 }
 
@@ -177,5 +177,20 @@ fn the_readme_sweep_capture_is_current() {
         block,
         text("@assignment", "dDDD", (100, 30)),
         "update the README capture with: trisect script --keys 'dDDD' --size 100x30"
+    );
+}
+
+/// The practice screen in the README's lesson plan is what the program shows.
+#[test]
+fn the_readme_practice_capture_is_current() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let section = readme.split("## Teaching with trisect").nth(1).expect("README has the section");
+    let block =
+        section.split("```text\n").nth(2).and_then(|b| b.split("```").next()).expect("a second text block");
+    let keys = ":tri 0,0,0 2,1,0 1,3,1<Enter>:ray 1,1,5 1/10,1/5,-1<Enter>wP<End>1<End>-1/2<Enter>";
+    assert_eq!(
+        block,
+        text("@assignment", keys, (100, 34)),
+        "update the README capture with: trisect script --size 100x34 --keys '{keys}<dump>'"
     );
 }

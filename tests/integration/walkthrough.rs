@@ -911,7 +911,7 @@ fn precision_is_set_by_key_and_command() {
     update(&mut app, Action::WalkJump(true));
     let beta = |app: &App| eqs(w(app).page().unwrap())[0].clone();
     assert!(beta(&app).starts_with("β ≈ 0.3333;"), "{}", beta(&app));
-    let key = trisect::input::Key::char('P');
+    let key = trisect::input::Key::char('#');
     assert_eq!(trisect::app::keymap::lookup(&key, true), Some(Action::CyclePrecision));
     update(&mut app, Action::CyclePrecision);
     assert_eq!(w(&app).precision, 6);

@@ -6,6 +6,8 @@
 
 mod cramer;
 mod elimination;
+mod pivoting;
+mod quiz;
 mod setup;
 pub mod signs;
 mod verdict;
@@ -13,6 +15,7 @@ mod verdict;
 use glam::DVec3;
 
 use super::exact::{self, ExactSolve, Q};
+use super::quiz::{Question, QuizMode};
 use super::text::{self, NumFmt};
 use super::{Block, Mark, Num, Page};
 use crate::geom::Rules;
@@ -49,8 +52,8 @@ pub(super) fn exact_for(tri: &Triangle, ray: &Ray, s: &Solution) -> Result<Exact
     let not_exact = || "the inputs are not all small exact numbers".to_string();
     let too_large = || "the fractions grow too large to show".to_string();
     let mut inputs = [[Q::ZERO; 3]; 5];
-    for (slot, v) in inputs.iter_mut().zip([tri.a, tri.b, tri.c, ray.origin, ray.dir]) {
-        *slot = q3(v).ok_or_else(not_exact)?;
+    for ((slot, v), name) in inputs.iter_mut().zip([tri.a, tri.b, tri.c, ray.origin, ray.dir]).zip(INPUTS) {
+        *slot = q3(v).ok_or_else(|| f32_rounding(v, name).unwrap_or_else(not_exact))?;
     }
     let [a, b, c, r, d] = inputs;
     let mut m = [[Q::ZERO; 3]; 3];
@@ -68,6 +71,25 @@ pub(super) fn exact_for(tri: &Triangle, ray: &Ray, s: &Solution) -> Result<Exact
         return Err(format!("the exact replay parts from the decimals: {why}"));
     }
     Ok(Exact { inputs, a: m, b: rhs, solve })
+}
+
+const INPUTS: [&str; 5] = ["vertex a", "vertex b", "vertex c", "r", "d"];
+
+/// When a component of `v` is not a short decimal only because it went through f32 (as a
+/// glTF file stores vertices), says so: which value, what it was meant to be, what it is.
+fn f32_rounding(v: DVec3, name: &str) -> Option<String> {
+    v.to_array().into_iter().find_map(|x| {
+        let narrow = x as f32;
+        if Q::from_f64(x).is_some() || narrow as f64 != x {
+            return None;
+        }
+        let meant: f64 = narrow.to_string().parse().ok()?;
+        Q::from_f64(meant)?;
+        Some(format!(
+            "{name} has {meant}, stored as an f32 (as glTF stores vertices): in binary it is {}, not the decimal {meant}. A triangle typed with :tri a b c keeps its decimals exact",
+            text::decimal(x, 17)
+        ))
+    })
 }
 
 /// `[A | b]` at one moment: in f64, in fractions (when shown), and the row labels.
@@ -189,6 +211,13 @@ fn aug_block(
     }
 }
 
+/// The pages, and the questions of practice and of predict mode on them.
+pub(super) struct Pages {
+    pub pages: Vec<Page>,
+    pub practice: Vec<Question>,
+    pub predict: Vec<Question>,
+}
+
 pub(super) fn build_pages(
     tri: &Triangle,
     ray: &Ray,
@@ -197,31 +226,48 @@ pub(super) fn build_pages(
     ex: Option<&Exact>,
     f: NumFmt,
     cramer: bool,
-) -> Vec<Page> {
+) -> Pages {
     let cx = Ctx { tri, ray, s, rules, ex, f };
-    let mut pages = vec![equation_page(&cx), scalar_page(&cx)];
-    column_pages(&cx, &mut pages);
-    pages.push(rhs_page(&cx));
+    let (pages, first_step) = pages_of(&cx, cramer);
+    Pages {
+        practice: quiz::questions(&cx, &pages, first_step, QuizMode::Practice),
+        predict: quiz::questions(&cx, &pages, first_step, QuizMode::Predict),
+        pages,
+    }
+}
+
+/// "Why partial pivoting": this system and a classic one without row exchanges.
+pub(super) fn pivoting_page(s: &Solution, f: NumFmt) -> Page {
+    pivoting::page(s, f)
+}
+
+/// The pages, and where the elimination's steps start (`None` for Cramer's rule).
+fn pages_of(cx: &Ctx, cramer: bool) -> (Vec<Page>, Option<usize>) {
+    let s = cx.s;
+    let mut pages = vec![equation_page(cx), scalar_page(cx)];
+    column_pages(cx, &mut pages);
+    pages.push(rhs_page(cx));
+    let first_step = (!cramer).then_some(pages.len());
     if cramer {
-        cramer_pages(&cx, &mut pages);
+        cramer_pages(cx, &mut pages);
     } else {
-        elimination_pages(&cx, &mut pages);
+        elimination_pages(cx, &mut pages);
     }
     if let Status::Grazing { digits_lost } = s.status {
-        pages.push(grazing_page(&cx, digits_lost));
+        pages.push(grazing_page(cx, digits_lost));
     }
     if matches!(s.status, Status::Singular(_)) {
-        return pages;
+        return (pages, first_step);
     }
     // Where the point is, then what that means for the four conditions.
-    if let Some(p) = signs::sign_map_page(&cx) {
+    if let Some(p) = signs::sign_map_page(cx) {
         pages.push(p);
     }
-    if let Some(p) = conditions_page(&cx) {
+    if let Some(p) = conditions_page(cx) {
         pages.push(p);
     }
-    if cramer && let Some(p) = translator_page(&cx) {
+    if cramer && let Some(p) = translator_page(cx) {
         pages.push(p);
     }
-    pages
+    (pages, first_step)
 }
