@@ -40,13 +40,15 @@ pub fn request(app: &App, n: usize) -> (String, LoadOptions) {
 
 impl App {
     /// Puts a typed triangle (`:tri a b c`) in place of the scene: the camera frames it, the
-    /// ray stays, the triangle is the focus; display settings kept.
+    /// ray stays (and stops turning), the triangle is the focus; display settings kept.
     pub fn install_typed(&mut self, world: World) {
         let (_, camera, grid, scale) = initial_view(&world, false);
         let show = self.nav.show;
         self.nav = Nav::new(world.scene());
         self.nav.show = show;
         self.world = world;
+        // A typed triangle is there to be studied: the ray holds still (`a` turns it again).
+        self.aim.animating = false;
         self.query.focus = Some(0);
         self.query.closest = None;
         self.query.solution = None;

@@ -201,7 +201,10 @@ fn a_new_ray_or_method_starts_the_quiz_afresh_and_off_turns_it_off() {
 #[test]
 fn typed_triangles_keep_decimals_exact_and_files_say_why_they_cannot() {
     let mut a = app();
-    press(&mut a, ":tri 0.1,0,0 1,0,0 0,1,0.5<Enter>:ray 0.25,0.25,3 0,0,-1<Enter>w<End>");
+    assert!(a.aim.animating, "the assignment scene starts turning");
+    press(&mut a, ":tri 0.1,0,0 1,0,0 0,1,0.5<Enter>");
+    assert!(!a.aim.animating, "a typed triangle holds the ray still");
+    press(&mut a, ":ray 0.25,0.25,3 0,0,-1<Enter>w<End>");
     assert_eq!(a.world.scene().len(), 1);
     assert_eq!(a.world.scene().triangle(0).a, DVec3::new(0.1, 0.0, 0.0), "kept in f64 as typed");
     assert!(walk(&a).exact_available, "{:?}", walk(&a).exact_unavailable);
