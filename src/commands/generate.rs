@@ -12,6 +12,8 @@ use crate::generate::{self, Container, GenKind};
 pub enum GenKindArg {
     /// The assignment triangle.
     Assignment,
+    /// One triangle with the vertices given by --vertices.
+    Triangle,
     /// Two triangles sharing an edge.
     SharedEdge,
     /// A closed unit cube, 12 triangles.
@@ -35,6 +37,10 @@ pub struct GenArgs {
     /// Output file: .glb, or .gltf (buffer embedded as a data: URI).
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
+    /// A triangle's vertices a, b, c: three X,Y,Z separated by spaces or semicolons
+    /// (fractions allowed), e.g. "0,0,0 2,1,0 1,3,1". Stored as f32, as glTF does.
+    #[arg(long, value_name = "A B C", allow_hyphen_values = true)]
+    pub vertices: Option<String>,
     /// Icosphere subdivisions.
     #[arg(long, default_value_t = 3)]
     pub subdivisions: u32,
@@ -78,6 +84,26 @@ pub fn run(args: GenArgs, ctx: &super::Context) -> Result<()> {
     }
     let kind = match args.kind {
         GenKindArg::Assignment => GenKind::Assignment,
+        GenKindArg::Triangle => {
+            let text = args.vertices.as_deref().ok_or_else(|| {
+                Error::Usage("gen triangle: give the vertices, e.g. --vertices \"0,0,0 2,1,0 1,3,1\"".into())
+            })?;
+            let parts: Vec<&str> = text.split([' ', ';']).filter(|p| !p.trim().is_empty()).collect();
+            if parts.len() != 3 {
+                return Err(Error::Usage(format!(
+                    "--vertices: expected three vectors a b c, got {} in '{}'",
+                    parts.len(),
+                    crate::safe::safe(text)
+                )));
+            }
+            let mut vertices = [[0.0; 3]; 3];
+            for ((slot, part), name) in vertices.iter_mut().zip(&parts).zip(["a", "b", "c"]) {
+                let v = crate::geom::parse::parse_vec3(part, &format!("--vertices {name}"))
+                    .map_err(|e| Error::Usage(crate::safe::safe(&e).to_string()))?;
+                *slot = v.to_array();
+            }
+            GenKind::Triangle { vertices }
+        }
         GenKindArg::SharedEdge => GenKind::SharedEdge,
         GenKindArg::Cube => GenKind::Cube,
         GenKindArg::Icosphere => GenKind::Icosphere { subdivisions: args.subdivisions, radius: args.radius },

@@ -94,6 +94,13 @@ pub enum GenKind {
     /// The assignment's triangle: mesh `assignment_triangle` with vertices
     /// a = (-2,-2,1), b = (2,-2,1), c = (0,2,1) as indices 0, 1, 2; one node `triangle`.
     Assignment,
+    /// One triangle with the given vertices a, b, c (indices 0, 1, 2; mesh `typed_triangle`,
+    /// node `triangle`), stored as f32 as glTF does: a short decimal like 0.1 becomes the f32
+    /// nearest it (`:tri a b c` in the viewer keeps f64).
+    Triangle {
+        /// a, b, c.
+        vertices: [[f64; 3]; 3],
+    },
     /// Two triangles `[0,1,2]` and `[2,1,3]` over (0,0,0), (1,0,0), (0,1,0), (1,1,0),
     /// sharing the edge 1–2; one node.
     SharedEdge,
@@ -262,6 +269,7 @@ impl std::error::Error for GenError {
 pub fn generate(kind: &GenKind) -> Result<GenScene, GenError> {
     Ok(match *kind {
         GenKind::Assignment => shapes::single_node(shapes::assignment(), "triangle"),
+        GenKind::Triangle { vertices } => shapes::single_node(shapes::triangle(vertices)?, "triangle"),
         GenKind::SharedEdge => shapes::single_node(shapes::shared_edge(), "shared_edge"),
         GenKind::Cube => shapes::single_node(shapes::cube(), "cube"),
         GenKind::Icosphere { subdivisions, radius } => {

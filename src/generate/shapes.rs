@@ -43,6 +43,21 @@ pub(super) fn assignment() -> GenMesh {
     }
 }
 
+/// One triangle a, b, c as typed; each coordinate must be finite and fit an f32.
+pub(super) fn triangle(v: [[f64; 3]; 3]) -> Result<GenMesh, GenError> {
+    if v.iter().flatten().any(|x| !x.is_finite() || x.abs() > f32::MAX as f64) {
+        return Err(GenError::InvalidParameter {
+            what: "vertices",
+            reason: "every coordinate must be finite and fit an f32",
+        });
+    }
+    Ok(GenMesh {
+        name: "typed_triangle".to_owned(),
+        positions: v.iter().map(|p| p.map(|x| x as f32)).collect(),
+        indices: vec![0, 1, 2],
+    })
+}
+
 /// Two triangles in z = 0 sharing the edge between vertices 1 and 2, both facing +z.
 pub(super) fn shared_edge() -> GenMesh {
     GenMesh {

@@ -1042,3 +1042,43 @@ fn check_grades_answers() {
     );
     assert!(e.contains("4 answers for 24 rays"), "{e}");
 }
+
+/// `gen triangle` writes the typed triangle as a file would hold it (f32), and the
+/// walkthrough of a ray at it says why it cannot show exact fractions; bad vertices are one
+/// error line each.
+#[test]
+fn gen_triangle_writes_the_vertices_as_f32_and_the_walkthrough_says_so() {
+    let dir = scratch("cli-gen-triangle");
+    let out = dir.join("t.gltf");
+    let path = out.to_str().unwrap();
+    ok(&["gen", "triangle", "--vertices", "0.1,0,0 1,0,0 0,1,1/2", "--out", path]);
+    let md = ok(&["cast", path, "--origin", "0.25,0.25,3", "--dir", "0,0,-1", "--format", "markdown"]).stdout;
+    assert!(md.contains("a = (0.10000000149011612, 0, 0), b = (1, 0, 0), c = (0, 1, 0.5)"), "{md}");
+    assert!(md.contains("vertex a has 0.1, stored as an f32"), "{md}");
+    assert!(md.contains("Verdict: HIT"), "{md}");
+    // An f32-exact triangle keeps its fractions.
+    let exact = dir.join("e.glb");
+    ok(&["gen", "triangle", "--vertices", "0,0,0;2,1,0;1,3,1", "--out", exact.to_str().unwrap()]);
+    let md = ok(&[
+        "cast",
+        exact.to_str().unwrap(),
+        "--origin",
+        "1,1,5",
+        "--dir",
+        "1/8,1/4,-1",
+        "--format",
+        "markdown",
+    ])
+    .stdout;
+    assert!(md.contains("Numbers: exact fractions"), "{md}");
+    let other = dir.join("x.gltf");
+    let other = other.to_str().unwrap();
+    assert!(fails(&["gen", "triangle", "--out", other], None, 2).contains("give the vertices"));
+    assert!(
+        fails(&["gen", "triangle", "--vertices", "1,2 3", "--out", other], None, 2)
+            .contains("expected three vectors")
+    );
+    let e = fails(&["gen", "triangle", "--vertices", "0,0,0 1,0,0 1e300,0,0", "--out", other], None, 2);
+    assert!(e.contains("fit an f32"), "{e}");
+    assert!(!std::path::Path::new(other).exists());
+}
