@@ -58,6 +58,40 @@ impl Q {
         Q::new(digits, 10i128.pow(frac.len() as u32))
     }
 
+    /// An input as a person may have typed it: [`Q::from_f64`]'s short decimal, else the
+    /// simplest fraction with a denominator up to 1000 whose nearest f64 is `x` — a typed
+    /// `1/3` is read as the f64 nearest 1/3, and this gives the 1/3 back. A value computed
+    /// or stored in f32 is practically never such a nearest f64 (f32's 0.1 is
+    /// 0.100000001490116…, nearest no small fraction), so it stays decimal.
+    pub fn from_typed(x: f64) -> Option<Q> {
+        if let Some(q) = Q::from_f64(x) {
+            return Some(q);
+        }
+        if !x.is_finite() || x.abs() >= 1e6 {
+            return None;
+        }
+        // The convergents of x's continued fraction, smallest denominators first.
+        let (mut p0, mut q0, mut p1, mut q1) = (0i128, 1i128, 1i128, 0i128);
+        let mut r = x;
+        for _ in 0..40 {
+            let a = r.floor();
+            let (p2, q2) = (a as i128 * p1 + p0, a as i128 * q1 + q0);
+            if q2 > 1000 {
+                return None;
+            }
+            if p2 as f64 / q2 as f64 == x {
+                return Q::new(p2, q2);
+            }
+            let frac = r - a;
+            if frac <= 0.0 {
+                return None;
+            }
+            r = 1.0 / frac;
+            (p0, q0, p1, q1) = (p1, q1, p2, q2);
+        }
+        None
+    }
+
     /// A number as a person types it, exactly: an integer, a decimal (`-0.125`, at most 18
     /// digits) or a fraction of two of them (`1/3`, `-2.5/4`). `None` for anything else
     /// (exponents, division by zero, too many digits).
@@ -342,6 +376,20 @@ pub fn det3_q(m: &[[Q; 3]; 3]) -> Option<Q> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn typed_fractions_come_back_from_their_nearest_f64() {
+        assert_eq!(Q::from_typed(1.0 / 3.0), Q::new(1, 3));
+        assert_eq!(Q::from_typed(-2.0 / 7.0), Q::new(-2, 7));
+        assert_eq!(Q::from_typed(240.0 / 53.0), Q::new(240, 53));
+        assert_eq!(Q::from_typed(0.1), Q::new(1, 10));
+        assert_eq!(Q::from_typed(3.0), Q::new(3, 1));
+        // Not a typed number: f32's 0.1, an irrational, a large denominator.
+        assert_eq!(Q::from_typed(0.1f32 as f64), None);
+        assert_eq!(Q::from_typed(2f64.sqrt()), None);
+        assert_eq!(Q::from_typed(1.0 / 1009.0), None);
+        assert_eq!(Q::from_typed(f64::NAN), None);
+    }
 
     #[test]
     fn small_exact_numbers_only() {

@@ -209,6 +209,12 @@ fn typed_triangles_keep_decimals_exact_and_files_say_why_they_cannot() {
     assert_eq!(a.world.scene().triangle(0).a, DVec3::new(0.1, 0.0, 0.0), "kept in f64 as typed");
     assert!(walk(&a).exact_available, "{:?}", walk(&a).exact_unavailable);
     assert!(walk(&a).pages[1].text().contains("1/10"), "{}", walk(&a).pages[1].text());
+    // Typed thirds come back as thirds.
+    press(&mut a, ":tri 0,0,0 1/3,0,0 0,2/3,0<Enter>:ray 1/9,1/9,1 0,0,-1<Enter>");
+    assert!(walk(&a).exact_available, "{:?}", walk(&a).exact_unavailable);
+    press(&mut a, "<End>");
+    let verdict = walk(&a).page().unwrap().text();
+    assert!(verdict.contains("β = 1/3;  γ = 1/6;  t = 1"), "{verdict}");
     // The same triangle as a glTF file would hold it: f32.
     let f32_tri = Triangle::new(DVec3::new(0.1f32 as f64, 0.0, 0.0), DVec3::X, DVec3::new(0.0, 1.0, 0.5));
     let r = Ray::new(DVec3::new(0.25, 0.25, 3.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();

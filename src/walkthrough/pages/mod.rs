@@ -48,7 +48,7 @@ pub(super) struct Exact {
 /// The exact replay when every input is a small exact number and it takes the same steps as
 /// the f64 elimination; otherwise why not.
 pub(super) fn exact_for(tri: &Triangle, ray: &Ray, s: &Solution) -> Result<Exact, String> {
-    let q3 = |v: DVec3| Some([Q::from_f64(v.x)?, Q::from_f64(v.y)?, Q::from_f64(v.z)?]);
+    let q3 = |v: DVec3| Some([Q::from_typed(v.x)?, Q::from_typed(v.y)?, Q::from_typed(v.z)?]);
     let not_exact = || "the inputs are not all small exact numbers".to_string();
     let too_large = || "the fractions grow too large to show".to_string();
     let mut inputs = [[Q::ZERO; 3]; 5];
@@ -80,7 +80,7 @@ const INPUTS: [&str; 5] = ["vertex a", "vertex b", "vertex c", "r", "d"];
 fn f32_rounding(v: DVec3, name: &str) -> Option<String> {
     v.to_array().into_iter().find_map(|x| {
         let narrow = x as f32;
-        if Q::from_f64(x).is_some() || narrow as f64 != x {
+        if Q::from_typed(x).is_some() || narrow as f64 != x {
             return None;
         }
         let meant: f64 = narrow.to_string().parse().ok()?;
