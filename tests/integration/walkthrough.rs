@@ -784,7 +784,13 @@ fn markdown_and_latex_exports() {
     let flat_scene = common::generated("flat.gltf", GenKind::SharedEdge);
     let in_plane = report(&flat_scene, v(-1.0, 0.2, 0.0), v(1.0, 0.0, 0.0), Some(0), standard());
     let nothing = report(&a, v(9.0, 9.0, 9.0), v(0.0, 0.0, 1.0), None, standard());
+    // A typed triangle with a cancelling input: the "exact and f64" page, set verbatim.
+    let typed =
+        scene::builtin::typed_triangle([v(0.0, 0.0, 0.0), v(2.0, 1.0, 0.0), v(1.0, 3.0, 1.0)]).unwrap();
+    let cancelling = report(&typed, v(1.0, 1.0, 5.0), v(2.000001, 1.0, 0.1), None, standard());
+    assert!(markdown(&typed, &cancelling, exact).contains("Exact and f64 side by side"));
     let mut documents = vec![
+        ("cancelling", &typed, &cancelling),
         ("miss", &a, &miss),
         ("hit", &a, &hit),
         ("parallel", &a, &parallel),
@@ -1264,4 +1270,52 @@ fn cramer_expansions_add_up() {
         assert!(det_page.contains(side), "{det_page}");
     }
     assert!(checked >= 40, "only {checked} expansions checked");
+}
+
+/// "Exact and f64 side by side": shown where rounding matters (a grazing ray, or a solution
+/// off by more than 2 ulps), each error in ulps consistent with the distance between the
+/// f64 and the exact value rounded to f64.
+#[test]
+fn exact_and_f64_side_by_side_measures_each_error_in_ulps() {
+    let tri = Triangle::new(v(0.0, 0.0, 0.0), v(2.0, 1.0, 0.0), v(1.0, 3.0, 1.0));
+    let side = |d: DVec3| {
+        let (b, _) = walk(&tri, &ray(v(1.0, 1.0, 5.0), d), standard(), NumFmt::default(), false);
+        b.pages.into_iter().find(|p| p.title == "Exact and f64 side by side")
+    };
+    assert!(side(v(0.1, 0.2, -1.0)).is_none(), "an ordinary system has no such page");
+    // A cancelling input: 2.000001 − 2 leaves the decimal's binary rounding.
+    let p = side(v(2.000001, 1.0, 0.1)).expect("the page");
+    let Some(Block::Figure(table)) = p.blocks.iter().find(|b| matches!(b, Block::Figure(_))) else {
+        panic!("a table: {p:?}")
+    };
+    let mut checked = 0;
+    for line in &table[1..] {
+        let cols: Vec<&str> = line.split_whitespace().collect();
+        let n = cols.len();
+        let (exact, f, u) = (cols[n - 3], cols[n - 2].parse::<f64>().unwrap(), cols[n - 1]);
+        let q = match exact.split_once('/') {
+            Some((a, b)) => a.parse::<f64>().unwrap() / b.parse::<f64>().unwrap(),
+            None => exact.parse::<f64>().unwrap(),
+        };
+        let ulp = |x: f64| (f64::from_bits(x.abs().to_bits() + 1) - x.abs()).max(f64::MIN_POSITIVE);
+        let approx = (f - q) / ulp(if f == 0.0 { q } else { f });
+        let shown = if u == "0" { 0.0 } else { u.parse::<f64>().unwrap() };
+        // Shown to two decimals, or to three significant digits from 100 ulps on.
+        assert!((shown - approx).abs() <= 0.5 + 5e-3 * approx.abs(), "{line}: {shown} vs {approx}");
+        checked += 1;
+    }
+    assert!(checked >= 8, "{table:?}");
+    assert!(p.text().contains("about 2 of f64's ~16 significant digits are lost"), "{}", p.text());
+    assert!(p.text().contains("The error starts at R2 column 3"), "{}", p.text());
+    // A grazing ray gets the page even when f64 lost nothing, and says so.
+    let g = side(v(2.0, 1.0, 0.000001)).expect("the page for a grazing ray");
+    assert!(
+        g.text().contains("no digit of f64's ~16 is lost") && g.text().contains("condition number allowed"),
+        "{}",
+        g.text()
+    );
+    // In decimals there is no exact column to show.
+    let (b, _) =
+        walk(&tri, &ray(v(1.0, 1.0, 5.0), v(2.000001, 1.0, 0.1)), standard(), NumFmt::decimals(4), false);
+    assert!(b.pages.iter().all(|p| p.title != "Exact and f64 side by side"));
 }

@@ -10,6 +10,7 @@ mod pivoting;
 mod quiz;
 mod setup;
 pub mod signs;
+mod ulps;
 mod verdict;
 
 use glam::DVec3;
@@ -255,6 +256,9 @@ fn pages_of(cx: &Ctx, cramer: bool) -> (Vec<Page>, Option<usize>) {
     }
     if let Status::Grazing { digits_lost } = s.status {
         pages.push(grazing_page(cx, digits_lost));
+    }
+    if !cramer && let Some(p) = ulps::page(cx) {
+        pages.push(p);
     }
     if matches!(s.status, Status::Singular(_)) {
         return (pages, first_step);
