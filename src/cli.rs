@@ -131,6 +131,10 @@ pub enum Command {
     /// trisect's: every wrong one said, the first explained; exit 1 on a wrong answer.
     #[command(after_help = CHECK_EXAMPLES)]
     Check(commands::check::CheckArgs),
+    /// Write a handout: exercises on ray–triangle systems with an answer key and figures, as
+    /// LaTeX or Markdown.
+    #[command(after_help = HANDOUT_EXAMPLES)]
+    Handout(commands::handout::HandoutArgs),
     /// Describe a scene: nodes, meshes, primitives, triangle count, bounds, warnings.
     #[command(after_help = INSPECT_EXAMPLES)]
     Inspect(commands::inspect::InspectArgs),
@@ -161,6 +165,12 @@ pub const EXAMPLES: &str = "Examples:
   trisect model.glb                        a file; ? shows the keys, q quits
   trisect model.gltf --scene 1 --theme light
   trisect script --keys 'w<Space><dump>'   a frame without a terminal";
+
+/// `trisect handout --help`'s examples.
+pub const HANDOUT_EXAMPLES: &str = "Examples:
+  trisect handout -o notes.tex                         the assignment triangle's eight canonical cases
+  trisect handout model.glb --triangle 3 -o ex.md      Markdown, figures as ex-1.svg … beside it
+  trisect handout --rays rays.txt -o ex.tex --answers key.tex --title 'Week 3' --author 'A. Teacher'";
 
 /// `trisect check --help`'s examples.
 pub const CHECK_EXAMPLES: &str = "Examples:
@@ -246,6 +256,7 @@ impl Cli {
             }
             Some(Command::Cast(args)) => commands::cast::run(args, &ctx),
             Some(Command::Check(args)) => commands::check::run(args, &ctx),
+            Some(Command::Handout(args)) => commands::handout::run(args, &ctx),
             Some(Command::Inspect(args)) => commands::inspect::run(args, &ctx),
             Some(Command::Completions(args)) => commands::shell::completions(args, Cli::command()),
             Some(Command::Schema(args)) => commands::schema::run(args),

@@ -3,6 +3,7 @@
 pub mod cast;
 pub mod check;
 pub mod generate;
+pub mod handout;
 pub mod inspect;
 mod progress;
 pub mod schema;

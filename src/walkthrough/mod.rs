@@ -9,6 +9,8 @@
 
 pub mod exact;
 pub mod export;
+pub mod figure;
+pub mod handout;
 mod pages;
 pub mod quiz;
 pub mod text;
@@ -173,6 +175,12 @@ pub fn build(tri: &Triangle, ray: &Ray, s: &Solution, rules: Rules, fmt: NumFmt,
     let use_ex = if fmt.exact { ex.as_ref().ok() } else { None };
     let built = pages::build_pages(tri, ray, s, rules, use_ex, fmt, cramer);
     Built { pages: built.pages, exact_unavailable, practice: built.practice, predict: built.predict }
+}
+
+/// β, γ and t exactly, when every input is a small exact number (or a typed fraction) and
+/// the exact replay takes the f64 elimination's steps.
+pub fn exact_solution(tri: &Triangle, ray: &Ray, s: &Solution) -> Option<[Q; 3]> {
+    pages::exact_x(tri, ray, s)
 }
 
 /// The walkthrough's state: the pages for the current ray and focus, and where the learner is.

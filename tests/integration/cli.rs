@@ -787,16 +787,17 @@ fn completions_complete_in_bash() {
 fn man_pages_describe_every_subcommand() {
     let page = ok(&["man"]).stdout;
     assert!(page.starts_with(".ie") || page.contains(".TH trisect 1"), "{}", &page[..200.min(page.len())]);
-    for sub in ["cast", "check", "inspect", "gen", "script", "completions", "man"] {
+    for sub in ["cast", "check", "handout", "inspect", "gen", "script", "completions", "man"] {
         assert!(page.contains(&format!("trisect\\-{sub}")), "trisect(1) lists {sub}");
     }
     let dir = scratch("man");
     let r = ok(&["man", "--out-dir", dir.to_str().unwrap()]);
-    assert!(r.stderr.starts_with("wrote 9 man pages"), "{}", r.stderr);
+    assert!(r.stderr.starts_with("wrote 10 man pages"), "{}", r.stderr);
     for (sub, option) in [
         ("cast", "\\-\\-origin"),
         ("inspect", "\\-\\-format"),
         ("gen", "\\-\\-subdivisions"),
+        ("handout", "\\-\\-answers"),
         ("script", "\\-\\-check"),
         ("check", "\\-\\-tolerance"),
     ] {

@@ -185,30 +185,9 @@ fn no_command_prints_a_control_character_from_a_file() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Compiles a LaTeX document with pdflatex, when it is installed (CI installs it and sets
-/// `TRISECT_REQUIRE_PDFLATEX`, so there it cannot be skipped).
+/// Compiles a LaTeX document with pdflatex, when it is installed.
 fn latex_compiles(tex: &[u8]) {
-    let found =
-        Command::new("pdflatex").arg("--version").stdout(Stdio::null()).status().is_ok_and(|s| s.success());
-    if !found {
-        assert!(
-            std::env::var_os("TRISECT_REQUIRE_PDFLATEX").is_none(),
-            "pdflatex is required but not installed"
-        );
-        eprintln!("skipping the LaTeX compile: pdflatex is not installed");
-        return;
-    }
-    let dir = scratch("latex-compile");
-    std::fs::write(dir.join("walk.tex"), tex).unwrap();
-    let o = Command::new("pdflatex")
-        .args(["-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", "walk.tex"])
-        .current_dir(&dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("pdflatex runs");
-    assert!(o.status.success(), "pdflatex failed:\n{}", String::from_utf8_lossy(&o.stdout));
-    assert!(dir.join("walk.pdf").is_file());
-    let _ = std::fs::remove_dir_all(&dir);
+    crate::support::pdflatex(tex, "hostile");
 }
 
 /// Each error that quotes a foreign string: one line, its controls escaped.

@@ -12,6 +12,7 @@ mod bvh;
 mod cli;
 mod corpus;
 mod fuzz_regressions;
+mod handout;
 mod hostile;
 mod invalid;
 mod nav;

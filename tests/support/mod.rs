@@ -53,6 +53,36 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// Compiles a LaTeX document with pdflatex, when it is installed (CI installs it and sets
+/// `TRISECT_REQUIRE_PDFLATEX`, so there it cannot be skipped): asserts it compiles and
+/// returns pdflatex's log; `None` when skipped.
+pub fn pdflatex(tex: &[u8], name: &str) -> Option<String> {
+    use std::process::{Command, Stdio};
+    let found =
+        Command::new("pdflatex").arg("--version").stdout(Stdio::null()).status().is_ok_and(|s| s.success());
+    if !found {
+        assert!(
+            std::env::var_os("TRISECT_REQUIRE_PDFLATEX").is_none(),
+            "pdflatex is required but not installed"
+        );
+        eprintln!("skipping the LaTeX compile of {name}: pdflatex is not installed");
+        return None;
+    }
+    let dir = scratch(&format!("latex-{name}"));
+    std::fs::write(dir.join("doc.tex"), tex).unwrap();
+    let o = Command::new("pdflatex")
+        .args(["-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", "doc.tex"])
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("pdflatex runs");
+    let log = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{name}: pdflatex failed:\n{log}");
+    assert!(dir.join("doc.pdf").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+    Some(log)
+}
+
 /// Generates a scene, writes it with the container its name implies, and loads it back
 /// through the real loader.
 pub fn generated(file: &str, kind: GenKind) -> Scene {

@@ -74,6 +74,11 @@ pub(super) fn exact_for(tri: &Triangle, ray: &Ray, s: &Solution) -> Result<Exact
     Ok(Exact { inputs, a: m, b: rhs, solve })
 }
 
+/// β, γ and t of the exact replay, when there is one.
+pub(super) fn exact_x(tri: &Triangle, ray: &Ray, s: &Solution) -> Option<[Q; 3]> {
+    exact_for(tri, ray, s).ok().and_then(|e| e.solve.x)
+}
+
 const INPUTS: [&str; 5] = ["vertex a", "vertex b", "vertex c", "r", "d"];
 
 /// When a component of `v` is not a short decimal only because it went through f32 (as a
