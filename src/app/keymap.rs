@@ -148,7 +148,7 @@ pub fn normal() -> Vec<Binding> {
             ch('b'),
             A::ToggleSignLines,
             "Aim the ray",
-            "sign lines: the focus triangle's edges extended, β = 0, γ = 0, β + γ = 1",
+            "sign map: the focus triangle's edges extended (β = 0, γ = 0, β + γ = 1) and the six regions outside it shaded",
         ),
         b(code(K::Tab), A::CycleAlongRay(1), "Focus", "next / previous triangle along the ray")
             .hint(4, "focus"),
@@ -513,7 +513,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":predict [on|off]", "walkthrough predict: say each result first"),
     (":answer TEXT", "answer the open practice or predict question"),
     (":sweep [on|off|next|prev]", "the rotation sweep; next / prev turn d to a transition"),
-    (":signs [on|off]", "the focus triangle's edge lines across the plane"),
+    (":signs [on|off]", "the sign map across the plane: the edge lines and the regions"),
     (":fractions [on|off]", "walkthrough: exact fractions or decimals"),
     (":precision N", "walkthrough: decimals with N places (0 to 17)"),
     (":method elimination|cramer", "walkthrough: Gaussian elimination or Cramer's rule"),

@@ -30,14 +30,16 @@ struct Px {
     mark: Mark,
     shade: u8,
     grid: u8,
+    /// The sign region seen here (0: none), see [`super::SIGN_REGIONS`].
+    region: u8,
 }
 
 impl Px {
-    const BACKGROUND: Px = Px { kind: Kind::Background, mark: Mark::None, shade: 0, grid: 0 };
+    const BACKGROUND: Px = Px { kind: Kind::Background, mark: Mark::None, shade: 0, grid: 0, region: 0 };
 
-    /// Nothing at all: no surface, no mark, no grid.
+    /// Nothing at all: no surface, no mark, no grid, no region.
     fn is_empty(&self) -> bool {
-        self.kind == Kind::Background && self.mark == Mark::None && self.grid == 0
+        self.kind == Kind::Background && self.mark == Mark::None && self.grid == 0 && self.region == 0
     }
 }
 
@@ -46,6 +48,7 @@ impl Px {
 struct Pixels<'a> {
     fb: &'a Framebuffer,
     marks: Option<&'a [Mark]>,
+    regions: Option<&'a [u8]>,
     hit: Option<u32>,
     focus: Option<u32>,
 }
@@ -53,7 +56,14 @@ struct Pixels<'a> {
 impl<'a> Pixels<'a> {
     fn new(fb: &'a Framebuffer, overlay: &'a Overlay, palette: &Palette) -> Pixels<'a> {
         let same = overlay.width == fb.width && overlay.height == fb.height;
-        Pixels { fb, marks: same.then_some(&overlay.marks[..]), hit: palette.hit, focus: palette.focus }
+        let regions = (same && overlay.regions.len() == overlay.marks.len()).then_some(&overlay.regions[..]);
+        Pixels {
+            fb,
+            marks: same.then_some(&overlay.marks[..]),
+            regions,
+            hit: palette.hit,
+            focus: palette.focus,
+        }
     }
 
     fn get(&self, x: usize, y: usize) -> Px {
@@ -76,6 +86,7 @@ impl<'a> Pixels<'a> {
             mark: self.marks.and_then(|m| m.get(i).copied()).unwrap_or_default(),
             shade: if kind == Kind::Background { 0 } else { self.fb.shade.get(i).copied().unwrap_or(0) },
             grid: grid_level(self.fb.grid.get(i).copied().unwrap_or(0)),
+            region: self.regions.and_then(|r| r.get(i).copied()).unwrap_or(0),
         }
     }
 }
@@ -147,7 +158,19 @@ fn px_rgb(p: &Px, pal: &Palette) -> Rgb {
         Kind::Background => color::BACKGROUND,
         k => kind_rgb(k, &pal.colors).scale(brightness(shade_level(p.shade), pal.color)),
     };
-    if p.grid > 0 { surface.mix(color::GRID, p.grid) } else { surface }
+    let seen = if p.grid > 0 { surface.mix(color::GRID, p.grid) } else { surface };
+    tint(seen, p.region)
+}
+
+/// How strongly a sign region tints what is seen through it.
+const REGION_TINT: u8 = 80;
+
+/// `rgb` seen through sign region `region` (unchanged for 0).
+fn tint(rgb: Rgb, region: u8) -> Rgb {
+    match super::SIGN_REGIONS.get((region as usize).wrapping_sub(1)) {
+        Some((_, c)) => rgb.mix(*c, REGION_TINT),
+        None => rgb,
+    }
 }
 
 /// The true colour of every pixel, row-major (what half-block shows in true colour; for
@@ -190,7 +213,7 @@ pub fn encode(fb: &Framebuffer, overlay: &Overlay, palette: &Palette) -> CellGri
 
 /// The class character of the pixels `xs × ys` (see [`super::CLASS_LEGEND`]).
 fn class(px: &Pixels, xs: std::ops::Range<usize>, ys: std::ops::Range<usize>) -> char {
-    let (mut mark, mut kind, mut grid) = (Mark::None, Kind::Background, false);
+    let (mut mark, mut kind, mut grid, mut region) = (Mark::None, Kind::Background, false, 0u8);
     for y in ys {
         for x in xs.clone() {
             let p = px.get(x, y);
@@ -199,12 +222,14 @@ fn class(px: &Pixels, xs: std::ops::Range<usize>, ys: std::ops::Range<usize>) ->
             }
             kind = kind.max(p.kind);
             grid |= p.grid >= 128;
+            region = region.max(p.region);
         }
     }
     match (mark, kind) {
         (Mark::None, Kind::Hit) => '#',
         (Mark::None, Kind::Focus) => '%',
         (Mark::None, Kind::Other) => '+',
+        (Mark::None, Kind::Background) if region > 0 => char::from(b'0' + region),
         (Mark::None, Kind::Background) if grid => '·',
         (m, _) => mark_char(m),
     }
@@ -303,11 +328,14 @@ fn braille(px: &Pixels, col: usize, row: usize, pal: &Palette, map: &mut Mapper)
             }
         }
     }
+    // A cell's background shows the sign region of its first pixel that has one.
+    let region =
+        (0..8).map(|k| px.get(2 * col + k % 2, 4 * row + k / 2).region).find(|r| *r > 0).unwrap_or(0);
     let Some((rank, mark, kind)) = best else {
         if mode == ColorMode::Mono {
             return mono(' ');
         }
-        let bg = map.map(color::BACKGROUND);
+        let bg = map.map(tint(color::BACKGROUND, region));
         return Cell { ch: ' ', fg: bg, bg };
     };
     let ch = char::from_u32(0x2800 + bits).unwrap_or(' ');
@@ -323,7 +351,7 @@ fn braille(px: &Pixels, col: usize, row: usize, pal: &Palette, map: &mut Mapper)
         let mean = (shade_sum[k] + shade_n[k] / 2) / shade_n[k].max(1);
         kind_rgb(kind, &pal.colors).scale(brightness(mean.min(255) as u8, mode))
     };
-    Cell { ch, fg: map.map(rgb), bg: map.map(color::BACKGROUND) }
+    Cell { ch, fg: map.map(rgb), bg: map.map(tint(color::BACKGROUND, region)) }
 }
 
 /// The ASCII character of a pixel (see [`super::ASCII_LEGEND`]).
@@ -353,252 +381,4 @@ fn ascii(p: Px, pal: &Palette, map: &mut Mapper) -> Cell {
 }
 
 #[cfg(test)]
-mod tests {
-    use ratatui::style::Color;
-
-    use crate::render::color::{self, Rgb, xterm_rgb};
-    use crate::render::*;
-
-    #[test]
-    fn half_block_cells_are_exact() {
-        // 2×4 pixels → 2×2 cells.
-        let mut fb = Framebuffer::empty(2, 4);
-        fb.tri[0] = 5; // (0,0) another triangle, full shade
-        fb.shade[0] = 255;
-        fb.tri[1] = 7; // (1,0) the hit, half shade
-        fb.shade[1] = 128;
-        fb.grid[3] = 255; // (1,1) grid only
-        fb.tri[6] = 9; // (0,3) the focus triangle
-        fb.shade[6] = 255;
-        let mut ov = Overlay { width: 2, height: 4, marks: vec![Mark::None; 8] };
-        ov.marks[2] = Mark::RayVisible; // (0,1)
-        let pal = Palette {
-            hit: Some(7),
-            focus: Some(9),
-            color: ColorMode::TrueColor,
-            mode: CellMode::HalfBlock,
-            colors: Default::default(),
-        };
-        let cells = encode(&fb, &ov, &pal);
-        assert_eq!((cells.cols, cells.rows), (2, 2));
-        let rgb = |c: Rgb| ColorMode::TrueColor.map(c);
-        let bg = rgb(color::BACKGROUND);
-        // Shades in steps of 20 (128 is drawn as 120); a lower half on the background is `▄`
-        // (the background stays the cell's background).
-        let want = [
-            Cell { ch: '▀', fg: rgb(color::TRIANGLE), bg: rgb(color::RAY) },
-            Cell { ch: '▀', fg: rgb(color::HIT.scale(120)), bg: rgb(color::GRID) },
-            Cell { ch: '▄', fg: rgb(color::FOCUS), bg },
-            Cell { ch: ' ', fg: bg, bg },
-        ];
-        assert_eq!(cells.cells, want);
-        assert_eq!(color::HIT.scale(120), Rgb(111, 19, 19));
-        // Colours that are palette entries are sent as entries; others as true colour.
-        assert_eq!(
-            (bg, rgb(color::GRID), rgb(color::RAY)),
-            (Color::Indexed(233), Color::Indexed(240), Color::Indexed(83))
-        );
-        assert_eq!(rgb(color::TRIANGLE), Color::Rgb(40, 70, 230));
-
-        // Monochrome: marks by character, the hit solid, surfaces by shade, no colours.
-        let mono = encode(&fb, &ov, &Palette { color: ColorMode::Mono, ..pal });
-        let chars: String = mono.cells.iter().map(|c| c.ch).collect();
-        assert_eq!(chars, "*█▒ ");
-        assert!(mono.cells.iter().all(|c| c.fg == Color::Reset && c.bg == Color::Reset));
-    }
-
-    #[test]
-    fn braille_dots_are_exact() {
-        let mut fb = Framebuffer::empty(4, 4);
-        let mut ov = Overlay { width: 4, height: 4, marks: vec![Mark::None; 16] };
-        let i = |x: usize, y: usize| y * 4 + x;
-        // Cell 0 (pixels x 0..2): ray marks at (0,0) and (1,3); a bright surface at (1,1); a
-        // dark one at (0,2) below its dither threshold (48).
-        ov.marks[i(0, 0)] = Mark::RayVisible;
-        ov.marks[i(1, 3)] = Mark::RayHidden;
-        fb.tri[i(1, 1)] = 3;
-        fb.shade[i(1, 1)] = 255;
-        fb.tri[i(0, 2)] = 3;
-        fb.shade[i(0, 2)] = 40;
-        // Cell 1 (pixels x 2..4): the hit triangle at shade 100 everywhere.
-        for y in 0..4 {
-            for x in 2..4 {
-                fb.tri[i(x, y)] = 1;
-                fb.shade[i(x, y)] = 100;
-            }
-        }
-        let pal = Palette {
-            hit: Some(1),
-            focus: None,
-            color: ColorMode::TrueColor,
-            mode: CellMode::Braille,
-            colors: Default::default(),
-        };
-        let cells = encode(&fb, &ov, &pal);
-        assert_eq!((cells.cols, cells.rows), (2, 1));
-        let c0 = cells.cells[0];
-        assert_eq!(c0.ch, char::from_u32(0x2800 + (0x01 | 0x80 | 0x10)).expect("braille"), "{:?}", c0);
-        // The marks beat the surface; the higher-priority mark (visible ray) gives the colour.
-        assert_eq!(c0.fg, ColorMode::TrueColor.map(color::RAY));
-        let c1 = cells.cells[1];
-        // Thresholds [[16,144],[208,80],[48,176],[240,112]]: 100 exceeds 16, 80 and 48.
-        assert_eq!(c1.ch, char::from_u32(0x2800 + (0x01 | 0x10 | 0x04)).expect("braille"));
-        let red = color::HIT.scale(100);
-        assert_eq!(c1.fg, Color::Rgb(red.0, red.1, red.2));
-        assert_eq!(c1.bg, ColorMode::TrueColor.map(color::BACKGROUND));
-        // Fully lit: every dot.
-        fb.shade.iter_mut().for_each(|s| *s = 255);
-        assert_eq!(encode(&fb, &ov, &pal).cells[1].ch, '\u{28FF}');
-    }
-
-    #[test]
-    fn ascii_characters_follow_the_legend() {
-        let marks = [
-            Mark::RayVisible,
-            Mark::RayHidden,
-            Mark::Origin,
-            Mark::Arrow(ArrowDir::Right),
-            Mark::Arrow(ArrowDir::UpLeft),
-            Mark::HitPoint,
-            Mark::PlanePoint,
-            Mark::Behind,
-            Mark::SignLine,
-            Mark::FocusEdge,
-            Mark::Emphasis,
-            Mark::AxisX,
-            Mark::AxisY,
-            Mark::AxisZ,
-        ];
-        let w = marks.len();
-        let mut fb = Framebuffer::empty(w, 2);
-        let mut ov = Overlay { width: w, height: 2, marks: vec![Mark::None; 2 * w] };
-        ov.marks[..w].copy_from_slice(&marks);
-        // Row 1: background, other bright, other dark, hit, focus, grid.
-        let row = w;
-        for (k, (tri, shade)) in [(1, 255), (2, 77), (3, 200), (4, 200)].into_iter().enumerate() {
-            fb.tri[row + 1 + k] = tri;
-            fb.shade[row + 1 + k] = shade;
-        }
-        fb.grid[row + 5] = 255;
-        let pal = Palette {
-            hit: Some(3),
-            focus: Some(4),
-            color: ColorMode::Mono,
-            mode: CellMode::Ascii,
-            colors: Default::default(),
-        };
-        let cells = encode(&fb, &ov, &pal);
-        let line = |r: usize| cells.cells[r * w..(r + 1) * w].iter().map(|c| c.ch).collect::<String>();
-        assert_eq!(line(0), "*'O>\\XP,;~@xyz");
-        assert_eq!(line(1), " +.#%·        ");
-        let meaning = |ch: char| ASCII_LEGEND.iter().find(|(c, _)| *c == ch).map(|(_, m)| *m);
-        let expect = [
-            (cells.cells[0].ch, "ray"),
-            (cells.cells[1].ch, "ray, hidden behind a surface"),
-            (cells.cells[2].ch, "ray origin r"),
-            (cells.cells[3].ch, "ray direction, right"),
-            (cells.cells[5].ch, "hit point"),
-            (cells.cells[6].ch, "plane point: where the ray's line meets the plane (a miss)"),
-            (cells.cells[7].ch, "the ray's line behind r, up to the plane (t < 0)"),
-            (cells.cells[8].ch, "an edge's line extended across the plane: β = 0, γ = 0, β + γ = 1 (b)"),
-            (cells.cells[9].ch, "focus triangle edge"),
-            (cells.cells[11].ch, "X axis"),
-            (cells.cells[row].ch, "background"),
-            (cells.cells[row + 1].ch, "triangle, lightest shade"),
-            (cells.cells[row + 2].ch, "triangle, darkest shade"),
-            (cells.cells[row + 3].ch, "hit triangle"),
-            (cells.cells[row + 4].ch, "focus triangle (not hit)"),
-            (cells.cells[row + 5].ch, "ground grid"),
-        ];
-        for (ch, want) in expect {
-            assert_eq!(meaning(ch), Some(want), "{ch:?}");
-        }
-        // Every character in the legend means one thing.
-        for (i, (c, _)) in ASCII_LEGEND.iter().enumerate() {
-            assert!(ASCII_LEGEND[i + 1..].iter().all(|(d, _)| d != c), "{c:?} twice in the legend");
-        }
-        // The same triangle drawn as hit and as another differs.
-        let as_other = encode(&fb, &ov, &Palette { hit: None, focus: None, ..pal });
-        assert_ne!(as_other.cells[row + 3].ch, cells.cells[row + 3].ch);
-        assert!(ASCII_RAMP.contains(&as_other.cells[row + 3].ch));
-    }
-
-    /// The assignment's blue stays blue in 256 and 16 colours at every lit shade (once it
-    /// read as cyan), and the 16-colour grid is quieter than any triangle.
-    #[test]
-    fn blue_stays_blue_in_fewer_colours() {
-        for shade in (AMBIENT * 255.0) as u8..=255 {
-            let c = color::TRIANGLE.scale(super::shade_level(shade));
-            let Color::Indexed(i) = ColorMode::Ansi256.map(c) else { panic!("256 colours give an entry") };
-            let Rgb(r, g, b) = color::xterm_rgb(i);
-            assert!(
-                2 * r as u32 <= b as u32 && 2 * g as u32 <= b as u32,
-                "shade {shade}: {c:?} becomes {i} {:?}",
-                (r, g, b)
-            );
-            let lit16 = super::brightness(super::shade_level(shade), ColorMode::Ansi16);
-            let sixteen = ColorMode::Ansi16.map(color::TRIANGLE.scale(lit16));
-            assert!(matches!(sixteen, Color::Blue | Color::LightBlue), "shade {shade}: {sixteen:?}");
-        }
-        // The grid in the terminal's dark grey, one level, under the geometry's blues.
-        assert_eq!(ColorMode::Ansi16.map(color::GRID), Color::DarkGray);
-        assert_eq!(ColorMode::Ansi16.map(color::BACKGROUND), Color::Black);
-    }
-
-    #[test]
-    fn red_stays_reddish_in_fewer_colours() {
-        for shade in [255u8, 200, 128, 77] {
-            let c = color::HIT.scale(shade);
-            let Color::Indexed(i) = ColorMode::Ansi256.map(c) else { panic!("not indexed") };
-            let p = xterm_rgb(i);
-            assert!(i >= 16, "index {i} is theme-dependent");
-            assert!(
-                p.0 as i32 > p.1 as i32 + 40 && p.0 as i32 > p.2 as i32 + 40,
-                "shade {shade}: {c:?} → {i} = {p:?}"
-            );
-        }
-        // Through the encoder: the 16-colour hit triangle is red even at the ambient floor.
-        let mut fb = Framebuffer::empty(1, 2);
-        fb.tri = vec![0, 0];
-        fb.shade = vec![77, 255];
-        let ov = Overlay { width: 1, height: 2, marks: vec![Mark::None; 2] };
-        let pal = Palette {
-            hit: Some(0),
-            focus: None,
-            color: ColorMode::Ansi16,
-            mode: CellMode::HalfBlock,
-            colors: Default::default(),
-        };
-        let cell = encode(&fb, &ov, &pal).cells[0];
-        for c in [cell.fg, cell.bg] {
-            assert!(matches!(c, Color::Red | Color::LightRed), "{c:?}");
-        }
-        // Other triangles stay blue, the background dark, the grid grey.
-        let other = encode(&fb, &ov, &Palette { hit: None, ..pal }).cells[0];
-        assert!(matches!(other.fg, Color::Blue | Color::LightBlue), "{:?}", other.fg);
-        assert_eq!(ColorMode::Ansi16.map(color::BACKGROUND), Color::Black);
-        assert_eq!(ColorMode::Ansi16.map(color::GRID), Color::DarkGray);
-        assert_eq!(ColorMode::Ansi16.map(color::RAY), Color::LightGreen);
-        assert_eq!(ColorMode::Mono.map(color::HIT), Color::Reset);
-    }
-
-    #[test]
-    fn color_mode_detection() {
-        use ColorMode::*;
-        let cases = [
-            (Some("truecolor"), Some("xterm-256color"), true, Mono),
-            (Some("truecolor"), Some("xterm"), false, TrueColor),
-            (Some("24bit"), None, false, TrueColor),
-            (Some("TrueColor"), None, false, TrueColor),
-            (Some("yes"), Some("screen-256color"), false, Ansi256),
-            (None, Some("xterm-256color"), false, Ansi256),
-            (None, Some("xterm"), false, Ansi16),
-            (None, Some("linux"), false, Ansi16),
-            (None, None, false, Ansi16),
-            (None, Some("dumb"), false, Mono),
-        ];
-        for (ct, term, no_color, want) in cases {
-            assert_eq!(ColorMode::detect(ct, term, no_color), want, "{ct:?} {term:?} {no_color}");
-        }
-    }
-}
+mod tests;

@@ -324,6 +324,28 @@ pub struct Overlay {
     pub height: usize,
     /// The mark of each pixel.
     pub marks: Vec<Mark>,
+    /// With the sign lines on, the sign region of the focus triangle's plane seen at each
+    /// pixel: 0 for none (or inside the triangle, which shows itself), else 1 + its index in
+    /// [`SIGN_REGIONS`]; empty when the sign lines are off.
+    pub regions: Vec<u8>,
+}
+
+/// The six sign regions outside a triangle, by the signs of (α, β, γ), with their tint:
+/// past one edge in three hues, past a vertex (two edges) in the mix of its two edges' hues.
+pub const SIGN_REGIONS: [(&str, color::Rgb); 6] = [
+    ("++-", color::Rgb(230, 140, 60)),
+    ("+-+", color::Rgb(200, 90, 200)),
+    ("-++", color::Rgb(60, 180, 170)),
+    ("+--", color::Rgb(215, 115, 130)),
+    ("-+-", color::Rgb(145, 160, 115)),
+    ("--+", color::Rgb(130, 135, 185)),
+];
+
+/// The region (1 + index in [`SIGN_REGIONS`]) of the point at barycentric (β, γ); 0 inside.
+pub fn sign_region(beta: f64, gamma: f64) -> u8 {
+    let key: String =
+        [1.0 - beta - gamma, beta, gamma].iter().map(|v| if *v < 0.0 { '-' } else { '+' }).collect();
+    SIGN_REGIONS.iter().position(|(k, _)| *k == key).map_or(0, |i| i as u8 + 1)
 }
 
 /// How to colour and encode.
@@ -398,6 +420,7 @@ pub const CLASS_LEGEND: &[(char, &str)] = &[
     ('P', "plane point (a miss)"),
     (',', "line behind r (t < 0)"),
     (';', "sign line"),
+    ('1', "sign region ++- (outside ab); 2 +-+ (ca), 3 -++ (bc), 4 +-- (past a), 5 -+- (b), 6 --+ (c)"),
     ('~', "focus edge"),
     ('@', "highlight"),
     ('>', "arrowhead (<^v/\\ too)"),

@@ -38,8 +38,10 @@ pub fn draw_overlay(fb: &Framebuffer, view: &View, input: &OverlayInput) -> Over
         h,
         marks: vec![Mark::None; w * h],
     };
+    let mut regions = Vec::new();
     if let Some(t) = input.focus {
         if let Some(reach) = input.sign_lines {
+            regions = c.regions(&t, reach);
             for (p, q) in [(t.a, t.b), (t.b, t.c), (t.c, t.a)] {
                 let u = (q - p).normalize_or_zero();
                 c.on_surface(p - u * reach, q + u * reach, Mark::SignLine);
@@ -82,7 +84,7 @@ pub fn draw_overlay(fb: &Framebuffer, view: &View, input: &OverlayInput) -> Over
     if input.gizmo {
         c.gizmo();
     }
-    Overlay { width: c.w, height: c.h, marks: c.marks }
+    Overlay { width: c.w, height: c.h, marks: c.marks, regions }
 }
 
 /// How far to draw a ray that hits nothing, in units of its d: far enough that
@@ -235,6 +237,44 @@ impl Canvas<'_> {
 
     /// A segment lying on the surface (a focus edge, or its line across the plane), shown
     /// where no nearer surface hides it.
+    /// The sign region of the triangle's plane under each pixel, where the plane is in front
+    /// of the surface there (or over the background) and within `reach` of the triangle.
+    fn regions(&self, t: &crate::geom::Triangle, reach: f64) -> Vec<u8> {
+        let (e1, e2) = (t.b - t.a, t.c - t.a);
+        let n = e1.cross(e2);
+        let (d00, d01, d11) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let den = d00 * d11 - d01 * d01;
+        let mut out = vec![0u8; self.w * self.h];
+        if !(den > 0.0 && den.is_finite() && n.length() > 0.0) {
+            return out;
+        }
+        let centre = (t.a + t.b + t.c) / 3.0;
+        let size = e1.length().max(e2.length()).max((t.c - t.b).length());
+        for y in 0..self.h {
+            for x in 0..self.w {
+                let (o, dir) = self.lens.pixel_ray(x as f64 + 0.5, y as f64 + 0.5);
+                let along = n.dot(dir);
+                if along == 0.0 {
+                    continue;
+                }
+                let s = n.dot(t.a - o) / along;
+                let p = o + dir * s;
+                if !(s > 0.0 && s.is_finite()) || (p - centre).length() > reach + size {
+                    continue;
+                }
+                if s > self.surface(x, y) * (1.0 + EDGE_TOL) {
+                    continue;
+                }
+                let w = p - t.a;
+                let (d20, d21) = (w.dot(e1), w.dot(e2));
+                let beta = (d11 * d20 - d01 * d21) / den;
+                let gamma = (d00 * d21 - d01 * d20) / den;
+                out[y * self.w + x] = super::sign_region(beta, gamma);
+            }
+        }
+        out
+    }
+
     fn on_surface(&mut self, p: DVec3, q: DVec3, mark: Mark) {
         let Some(tr) = self.trace(p, q) else { return };
         for s in tr.samples {

@@ -327,6 +327,35 @@ fn a_miss_marks_its_plane_point_and_a_line_behind_r() {
     let beyond = lines.iter().filter(|x| x.1 > a.1.max(b.1) + 2.0 || x.1 < c.1 - 2.0).count();
     assert!(beyond > 10, "the lines go on past the triangle: {beyond}");
     assert_eq!(count(&draw_overlay(&fb, &view, &input), |m| m == Mark::SignLine), 0, "off by default");
+    // The seven regions: each pixel's region is what the solver says of the pixel ray's point
+    // on the plane (β and γ of its system), inside is not shaded, and all six outer regions
+    // show; none without the sign lines.
+    let lens = super::view::Lens::of(&view);
+    let mut seen = [0usize; 7];
+    let mut checked = 0;
+    for (i, r) in ov.regions.iter().enumerate() {
+        seen[*r as usize] += 1;
+        if i % 7 != 0 {
+            continue; // a sample is enough for the oracle
+        }
+        let (x, y) = ((i % ov.width) as f64 + 0.5, (i / ov.width) as f64 + 0.5);
+        let (o, d) = lens.pixel_ray(x, y);
+        let s = crate::geom::system::solve(&tri, &crate::geom::Ray::new(o, d).unwrap());
+        let Some([beta, gamma, t]) = s.x else { continue };
+        let on_edge = [beta, gamma, 1.0 - beta - gamma].iter().any(|v| v.abs() < 1e-9);
+        if on_edge || t <= 0.0 || (t as f32) > fb.depth[i] * 1.01 {
+            continue;
+        }
+        let want = super::sign_region(beta, gamma);
+        let within = (o + d * t - (tri.a + tri.b + tri.c) / 3.0).length() <= 6.0 + 4.4;
+        if within {
+            assert_eq!(*r, want, "pixel ({x}, {y}): β {beta}, γ {gamma}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} pixels checked against the solver");
+    assert!(seen[1..].iter().all(|n| *n > 0), "every outer region shows: {seen:?}");
+    assert!(draw_overlay(&fb, &view, &input).regions.is_empty(), "no regions without the sign lines");
     // The verdict page's emphasis of it: the same segment, solid and thick.
     let ov = draw_overlay(&fb, &view, &OverlayInput { emphasis: Some(Emphasis::Behind), ..input });
     assert!(count(&ov, |m| m == Mark::Emphasis) as f64 >= 1.5 * span);
@@ -509,7 +538,7 @@ fn degenerate_inputs_do_not_panic() {
     let huge = View { camera: cameras[0], width: usize::MAX, height: 3, pixel_aspect: 1.0 };
     assert_eq!(render_scene(&world, &huge, None, None).tri.len(), 0);
     let fb = render_scene(&world, &assignment_view(4, 4), None, None);
-    let stale = Overlay { width: 9, height: 9, marks: vec![Mark::HitPoint; 81] };
+    let stale = Overlay { width: 9, height: 9, marks: vec![Mark::HitPoint; 81], regions: Vec::new() };
     let pal = Palette {
         hit: None,
         focus: None,
