@@ -162,8 +162,9 @@ fn px_rgb(p: &Px, pal: &Palette) -> Rgb {
     tint(seen, p.region)
 }
 
-/// How strongly a sign region tints what is seen through it.
-const REGION_TINT: u8 = 80;
+/// How strongly a sign region tints what is seen through it: enough for the six hues to stay
+/// apart in 256 colours (at 80 they all round to the same grey there).
+const REGION_TINT: u8 = 140;
 
 /// `rgb` seen through sign region `region` (unchanged for 0).
 fn tint(rgb: Rgb, region: u8) -> Rgb {

@@ -208,6 +208,12 @@ fn sign_regions_tint_the_background_and_name_their_cells() {
     assert_eq!(g.cells[0].fg, expect(tinted));
     assert_ne!(g.cells[0].fg, g.cells[1].fg, "regions differ in colour");
     assert_ne!(g.cells[0].fg, expect(color::BACKGROUND));
+    // In 256 colours the six tints stay six colours.
+    let in256: std::collections::HashSet<Color> = crate::render::SIGN_REGIONS
+        .iter()
+        .map(|(_, c)| ColorMode::Ansi256.map(color::BACKGROUND.mix(*c, super::REGION_TINT)))
+        .collect();
+    assert_eq!(in256.len(), 6, "{in256:?}");
     // Without regions, plain background.
     let plain = encode(&fb, &Overlay { regions: Vec::new(), ..ov.clone() }, &pal);
     assert_eq!(plain.classes, vec![' ', ' ']);
