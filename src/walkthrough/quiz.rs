@@ -52,6 +52,8 @@ pub enum Ask {
     Unknown { var: usize, numerator: Num, pivot: Num, value: Num },
     /// Hit or miss, and why.
     Verdict { hit: bool, why: String },
+    /// A determinant of Cramer's rule (`det A`, `det A_β`, …).
+    Determinant { name: String, value: Num },
 }
 
 /// One question on one page.
@@ -119,6 +121,7 @@ impl Ask {
             ),
             Ask::Unknown { var, .. } => format!("{} = ?", VARS[*var]),
             Ask::Verdict { .. } => "Hit or miss? (h / m)".into(),
+            Ask::Determinant { name, .. } => format!("{name} = ? (expand along the first row: + − + signs)"),
         }
     }
 
@@ -130,6 +133,7 @@ impl Ask {
             Ask::Entry { new, .. } => text::num(*new, f),
             Ask::Unknown { var, value, .. } => format!("{} = {}", VARS[*var], text::num(*value, f)),
             Ask::Verdict { hit, .. } => if *hit { "hit" } else { "miss" }.to_string(),
+            Ask::Determinant { name, value } => format!("{name} = {}", text::num(*value, f)),
         }
     }
 
@@ -226,6 +230,19 @@ impl Ask {
                     )
                 };
                 Judgement::wrong(text)
+            }
+            Ask::Determinant { name, value } => {
+                let Some(x) = read(typed) else { return not_a_number() };
+                if agrees(typed, *value) {
+                    return Judgement::right(format!("Right: {name} = {}.", text::num(*value, f)));
+                }
+                Judgement::wrong(if value.f != 0.0 && close(x, -value.f) {
+                    "The sign: check the cofactor signs (+ − + along the first row) and the sign of each 2×2 determinant (ad − bc).".to_string()
+                } else {
+                    format!(
+                        "Not {typed}: each entry of the first row times the 2×2 determinant left when its row and column are struck out, with signs + − +."
+                    )
+                })
             }
             Ask::Verdict { hit, why } => {
                 let said = match typed.to_ascii_lowercase().as_str() {
@@ -533,6 +550,15 @@ mod tests {
         assert!(!r.answer(0, &ask, F).right);
         assert!(r.settled(0).is_some_and(|o| !o.right), "predict settles a wrong answer too");
         assert_eq!(r.score(1), "Predict done: 0 of 1 right");
+    }
+
+    #[test]
+    fn a_determinant_names_a_sign_slip() {
+        let ask = Ask::Determinant { name: "det A_γ".into(), value: q(-20, 1) };
+        assert!(ask.judge("-20", F).right);
+        assert!(ask.judge("20", F).text.starts_with("The sign"));
+        assert!(ask.judge("16", F).text.starts_with("Not 16"));
+        assert_eq!(ask.answer(F), "det A_γ = -20");
     }
 
     #[test]

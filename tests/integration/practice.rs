@@ -86,6 +86,7 @@ fn practice_walks_a_student_through_the_whole_elimination() {
             Ask::Unknown { var, .. } => ["β", "γ", "t"][var],
             Ask::Verdict { .. } => "verdict",
             Ask::Entry { .. } => "entry",
+            Ask::Determinant { .. } => "determinant",
         };
         assert_eq!(what, kind, "question {i}");
         let enter = if answer.len() > 1 || matches!(kind, "t" | "γ" | "β") { "<Enter>" } else { "" };
@@ -192,10 +193,27 @@ fn a_new_ray_or_method_starts_the_quiz_afresh_and_off_turns_it_off() {
     press(&mut a, ":practice off<Enter>");
     assert!(walk(&a).quiz.is_none() && walk(&a).open_question().is_none());
     assert_eq!(keymap::action_for(&a, &trisect::input::Key::char('u')), None);
-    // Cramer's rule asks only the verdict.
+    // Cramer's rule asks its four determinants (the expansion hidden, the matrix shown), then
+    // the verdict. The system is the practice one with d = (1/10, 1/4, −1).
     press(&mut a, ":method cramer<Enter>:predict on<Enter>");
-    assert_eq!(walk(&a).questions.len(), 1);
-    assert!(matches!(walk(&a).questions[0].ask, Ask::Verdict { hit: true, .. }));
+    let asks: Vec<Ask> = walk(&a).questions.iter().map(|q| q.ask.clone()).collect();
+    assert_eq!(asks.len(), 5, "{asks:?}");
+    assert!(matches!(asks[4], Ask::Verdict { .. }));
+    press(&mut a, "<End>");
+    assert_eq!(title(&a), "Cramer's rule: det A");
+    let page = walk(&a).page().unwrap().clone();
+    let (_, q) = walk(&a).open_question().unwrap();
+    assert!(q.hide.iter().all(|i| !matches!(page.blocks[*i], trisect::walkthrough::Block::Matrix { .. })));
+    assert!(q.hide.iter().any(|i| matches!(page.blocks[*i], trisect::walkthrough::Block::Eq { .. })));
+    let Ask::Determinant { value, .. } = &asks[0] else { panic!("{:?}", asks[0]) };
+    // det A by an independent formula: (a − b) × (a − c) · d.
+    let tri = a.world.scene().triangle(0);
+    let d = DVec3::new(0.1, 0.25, -1.0);
+    let det = (tri.a - tri.b).cross(tri.a - tri.c).dot(d);
+    assert!((value.f - det).abs() < 1e-12, "{} vs {det}", value.f);
+    press(&mut a, &format!("{}<Enter>", -value.f));
+    let o = walk(&a).settled_here();
+    assert!(!o[0].right && o[0].text.starts_with("The sign"), "{o:?}");
 }
 
 #[test]

@@ -32,7 +32,7 @@ pub fn cramer(tri: &Triangle, ray: &Ray) -> Cramer {
     cramer_of(&s.system, ex.as_ref())
 }
 
-fn cramer_of(sys: &System, ex: Option<&Exact>) -> Cramer {
+pub(super) fn cramer_of(sys: &System, ex: Option<&Exact>) -> Cramer {
     let det = det3(&sys.a);
     let det_q = ex.and_then(|e| exact::det3_q(&e.a));
     let mut dets = [Num::approx(0.0); 3];

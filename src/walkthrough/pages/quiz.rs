@@ -107,6 +107,9 @@ pub(super) fn questions(
             }
         }
     }
+    if first_step.is_none() {
+        out.extend(cramer_questions(cx, pages));
+    }
     if let Some(q) = verdict_question(cx, pages) {
         out.push(q);
     }
@@ -142,4 +145,37 @@ fn verdict_question(cx: &Ctx, pages: &[Page]) -> Option<Question> {
             v(2)
         ))],
     })
+}
+
+/// In Cramer's rule: det A on its page, then det A_β, det A_γ and det A_t on theirs, each
+/// with its expansion (and the quotient) hidden until answered.
+fn cramer_questions(cx: &Ctx, pages: &[Page]) -> Vec<Question> {
+    let c = super::cramer::cramer_of(cx.sys(), cx.ex);
+    let mut out = Vec::new();
+    let names = ["det A", "det A_β", "det A_γ", "det A_t"];
+    let titles = ["Cramer's rule: det A", "Cramer's rule: β", "Cramer's rule: γ", "Cramer's rule: t"];
+    for (k, title) in titles.iter().enumerate() {
+        let Some(page) = pages.iter().position(|p| p.title == *title) else { continue };
+        let value = if k == 0 { c.det } else { c.dets[k - 1] };
+        // The matrix and the sentence before it stay: the student expands it.
+        let hide = pages[page]
+            .blocks
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| !matches!(b, Block::Matrix { .. }) && !is_intro(b))
+            .map(|(i, _)| i)
+            .collect();
+        out.push(Question {
+            page,
+            ask: Ask::Determinant { name: names[k].to_string(), value },
+            hide,
+            context: Vec::new(),
+        });
+    }
+    out
+}
+
+/// The first sentence of a Cramer page (what A_j is, or Cramer's rule itself).
+fn is_intro(b: &Block) -> bool {
+    matches!(b, Block::Text(t) if t.starts_with("Cramer's rule: x_j") || t.contains("replaced by b:"))
 }
