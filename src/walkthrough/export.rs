@@ -69,7 +69,37 @@ fn doc(scene: &Scene, report: &CastReport, fmt: NumFmt) -> Doc {
 
 /// The whole walkthrough as Markdown (GitHub/Pandoc math: `$$ … $$` on lines of their own).
 pub fn markdown(scene: &Scene, report: &CastReport, fmt: NumFmt) -> String {
-    let d = doc(scene, report, fmt);
+    with_pandoc_header(&markdown_body(&doc(scene, report, fmt)))
+}
+
+/// A Markdown document with a YAML header that declares, for pandoc's default PDF engine
+/// (pdflatex), every non-ASCII character it uses: `pandoc notes.md -o notes.pdf` then
+/// typesets β as \beta instead of stopping at "Unicode character β not set up".
+pub fn with_pandoc_header(md: &str) -> String {
+    let mut chars: Vec<char> = md.chars().filter(|c| !c.is_ascii()).collect();
+    chars.sort_unstable();
+    chars.dedup();
+    if chars.is_empty() {
+        return md.to_string();
+    }
+    let mut out = String::from("---\nheader-includes: |\n");
+    for c in chars {
+        let tex = match (tex_accent(c), tex_symbol(c)) {
+            (Some(t), _) => t.to_string(),
+            (None, Some(m)) => format!("\\ensuremath{{{m}}}"),
+            (None, None) => match tex_text(&c.to_string()).as_str() {
+                t if t.is_ascii() && t != "?" => t.to_string(),
+                _ => "?".to_string(),
+            },
+        };
+        out.push_str(&format!("  \\DeclareUnicodeCharacter{{{:04X}}}{{{tex}}}\n", c as u32));
+    }
+    out.push_str("---\n\n");
+    out.push_str(md);
+    out
+}
+
+fn markdown_body(d: &Doc) -> String {
     let mut out = String::from("# Ray–triangle intersection, step by step\n\n");
     for l in &d.header {
         out.push_str(&format!("- {}\n", md_text(l)));

@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use super::exact::Q;
-use super::export::tex_text;
+use super::export::{tex_text, with_pandoc_header};
 use super::figure::{Figure, figure};
 use super::text::{self, NumFmt};
 use super::{Num, exact_solution};
@@ -290,13 +290,14 @@ pub fn markdown(
         }
         s
     };
+    let done = |s: String| with_pandoc_header(&trim(s));
     if separate_key {
         let k = format!("# {}: answer key\n\n{key}", md_escape(&h.title));
-        (trim(doc), Some(trim(k)), svgs)
+        (done(doc), Some(done(k)), svgs)
     } else {
         doc.push_str("---\n\n");
         doc.push_str(&key);
-        (trim(doc), None, svgs)
+        (done(doc), None, svgs)
     }
 }
 

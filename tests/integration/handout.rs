@@ -62,6 +62,7 @@ fn the_canonical_handout_compiles_and_its_key_is_the_solver() {
     let md_out = dir.join("notes.md");
     assert_eq!(trisect(&["handout", "-o", md_out.to_str().unwrap()]).code, 0);
     let md = std::fs::read_to_string(&md_out).unwrap();
+    crate::walkthrough::assert_unicode_declared(&md, "handout-md");
     let said = verdicts(&md);
     assert_eq!(said.len(), cases.len(), "{md}");
     for (c, line) in cases.iter().zip(&said) {

@@ -239,7 +239,8 @@ fn snapshots_write_no_files() {
     // The same keys as a plain script do export.
     let r = trisect(&["script", "@assignment", "--keys", &keys]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    assert!(std::fs::read_to_string(&target).unwrap().starts_with("# "), "the walkthrough was written");
+    let written = std::fs::read_to_string(&target).unwrap();
+    assert!(written.contains("\n# Ray–triangle intersection"), "the walkthrough was written: {written}");
     let r = trisect(&["script", "@assignment", "--keys", ":record start x.txt<Enter>"]);
     assert!(
         r.stdout.contains(":record works in the viewer: a script is a recording already"),

@@ -721,6 +721,29 @@ fn assert_compiles(tex: &str, name: &str) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The Markdown's YAML header declares every non-ASCII character it uses for pandoc's
+/// default PDF engine, and the declarations compile with pdflatex as pandoc's default
+/// template loads it (T1, utf8, amsmath, amssymb), each character typeset once.
+pub(crate) fn assert_unicode_declared(md: &str, what: &str) {
+    let header = md.strip_prefix("---\nheader-includes: |\n").and_then(|r| r.split_once("\n---\n\n"));
+    let Some((decls, body)) = header else { panic!("{what}: no YAML header:\n{}", &md[..md.len().min(300)]) };
+    let mut used: Vec<char> = body.chars().filter(|c| !c.is_ascii()).collect();
+    used.sort_unstable();
+    used.dedup();
+    for c in &used {
+        let code = format!("\\DeclareUnicodeCharacter{{{:04X}}}{{", *c as u32);
+        assert!(decls.contains(&code), "{what}: {c} (U+{:04X}) is not declared", *c as u32);
+    }
+    assert!(decls.is_ascii(), "{what}: the declarations are ASCII");
+    let doc = format!(
+        "\\documentclass{{article}}\n\\usepackage[T1]{{fontenc}}\n\\usepackage[utf8]{{inputenc}}\n\\usepackage{{amsmath,amssymb}}\n{decls}\n\\begin{{document}}\n{}\n\\end{{document}}\n",
+        used.iter().map(char::to_string).collect::<Vec<_>>().join(" ")
+    );
+    if let Some(log) = common::pdflatex(doc.as_bytes(), &format!("unicode-{what}")) {
+        assert!(!log.contains("Missing character"), "{what}: {log}");
+    }
+}
+
 /// Every `$$` stands on a line of its own, pairs up, and encloses no blank line (GitHub and
 /// Pandoc end display maths at a blank line).
 fn assert_markdown_math(md: &str, what: &str) {
@@ -807,6 +830,7 @@ fn markdown_and_latex_exports() {
     for (name, scene, r) in documents {
         for fmt in [exact, NumFmt::decimals(6)] {
             let md = markdown(scene, r, fmt);
+            assert_unicode_declared(&md, name);
             assert_markdown_math(&md, name);
             assert_pandoc_reads_the_maths(&md, name);
             let tex = latex(scene, r, fmt);
@@ -832,7 +856,8 @@ fn the_cli_writes_the_walkthrough() {
         .unwrap();
     assert!(out.status.success());
     let md = String::from_utf8(out.stdout).unwrap();
-    assert!(md.starts_with("# Ray–triangle intersection, step by step\n"), "{md}");
+    assert!(md.starts_with("---\nheader-includes: |\n"), "the pandoc header first: {md}");
+    assert!(md.contains("\n---\n\n# Ray–triangle intersection, step by step\n"), "{md}");
     assert!(md.contains("**HIT**"), "{md}");
 }
 
