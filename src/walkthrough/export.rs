@@ -133,7 +133,7 @@ fn md_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
             Block::Text(t) => out.push_str(&format!("{}\n\n", md_text(t))),
             Block::Figure(lines) => out.push_str(&format!("```text\n{}\n```\n\n", lines.join("\n"))),
             Block::Eq { latex, .. } => out.push_str(&format!("$$\n{latex}\n$$\n\n")),
-            Block::Matrix { .. } => out.push_str(&format!("$$\n{}\n$$\n\n", tex_matrix(b, fmt))),
+            Block::Matrix { .. } => out.push_str(&format!("$$\n{}\n$$\n\n", tex_matrix(b, fmt, false))),
             Block::Holds(h) => out.push_str(&format!("*Now:* {}.\n\n", md_text(h))),
             Block::Check { label, value, holds, meaning } => {
                 in_list = true;
@@ -163,49 +163,64 @@ fn strip_verdict(t: &str) -> &str {
 
 /// A matrix block as a LaTeX array with its column and row labels, the pivot boxed and
 /// changed entries in bold.
-fn tex_matrix(b: &Block, fmt: NumFmt) -> String {
+/// A matrix block in LaTeX maths. With `outside`, the row labels stand outside the brackets
+/// (for LaTeX); without, they are the array's first column (for Markdown, whose MathJax and
+/// KaTeX renderers know no `\noalign`).
+fn tex_matrix(b: &Block, fmt: NumFmt, outside: bool) -> String {
     let Block::Matrix { cols, rows, cells, marks, augmented } = b else { return String::new() };
     let n = cells.first().map(|r| r.len()).unwrap_or(0);
-    let mut spec = String::new();
-    if !rows.is_empty() {
-        spec.push_str("r|");
-    }
+    let inside = !outside && !rows.is_empty();
+    let mut spec = String::from(if inside { "r|" } else { "" });
     for j in 0..n {
         if *augmented && j + 1 == n {
             spec.push('|');
         }
         spec.push('r');
     }
-    let mut s = format!("\\left[\\begin{{array}}{{{spec}}}\n");
     let label = |c: &str| format!("\\scriptstyle {}", tex_text_math(c));
-    let mut head: Vec<String> = cols.iter().map(|c| label(c)).collect();
-    if !rows.is_empty() {
-        head.insert(0, String::new());
+    let head: Vec<String> = cols.iter().map(|c| label(c)).collect();
+    let body: Vec<String> = cells
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let label = rows.get(i).filter(|_| inside).map(|r| format!("{}_{}", &r[..1], &r[1..]));
+            label
+                .into_iter()
+                .chain(row.iter().enumerate().map(|(j, v)| {
+                    let t = tex_num(*v, fmt);
+                    match marks[i][j] {
+                        Mark::Pivot => format!("\\boxed{{{t}}}"),
+                        Mark::Changed => format!("\\mathbf{{{t}}}"),
+                        Mark::Pending => "\\cdot".to_string(),
+                        Mark::None => t,
+                    }
+                }))
+                .collect::<Vec<_>>()
+                .join(" & ")
+        })
+        .collect();
+    let head_row = if inside { format!(" & {}", head.join(" & ")) } else { head.join(" & ") };
+    let mut inner = format!("\\left[\\begin{{array}}{{{spec}}}\n{head_row} \\\\ \\hline\n");
+    inner.push_str(&body.join(" \\\\\n"));
+    inner.push_str("\n\\end{array}\\right]");
+    if rows.is_empty() || inside {
+        return inner;
     }
-    s.push_str(&head.join(" & "));
-    s.push_str(" \\\\ \\hline\n");
-    for (i, row) in cells.iter().enumerate() {
-        let mut items: Vec<String> = row
-            .iter()
-            .enumerate()
-            .map(|(j, v)| {
-                let t = tex_num(*v, fmt);
-                match marks[i][j] {
-                    Mark::Pivot => format!("\\boxed{{{t}}}"),
-                    Mark::Changed => format!("\\mathbf{{{t}}}"),
-                    Mark::Pending => "\\cdot".to_string(),
-                    Mark::None => t,
-                }
-            })
-            .collect();
-        if let Some(r) = rows.get(i) {
-            items.insert(0, format!("{}_{}", &r[..1], &r[1..]));
-        }
-        s.push_str(&items.join(" & "));
-        s.push_str(if i + 1 < cells.len() { " \\\\\n" } else { "\n" });
-    }
-    s.push_str("\\end{array}\\right]");
-    s
+    // Row labels outside the brackets, as on screen: a column of their own whose rows are
+    // as tall as the matrix's (each label carries its row's height as a phantom), with the
+    // header row and the rule under it matched by a phantom and a skip.
+    let mut labels = format!(
+        "\\begin{{array}}{{r}}\n\\vphantom{{{}}} \\\\ \\noalign{{\\vskip\\arrayrulewidth}}\n",
+        head.join(" ")
+    );
+    let named: Vec<String> = rows
+        .iter()
+        .zip(&body)
+        .map(|(r, row)| format!("{}_{}\\vphantom{{{}}}", &r[..1], &r[1..], row.replace('&', " ")))
+        .collect();
+    labels.push_str(&named.join(" \\\\\n"));
+    labels.push_str("\n\\end{array}");
+    format!("{labels}\n{inner}")
 }
 
 /// Unicode maths in a label (a − b) as LaTeX math.
@@ -393,7 +408,7 @@ fn tex_page(out: &mut String, n: &str, p: &Page, fmt: NumFmt) {
                 out.push_str(&format!("\\begin{{verbatim}}\n{}\n\\end{{verbatim}}\n\n", lines.join("\n")))
             }
             Block::Eq { latex, .. } => out.push_str(&format!("\\[\n{latex}\n\\]\n")),
-            Block::Matrix { .. } => out.push_str(&format!("\\[\n{}\n\\]\n", tex_matrix(b, fmt))),
+            Block::Matrix { .. } => out.push_str(&format!("\\[\n{}\n\\]\n", tex_matrix(b, fmt, true))),
             Block::Holds(h) => out.push_str(&format!("\\emph{{Now:}} {}.\n\n", tex_text(h))),
             Block::Check { label, value, holds, meaning } => {
                 if !in_list {

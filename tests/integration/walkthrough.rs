@@ -1344,3 +1344,44 @@ fn exact_and_f64_side_by_side_measures_each_error_in_ulps() {
         walk(&tri, &ray(v(1.0, 1.0, 5.0), v(2.000001, 1.0, 0.1)), standard(), NumFmt::decimals(4), false);
     assert!(b.pages.iter().all(|p| p.title != "Exact and f64 side by side"));
 }
+
+/// In LaTeX the row labels stand outside the brackets, in an array of their own: with
+/// pdflatex installed, each label column is measured to be exactly as tall and deep as its
+/// matrix (so every label sits on its row), fractions included.
+#[test]
+fn latex_row_labels_outside_the_brackets_line_up_with_their_rows() {
+    let tri = Triangle::new(v(0.0, 0.0, 0.0), v(2.0, 1.0, 0.0), v(1.0, 3.0, 1.0));
+    let scene = scene::builtin::typed_triangle([tri.a, tri.b, tri.c]).unwrap();
+    let r = report(&scene, v(1.0, 1.0, 5.0), v(0.125, 0.25, -1.0), None, standard());
+    let tex = latex(&scene, &r, NumFmt::default());
+    let mut pairs = Vec::new();
+    let mut rest = tex.as_str();
+    while let Some(i) = rest.find("\\begin{array}{r}\n\\vphantom") {
+        let after = &rest[i..];
+        let end = after.find("\\end{array}").unwrap() + "\\end{array}".len();
+        let (labels, tail) = after.split_at(end);
+        let open = tail.find("\\left[").unwrap() + "\\left[".len();
+        let close = tail.find("\\right]").unwrap();
+        pairs.push((labels.to_string(), tail[open..close].to_string()));
+        rest = &tail[close..];
+    }
+    assert!(pairs.len() >= 8, "every augmented matrix has its labels outside: {}", pairs.len());
+    assert!(tex.contains("\\tfrac"), "fractions in the rows");
+    assert!(!tex.contains("\\begin{array}{r|"), "no label column inside a bracket");
+    let mut doc = String::from(
+        "\\documentclass{article}\n\\usepackage[T1]{fontenc}\n\\usepackage{amsmath,amssymb}\n\\renewcommand{\\arraystretch}{1.3}\n\\begin{document}\n",
+    );
+    for (labels, inner) in &pairs {
+        doc += &format!(
+            "\\setbox0=\\hbox{{${labels}$}}\\setbox1=\\hbox{{${inner}$}}\\typeout{{MEASURE \\the\\ht0/\\the\\dp0=\\the\\ht1/\\the\\dp1}}\n"
+        );
+    }
+    doc += "Measured.\n\\end{document}\n";
+    let Some(log) = common::pdflatex(doc.as_bytes(), "row-labels") else { return };
+    let measures: Vec<&str> = log.lines().filter_map(|l| l.strip_prefix("MEASURE ")).collect();
+    assert_eq!(measures.len(), pairs.len(), "{log}");
+    for m in measures {
+        let (l, r) = m.split_once('=').unwrap();
+        assert_eq!(l, r, "labels and matrix differ in height/depth: {m}");
+    }
+}
