@@ -363,7 +363,7 @@ fn stop_page(
                 .to_string()
         } else {
             format!(
-                "det A = {} is not 0, so np.linalg.solve would return numbers; but they would carry no digit that rounding has not touched, so trisect treats the system as singular to working precision and calls it a miss.",
+                "det A = {} is not 0, so np.linalg.solve would return numbers; but f64 cannot vouch for any of their digits (a rounding error anywhere in the inputs or the steps may be amplified by κ), so trisect treats the system as singular to working precision and calls it a miss. For inputs that happen to be exact in binary the numbers may still come out right; nothing in f64 says so.",
                 text::sci(cx.s.det)
             )
         }),
