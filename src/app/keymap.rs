@@ -309,7 +309,8 @@ pub fn action_for(app: &super::App, key: &Key) -> Option<Action> {
 }
 
 /// While a practice or predict question is open, the keys that type its answer (digits,
-/// `. - + /`, `r`, and the letters of hit and miss), Enter (check), Backspace, `?` (reveal)
+/// `. - + /`, `r`, the letters of hit and miss, and `b g s t` for a failing condition), Enter
+/// (check), Backspace, `?` (reveal)
 /// and `u` (undo, also once the question is settled). Every other key keeps its meaning.
 fn quiz_key(app: &super::App, key: &Key) -> Option<Action> {
     let w = app.walk.as_ref()?;
@@ -323,7 +324,7 @@ fn quiz_key(app: &super::App, key: &Key) -> Option<Action> {
         KeyCode::Char('?') if open => AnswerKey::Reveal,
         KeyCode::Enter if open => AnswerKey::Submit,
         KeyCode::Backspace if open => AnswerKey::Backspace,
-        KeyCode::Char(c) if open && (c.is_ascii_digit() || ".-+/rRhitmsHITMS".contains(c)) => {
+        KeyCode::Char(c) if open && (c.is_ascii_digit() || ".-+/rRhitmsbgHITMSBG".contains(c)) => {
             AnswerKey::Char(c)
         }
         _ => return None,

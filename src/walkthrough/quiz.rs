@@ -54,6 +54,9 @@ pub enum Ask {
     Verdict { hit: bool, why: String },
     /// A determinant of Cramer's rule (`det A`, `det A_β`, …).
     Determinant { name: String, value: Num },
+    /// On a miss, the condition that fails first (in the order β, γ, β + γ, t): its key
+    /// (`b`, `g`, `s` or `t`) and why.
+    Failing { key: char, inequality: &'static str, why: String },
 }
 
 /// One question on one page.
@@ -122,6 +125,10 @@ impl Ask {
             Ask::Unknown { var, .. } => format!("{} = ?", VARS[*var]),
             Ask::Verdict { .. } => "Hit or miss? (h / m)".into(),
             Ask::Determinant { name, .. } => format!("{name} = ? (expand along the first row: + − + signs)"),
+            Ask::Failing { .. } => {
+                "It is a miss: which condition fails first? (b: β ≥ 0, g: γ ≥ 0, s: β + γ ≤ 1, t: t ≥ 0)"
+                    .into()
+            }
         }
     }
 
@@ -134,12 +141,13 @@ impl Ask {
             Ask::Unknown { var, value, .. } => format!("{} = {}", VARS[*var], text::num(*value, f)),
             Ask::Verdict { hit, .. } => if *hit { "hit" } else { "miss" }.to_string(),
             Ask::Determinant { name, value } => format!("{name} = {}", text::num(*value, f)),
+            Ask::Failing { inequality, .. } => inequality.to_string(),
         }
     }
 
     /// A one-key answer (a row number, h or m) is complete as soon as it is typed.
     pub fn one_key(&self) -> bool {
-        matches!(self, Ask::Pivot { .. } | Ask::Verdict { .. })
+        matches!(self, Ask::Pivot { .. } | Ask::Verdict { .. } | Ask::Failing { .. })
     }
 
     /// Judges `typed`; wrong answers say what is wrong with them.
@@ -243,6 +251,26 @@ impl Ask {
                         "Not {typed}: each entry of the first row times the 2×2 determinant left when its row and column are struck out, with signs + − +."
                     )
                 })
+            }
+            Ask::Failing { key, inequality, why } => {
+                let Some(c) =
+                    typed.chars().next().map(|c| c.to_ascii_lowercase()).filter(|c| "bgst".contains(*c))
+                else {
+                    return Judgement::unreadable("Type b (β ≥ 0), g (γ ≥ 0), s (β + γ ≤ 1) or t (t ≥ 0).");
+                };
+                if c == *key {
+                    Judgement::right(format!("Right: {inequality}: {why}."))
+                } else {
+                    let named = match c {
+                        'b' => "β ≥ 0",
+                        'g' => "γ ≥ 0",
+                        's' => "β + γ ≤ 1",
+                        _ => "t ≥ 0",
+                    };
+                    Judgement::wrong(format!(
+                        "{named} is not the first to fail: it is {inequality} ({why}); the conditions are checked in the order β, γ, β + γ, t."
+                    ))
+                }
             }
             Ask::Verdict { hit, why } => {
                 let said = match typed.to_ascii_lowercase().as_str() {
@@ -550,6 +578,21 @@ mod tests {
         assert!(!r.answer(0, &ask, F).right);
         assert!(r.settled(0).is_some_and(|o| !o.right), "predict settles a wrong answer too");
         assert_eq!(r.score(1), "Predict done: 0 of 1 right");
+    }
+
+    #[test]
+    fn the_failing_condition_is_one_key() {
+        let ask =
+            Ask::Failing { key: 'g', inequality: "γ < 0", why: "the ray passes outside edge ab".into() };
+        assert!(ask.one_key());
+        assert!(ask.judge("g", F).right);
+        let wrong = ask.judge("b", F);
+        assert!(
+            !wrong.right && wrong.text.contains("β ≥ 0 is not the first to fail: it is γ < 0"),
+            "{}",
+            wrong.text
+        );
+        assert!(ask.judge("x", F).unreadable);
     }
 
     #[test]

@@ -87,6 +87,7 @@ fn practice_walks_a_student_through_the_whole_elimination() {
             Ask::Verdict { .. } => "verdict",
             Ask::Entry { .. } => "entry",
             Ask::Determinant { .. } => "determinant",
+            Ask::Failing { .. } => "failing",
         };
         assert_eq!(what, kind, "question {i}");
         let enter = if answer.len() > 1 || matches!(kind, "t" | "γ" | "β") { "<Enter>" } else { "" };
@@ -269,4 +270,33 @@ fn predict_runs_in_a_script_so_an_exercise_can_be_tested() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(stdout.contains("Predict done: 6 of 8 right"), "{stdout}");
     assert!(stdout.contains("✗ It is a hit"), "the wrong verdict is explained: {stdout}");
+}
+
+#[test]
+fn predict_asks_which_condition_fails_on_a_miss() {
+    let mut a = app();
+    // The assignment's own ray: β = 1/8, γ = −5/4, t = −1 — γ < 0 fails first.
+    press(&mut a, ":ray 0,-3,2 4,4,1<Enter>wQ");
+    let asks: Vec<Ask> = walk(&a).questions.iter().map(|q| q.ask.clone()).collect();
+    assert!(matches!(asks.last(), Some(Ask::Failing { key: 'g', .. })), "{asks:?}");
+    // Answer everything by revealing up to the verdict, then say it.
+    for _ in 0..10 {
+        press(&mut a, "<End>");
+        if matches!(open_ask(&a), Some(Ask::Verdict { .. })) {
+            break;
+        }
+        press(&mut a, "?");
+    }
+    assert!(matches!(open_ask(&a), Some(Ask::Verdict { .. })), "{:?} on {}", open_ask(&a), title(&a));
+    press(&mut a, "m<End>");
+    assert!(matches!(open_ask(&a), Some(Ask::Failing { .. })));
+    assert_eq!(title(&a), "The four conditions and the verdict");
+    press(&mut a, "b");
+    let o = walk(&a).settled_here();
+    let last = o.last().unwrap();
+    assert!(!last.right && last.text.contains("β ≥ 0 is not the first to fail: it is γ < 0"), "{last:?}");
+    assert!(score(&a).starts_with("Predict done:"), "{}", score(&a));
+    // Practice does not ask it: its verdict question is the last.
+    press(&mut a, "P");
+    assert!(!walk(&a).questions.iter().any(|q| matches!(q.ask, Ask::Failing { .. })));
 }

@@ -744,6 +744,22 @@ pub(crate) fn assert_unicode_declared(md: &str, what: &str) {
     }
 }
 
+/// With pandoc installed, `pandoc doc.md -o doc.pdf` (its default engine, pdflatex) makes a
+/// PDF without a warning; skipped with a message otherwise.
+pub(crate) fn assert_pandoc_pdf(md: &str, what: &str) {
+    if !Command::new("pandoc").arg("--version").output().is_ok_and(|o| o.status.success()) {
+        eprintln!("pandoc is not installed: {what}'s Markdown is not turned into a PDF");
+        return;
+    }
+    let dir = common::scratch(&format!("pandoc-{what}"));
+    std::fs::write(dir.join("doc.md"), md).unwrap();
+    let out = Command::new("pandoc").args(["doc.md", "-o", "doc.pdf"]).current_dir(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && dir.join("doc.pdf").is_file(), "{what}: pandoc failed: {err}");
+    assert!(!err.contains("WARNING"), "{what}: {err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Every `$$` stands on a line of its own, pairs up, and encloses no blank line (GitHub and
 /// Pandoc end display maths at a blank line).
 fn assert_markdown_math(md: &str, what: &str) {
@@ -831,6 +847,7 @@ fn markdown_and_latex_exports() {
         for fmt in [exact, NumFmt::decimals(6)] {
             let md = markdown(scene, r, fmt);
             assert_unicode_declared(&md, name);
+            assert_pandoc_pdf(&md, name);
             assert_markdown_math(&md, name);
             assert_pandoc_reads_the_maths(&md, name);
             let tex = latex(scene, r, fmt);

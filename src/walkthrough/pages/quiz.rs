@@ -3,7 +3,7 @@
 //! predict), each unknown of the back substitution, and the verdict.
 
 use super::{Ctx, aug_block, cell};
-use crate::geom::system::StepOp;
+use crate::geom::system::{Failure, StepOp};
 use crate::walkthrough::quiz::{Ask, Question, QuizMode};
 use crate::walkthrough::{Block, Mark, Num, Page};
 
@@ -113,7 +113,32 @@ pub(super) fn questions(
     if let Some(q) = verdict_question(cx, pages) {
         out.push(q);
     }
+    if mode == QuizMode::Predict
+        && let Some(q) = failing_question(cx, pages)
+    {
+        out.push(q);
+    }
     out
+}
+
+/// On a miss, in predict mode: which condition fails first, asked on the conditions page.
+fn failing_question(cx: &Ctx, pages: &[Page]) -> Option<Question> {
+    let c = cx.s.conditions?;
+    let f = c.first_failure(cx.rules.assignment)?;
+    let key = match f {
+        Failure::Beta => 'b',
+        Failure::Gamma => 'g',
+        Failure::Sum => 's',
+        Failure::T => 't',
+        Failure::Unplaceable => return None,
+    };
+    let page = pages.iter().position(|p| p.blocks.iter().any(|b| matches!(b, Block::Verdict { .. })))?;
+    Some(Question {
+        page,
+        ask: Ask::Failing { key, inequality: f.inequality(), why: f.meaning().to_string() },
+        hide: (1..pages[page].blocks.len()).collect(),
+        context: Vec::new(),
+    })
 }
 
 /// Hit or miss, asked on the sign map (which would give it away) or else on the conditions.
