@@ -42,10 +42,14 @@ impl Q {
         Some(Q { num: s * num / g, den: s * den / g })
     }
 
-    /// The value of a "small exact" f64 as the decimal it prints as: an integer or a decimal
-    /// with at most 6 digits after the point, below 1e12 in magnitude (0.1 is taken as the
-    /// 1/10 the user typed, not as its binary approximation). Anything else is `None`.
+    /// The value of a "small exact" f64 as the decimal it prints as: an integer below 2^53, or
+    /// a decimal with at most 6 digits after the point below 1e12 in magnitude (0.1 is taken
+    /// as the 1/10 the user typed, not as its binary approximation). Anything else is `None`.
     pub fn from_f64(x: f64) -> Option<Q> {
+        // An integer is exact in f64 below 2^53 (a far origin such as −1e14 is one).
+        if x.is_finite() && x.fract() == 0.0 && x.abs() < 9_007_199_254_740_992.0 {
+            return Some(Q { num: x as i128, den: 1 });
+        }
         if !x.is_finite() || x.abs() >= 1e12 {
             return None;
         }

@@ -1356,6 +1356,19 @@ fn exact_and_f64_side_by_side_measures_each_error_in_ulps() {
         "{}",
         g.text()
     );
+    // A large-scale system (an origin 1e12 away, integers exact in f64): the cautious verdict
+    // stands, and the page shows that f64 got β, γ and t exactly here.
+    let far = ray(v(-1e12, 0.0, 2.0), v(1e12, 0.0, -1.0));
+    let (b, _) = walk(&assignment_tri(), &far, standard(), NumFmt::default(), false);
+    let p = b.pages.iter().find(|p| p.title == "Exact and f64 side by side").expect("the page at 1e12");
+    let Some(Block::Figure(table)) = p.blocks.iter().find(|b| matches!(b, Block::Figure(_))) else {
+        panic!()
+    };
+    assert!(
+        table.iter().any(|l| l.split_whitespace().collect::<Vec<_>>() == ["beta", "1/4", "0.25", "0"]),
+        "{table:?}"
+    );
+    assert!(p.text().contains("no digit of f64's ~16 is lost"), "{}", p.text());
     // In decimals there is no exact column to show.
     let (b, _) =
         walk(&tri, &ray(v(1.0, 1.0, 5.0), v(2.000001, 1.0, 0.1)), standard(), NumFmt::decimals(4), false);
