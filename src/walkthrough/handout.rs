@@ -29,18 +29,40 @@ pub struct Case {
     pub source: String,
 }
 
+/// `v` on the grid of `decimals` decimal places (each coordinate the f64 nearest a decimal
+/// with that many places, which prints as that decimal).
+fn grid(v: DVec3, decimals: i32) -> DVec3 {
+    let k = 10f64.powi(decimals);
+    DVec3::new((v.x * k).round() / k, (v.y * k).round() / k, (v.z * k).round() / k)
+}
+
 /// The canonical cases of `tri` (the scene's triangle `index`): rays built from the
 /// triangle's own points and normal, so every case is what its name says for any triangle.
+/// The numbers are short, for working by hand: the triangle is rounded to about three
+/// significant digits of its size (said in the source line when that changes it), and the
+/// rays to two places more, so the quarter points they aim at stay exact.
 pub fn canonical(tri: &Triangle, index: usize, scene: &str) -> Vec<Case> {
+    let size0 = (tri.b - tri.a).length().max((tri.c - tri.a).length()).max((tri.c - tri.b).length());
+    let places =
+        if size0 > 0.0 && size0.is_finite() { (2 - size0.log10().floor() as i32).clamp(0, 10) } else { 6 };
+    let rounded = Triangle::new(grid(tri.a, places), grid(tri.b, places), grid(tri.c, places));
+    let flat = |t: &Triangle| (t.b - t.a).cross(t.c - t.a).length() == 0.0;
+    let (tri, note) = if rounded == *tri || flat(&rounded) && !flat(tri) {
+        (*tri, String::new())
+    } else {
+        (rounded, format!(", its vertices rounded to {places} decimal places"))
+    };
+    let ray_grid =
+        |r: Ray, extra: i32| Ray { origin: grid(r.origin, places + extra), dir: grid(r.dir, places + extra) };
     let (e, f) = (tri.b - tri.a, tri.c - tri.a);
     let n = e.cross(f);
     let m = n.abs().max_element();
     let n = if m > 0.0 { n / m } else { DVec3::Z };
-    let size = e.length().max(f.length()).max((tri.c - tri.b).length()).ceil().max(1.0);
+    let size = e.length().max(f.length()).max((tri.c - tri.b).length());
     let at = |beta: f64, gamma: f64| tri.a + e * beta + f * gamma;
-    let above = at(0.25, 0.25) + n * size;
-    let towards = |beta: f64, gamma: f64| Ray { origin: above, dir: at(beta, gamma) - above };
-    let source = format!("triangle {index} of {scene}");
+    let above = grid(at(0.25, 0.25) + n * size, places);
+    let towards = |beta: f64, gamma: f64| ray_grid(Ray { origin: above, dir: at(beta, gamma) - above }, 2);
+    let source = format!("triangle {index} of {scene}{note}");
     let case = |kind, tri: Triangle, ray, source: &str| Case {
         kind: Some(kind),
         tri,
@@ -48,31 +70,29 @@ pub fn canonical(tri: &Triangle, index: usize, scene: &str) -> Vec<Case> {
         source: source.to_string(),
     };
     let hit = at(0.25, 0.5);
-    let degenerate = Triangle::new(tri.a, tri.b, tri.a + e * 2.0);
+    let degenerate = Triangle::new(tri.a, tri.b, grid(tri.a + e * 2.0, places));
+    // The grazing ray leaves the plane by 1e-7 of the triangle's size: finer places.
+    let lift = n * (size * 1e-7);
+    let grazing = ray_grid(Ray { origin: hit - e + lift, dir: e - lift }, 10);
     vec![
-        case("a hit", *tri, towards(0.25, 0.5), &source),
-        case("β < 0", *tri, towards(-0.25, 0.5), &source),
-        case("γ < 0", *tri, towards(0.5, -0.25), &source),
-        case("β + γ > 1", *tri, towards(0.75, 0.5), &source),
+        case("a hit", tri, towards(0.25, 0.5), &source),
+        case("β < 0", tri, towards(-0.25, 0.5), &source),
+        case("γ < 0", tri, towards(0.5, -0.25), &source),
+        case("β + γ > 1", tri, towards(0.75, 0.5), &source),
         case(
             "t < 0 (the triangle is behind the ray)",
-            *tri,
-            Ray { origin: above, dir: above - hit },
+            tri,
+            ray_grid(Ray { origin: above, dir: above - hit }, 2),
             &source,
         ),
-        case("a ray parallel to the plane", *tri, Ray { origin: above, dir: e }, &source),
+        case("a ray parallel to the plane", tri, Ray { origin: above, dir: grid(e, places) }, &source),
         case(
             "a degenerate triangle",
             degenerate,
             towards(0.25, 0.5),
             &format!("{source}, with c moved onto the line ab (c = a + 2(b − a))"),
         ),
-        case(
-            "a grazing ray",
-            *tri,
-            Ray { origin: hit - e + n * (size * 1e-7), dir: e - n * (size * 1e-7) },
-            &source,
-        ),
+        case("a grazing ray", tri, grazing, &source),
     ]
 }
 
@@ -101,8 +121,13 @@ struct Answer {
     figure: Option<Figure>,
 }
 
-/// A number as typed: its simplest fraction when it has one, else a short decimal.
+/// A number as a person would write it: a short decimal as that decimal (0.25, 0.00192), a
+/// fraction that is not one as the fraction (1/3), anything else as the shortest decimal
+/// that reads back as it.
 fn typed(x: f64) -> String {
+    if Q::from_f64(x).is_some() {
+        return crate::fmt::short(x);
+    }
     match Q::from_typed(x) {
         Some(q) => q.to_string(),
         None => crate::fmt::short(x),
@@ -181,7 +206,7 @@ fn command(c: &Case) -> String {
 pub fn latex(h: &Handout, separate_key: bool) -> (String, Option<String>) {
     let head = |title: &str| {
         format!(
-            "\\documentclass{{article}}\n\\usepackage[T1]{{fontenc}}\n\\usepackage{{amsmath,amssymb}}\n\\usepackage[margin=2cm]{{geometry}}\n\\title{{{}}}\n\\author{{{}}}\n\\date{{}}\n\\begin{{document}}\n\\maketitle\n",
+            "\\documentclass{{article}}\n\\usepackage[T1]{{fontenc}}\n\\usepackage{{amsmath,amssymb}}\n\\usepackage[margin=2cm]{{geometry}}\n\\title{{{}}}\n\\author{{{}}}\n\\date{{}}\n\\begin{{document}}\n\\maketitle\n% Long coordinates break lines loosely rather than overflow.\n\\sloppy\\hbadness=10000\n",
             tex_text(title),
             h.author.as_deref().map(tex_text).unwrap_or_default()
         )

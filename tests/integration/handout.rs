@@ -164,6 +164,23 @@ fn canonical_cases_work_on_any_triangle() {
             "{x:?}"
         );
         assert!(cases[4].ray.dir.dot(cases[0].ray.dir) < 0.0);
-        assert_eq!(cases[6].tri.c, tri.a + (tri.b - tri.a) * 2.0);
+        // The exercise's triangle is the file's, rounded to about three digits of its size.
+        let size = (tri.b - tri.a).length().max((tri.c - tri.a).length());
+        let t = cases[0].tri;
+        for (p, q) in [(t.a, tri.a), (t.b, tri.b), (t.c, tri.c)] {
+            assert!((p - q).abs().max_element() <= 5e-3 * size, "{p} vs {q}");
+        }
+        assert!(cases[0].source.contains("rounded to"), "{}", cases[0].source);
+        // Numbers a student can write down: short decimals (the grazing ray needs more).
+        for c in &cases[..7] {
+            for v in [c.tri.a, c.tri.b, c.tri.c, c.ray.origin, c.ray.dir] {
+                for x in v.to_array() {
+                    assert!(format!("{x}").trim_start_matches('-').len() <= 9, "{x} in {:?}", c.kind);
+                }
+            }
+        }
+        // The degenerate one has c on the line ab.
+        let d = cases[6].tri;
+        assert!((d.b - d.a).cross(d.c - d.a).length() <= 1e-12 * size * size, "{d:?}");
     }
 }
