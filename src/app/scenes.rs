@@ -39,17 +39,16 @@ pub fn request(app: &App, n: usize) -> (String, LoadOptions) {
 }
 
 impl App {
-    /// Puts a typed triangle (`:tri a b c`) in place of the scene: the camera frames it, the
-    /// ray stays (and stops turning), the triangle is the focus; display settings kept.
-    pub fn install_typed(&mut self, world: World) {
-        let (_, camera, grid, scale) = initial_view(&world, false);
+    /// Puts `world` in place: the scene panel (keeping whether it shows), the query's hit and
+    /// focus, the camera and grid framed as `initial_view` says; returns the ray it would
+    /// start with (the caller decides whether to take it).
+    fn replace_world(&mut self, world: World, assignment: bool) -> crate::geom::Ray {
+        let (ray, camera, grid, scale) = initial_view(&world, assignment);
         let show = self.nav.show;
         self.nav = Nav::new(world.scene());
         self.nav.show = show;
         self.world = world;
-        // A typed triangle is there to be studied: the ray holds still (`a` turns it again).
-        self.aim.animating = false;
-        self.query.focus = Some(0);
+        self.query.focus = None;
         self.query.closest = None;
         self.query.solution = None;
         self.aim.focus = Focus::Follow;
@@ -60,6 +59,16 @@ impl App {
         self.view.scale = scale;
         self.view.mode = ViewMode::Free;
         self.cache.framebuffer = None;
+        ray
+    }
+
+    /// Puts a typed triangle (`:tri a b c`) in place of the scene: the camera frames it, the
+    /// ray stays (and stops turning), the triangle is the focus; display settings kept.
+    pub fn install_typed(&mut self, world: World) {
+        self.replace_world(world, false);
+        // A typed triangle is there to be studied: the ray holds still (`a` turns it again).
+        self.aim.animating = false;
+        self.query.focus = Some(0);
         let t = self.world.scene().triangle(0);
         let v = |p: glam::DVec3| crate::fmt::vec_short(p);
         info(self, &format!("typed triangle a = {}, b = {}, c = {}", v(t.a), v(t.b), v(t.c)));
@@ -69,26 +78,12 @@ impl App {
     /// [`request`] says): focus, hidden nodes and the panel's selection reset, the view
     /// framed; display settings kept.
     pub fn install_scene(&mut self, world: World, n: usize) {
-        let (ray, camera, grid, scale) = initial_view(&world, self.opened.assignment);
-        let show = self.nav.show;
-        self.nav = Nav::new(world.scene());
-        self.nav.show = show;
-        self.query.focus = (world.scene().len() == 1).then_some(0);
-        self.world = world;
+        let ray = self.replace_world(world, self.opened.assignment);
+        self.query.focus = (self.world.scene().len() == 1).then_some(0);
         self.opened.options.scene = Some(n);
         self.query.ray = ray;
-        self.query.closest = None;
-        self.query.solution = None;
         self.aim.home = ray;
-        self.aim.focus = Focus::Follow;
-        self.aim.along.clear();
         self.aim.angle = 0.0;
-        self.view.camera = camera;
-        self.view.home = camera;
-        self.view.grid = grid;
-        self.view.scale = scale;
-        self.view.mode = ViewMode::Free;
-        self.cache.framebuffer = None;
         let count = self.world.scene().document.scenes.len();
         let name = self.world.scene().document.scenes[n]
             .name

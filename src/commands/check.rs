@@ -10,8 +10,6 @@
 //! solution", right exactly when the system is singular. Without rays in the answers, the
 //! rays come from `--rays FILE`, line by line.
 
-use std::path::Path;
-
 use glam::DVec3;
 
 use super::Context;
@@ -64,7 +62,7 @@ pub fn run(args: CheckArgs, ctx: &Context) -> Result<()> {
             "check: only one of the answers, the rays and the scene can be stdin (-)".into(),
         ));
     }
-    let text = read_text(&args.answers)?;
+    let text = super::read_text(&args.answers)?;
     let name = if args.answers == "-" { "stdin".to_string() } else { args.answers.clone() };
     let answers = parse_answers(&text, &name)?;
     let given_rays = answers.iter().filter(|a| a.ray.is_some()).count();
@@ -73,7 +71,7 @@ pub fn run(args: CheckArgs, ctx: &Context) -> Result<()> {
             return Err(Error::Usage(format!("check: {} gives its own rays; drop --rays", safe(&name))));
         }
         (Some(file), _) => {
-            let rays = crate::batch::parse_rays(&read_text(file)?, file)?;
+            let rays = crate::batch::parse_rays(&super::read_text(file)?, file)?;
             if rays.len() != answers.len() {
                 return Err(Error::BadInput {
                     location: safe(&name).to_string(),
@@ -195,27 +193,6 @@ pub fn compare(a: &Answer, report: &CastReport, scene: &crate::scene::Scene, tol
         }
     }
     faults
-}
-
-/// A whole file, or standard input for `-`, as text.
-fn read_text(name: &str) -> Result<String> {
-    let bytes = if name == "-" {
-        let mut v = Vec::new();
-        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut v).map_err(|e| Error::BadInput {
-            location: "stdin".into(),
-            message: format!("cannot read: {e}"),
-        })?;
-        v
-    } else {
-        crate::fsx::read_whole(Path::new(name)).map_err(|e| Error::BadInput {
-            location: safe(name).to_string(),
-            message: format!("cannot read: {e}"),
-        })?
-    };
-    String::from_utf8(bytes).map_err(|e| Error::BadInput {
-        location: safe(name).to_string(),
-        message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-    })
 }
 
 /// Parses answers: JSON Lines when the first thing in the file is `{`, else CSV with a header.

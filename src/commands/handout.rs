@@ -75,14 +75,7 @@ pub fn run(args: HandoutArgs, ctx: &Context) -> Result<()> {
     let format = format_of(&args.out, args.format)?;
     let scene_name = args.scene.clone().unwrap_or_else(|| "@assignment".into());
     let rays = match &args.rays {
-        Some(file) => {
-            let bytes = crate::fsx::read_whole(Path::new(file)).map_err(|e| Error::io(safe(file), e))?;
-            let text = String::from_utf8(bytes).map_err(|_| Error::BadInput {
-                location: safe(file).to_string(),
-                message: "the rays are not UTF-8 text".into(),
-            })?;
-            Some(crate::batch::parse_rays(&text, file)?)
-        }
+        Some(file) => Some(crate::batch::parse_rays(&super::read_text(file)?, file)?),
         None => None,
     };
     let (world, _) = super::open_with_progress(&scene_name, ctx)?;

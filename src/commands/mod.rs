@@ -68,3 +68,24 @@ fn print(text: &str) -> Result<()> {
     out.write_all(text.as_bytes()).map_err(|e| Error::io("stdout", e))?;
     out.flush().map_err(|e| Error::io("stdout", e))
 }
+
+/// A whole file, or standard input for `-`, as text.
+pub(crate) fn read_text(name: &str) -> Result<String> {
+    let bytes = if name == "-" {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut v).map_err(|e| Error::BadInput {
+            location: "stdin".into(),
+            message: format!("cannot read: {e}"),
+        })?;
+        v
+    } else {
+        crate::fsx::read_whole(std::path::Path::new(name)).map_err(|e| Error::BadInput {
+            location: crate::safe::safe(name).to_string(),
+            message: format!("cannot read: {e}"),
+        })?
+    };
+    String::from_utf8(bytes).map_err(|e| Error::BadInput {
+        location: crate::safe::safe(name).to_string(),
+        message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+    })
+}

@@ -241,14 +241,14 @@ impl Canvas<'_> {
     /// of the surface there (or over the background) and within `reach` of the triangle.
     fn regions(&self, t: &crate::geom::Triangle, reach: f64) -> Vec<u8> {
         let (e1, e2) = (t.b - t.a, t.c - t.a);
-        let n = e1.cross(e2);
+        let n = t.normal();
         let (d00, d01, d11) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
         let den = d00 * d11 - d01 * d01;
         let mut out = vec![0u8; self.w * self.h];
         if !(den > 0.0 && den.is_finite() && n.length() > 0.0) {
             return out;
         }
-        let centre = (t.a + t.b + t.c) / 3.0;
+        let centre = t.centroid();
         let size = e1.length().max(e2.length()).max((t.c - t.b).length());
         for y in 0..self.h {
             for x in 0..self.w {

@@ -39,7 +39,7 @@ pub fn figure(
     edge: Option<(usize, usize)>,
 ) -> Option<Figure> {
     let (e, f) = (tri.b - tri.a, tri.c - tri.a);
-    let n = e.cross(f);
+    let n = tri.normal();
     if e.length() == 0.0 || n.length() == 0.0 || !n.is_finite() {
         return None;
     }

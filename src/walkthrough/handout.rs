@@ -46,7 +46,7 @@ pub fn canonical(tri: &Triangle, index: usize, scene: &str) -> Vec<Case> {
     let places =
         if size0 > 0.0 && size0.is_finite() { (2 - size0.log10().floor() as i32).clamp(0, 10) } else { 6 };
     let rounded = Triangle::new(grid(tri.a, places), grid(tri.b, places), grid(tri.c, places));
-    let flat = |t: &Triangle| (t.b - t.a).cross(t.c - t.a).length() == 0.0;
+    let flat = |t: &Triangle| t.normal().length() == 0.0;
     let (tri, note) = if rounded == *tri || flat(&rounded) && !flat(tri) {
         (*tri, String::new())
     } else {
@@ -55,13 +55,13 @@ pub fn canonical(tri: &Triangle, index: usize, scene: &str) -> Vec<Case> {
     let ray_grid =
         |r: Ray, extra: i32| Ray { origin: grid(r.origin, places + extra), dir: grid(r.dir, places + extra) };
     let (e, f) = (tri.b - tri.a, tri.c - tri.a);
-    let n = e.cross(f);
+    let n = tri.normal();
     let m = n.abs().max_element();
     let n = if m > 0.0 { n / m } else { DVec3::Z };
     let size = e.length().max(f.length()).max((tri.c - tri.b).length());
-    let at = |beta: f64, gamma: f64| tri.a + e * beta + f * gamma;
-    let above = grid(at(0.25, 0.25) + n * size, places);
-    let towards = |beta: f64, gamma: f64| ray_grid(Ray { origin: above, dir: at(beta, gamma) - above }, 2);
+    let above = grid(tri.point(0.25, 0.25) + n * size, places);
+    let towards =
+        |beta: f64, gamma: f64| ray_grid(Ray { origin: above, dir: tri.point(beta, gamma) - above }, 2);
     let source = format!("triangle {index} of {scene}{note}");
     let case = |kind, tri: Triangle, ray, source: &str| Case {
         kind: Some(kind),
@@ -69,7 +69,7 @@ pub fn canonical(tri: &Triangle, index: usize, scene: &str) -> Vec<Case> {
         ray,
         source: source.to_string(),
     };
-    let hit = at(0.25, 0.5);
+    let hit = tri.point(0.25, 0.5);
     let degenerate = Triangle::new(tri.a, tri.b, grid(tri.a + e * 2.0, places));
     // The grazing ray leaves the plane by 1e-7 of the triangle's size: finer places.
     let lift = n * (size * 1e-7);
@@ -134,10 +134,6 @@ fn typed(x: f64) -> String {
     }
 }
 
-fn vector(v: DVec3) -> String {
-    format!("({}, {}, {})", typed(v.x), typed(v.y), typed(v.z))
-}
-
 fn answer(c: &Case, rules: Rules) -> Answer {
     let s: Solution = system::solve(&c.tri, &c.ray);
     let exact = exact_solution(&c.tri, &c.ray, &s);
@@ -178,26 +174,20 @@ fn task(rules: Rules) -> &'static str {
     }
 }
 
+/// a, b, c, r and d of a case, each as `x, y, z` joined by `sep`.
+fn inputs(c: &Case, sep: &str) -> [String; 5] {
+    [c.tri.a, c.tri.b, c.tri.c, c.ray.origin, c.ray.dir].map(|p| [p.x, p.y, p.z].map(typed).join(sep))
+}
+
 fn statement(c: &Case) -> String {
-    format!(
-        "The triangle a = {}, b = {}, c = {} and the ray r = {}, d = {}.",
-        vector(c.tri.a),
-        vector(c.tri.b),
-        vector(c.tri.c),
-        vector(c.ray.origin),
-        vector(c.ray.dir)
-    )
+    let [a, b, cc, r, d] = inputs(c, ", ");
+    format!("The triangle a = ({a}), b = ({b}), c = ({cc}) and the ray r = ({r}), d = ({d}).")
 }
 
 fn command(c: &Case) -> String {
-    let v = |p: DVec3| format!("{},{},{}", typed(p.x), typed(p.y), typed(p.z));
+    let [a, b, cc, r, d] = inputs(c, ",");
     format!(
-        "trisect gen triangle --vertices \"{} {} {}\" --out ex.glb; trisect cast ex.glb --origin {} --dir {} --format markdown",
-        v(c.tri.a),
-        v(c.tri.b),
-        v(c.tri.c),
-        v(c.ray.origin),
-        v(c.ray.dir)
+        "trisect gen triangle --vertices \"{a} {b} {cc}\" --out ex.glb; trisect cast ex.glb --origin {r} --dir {d} --format markdown"
     )
 }
 

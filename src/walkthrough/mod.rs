@@ -328,12 +328,7 @@ impl Walkthrough {
                 self.exact_available = built.exact_unavailable.is_none();
                 self.exact_unavailable = built.exact_unavailable;
                 self.pages = built.pages;
-                let mut m = [[0.0; 4]; 3];
-                for (i, row) in m.iter_mut().enumerate() {
-                    row[..3].copy_from_slice(&s.system.a[i]);
-                    row[3] = s.system.b[i];
-                }
-                let key = (m, self.cramer);
+                let key = (s.system.augmented(), self.cramer);
                 self.questions = match self.quiz.as_ref().map(|q| q.mode) {
                     Some(QuizMode::Practice) => {
                         self.pages.push(pages::pivoting_page(s, self.fmt()));

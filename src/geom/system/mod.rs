@@ -59,6 +59,16 @@ impl System {
         System { a: [[c0.x, c1.x, c2.x], [c0.y, c1.y, c2.y], [c0.z, c1.z, c2.z]], b: [rhs.x, rhs.y, rhs.z] }
     }
 
+    /// The augmented matrix `[A | b]`, rows as the equations.
+    pub fn augmented(&self) -> [[f64; 4]; 3] {
+        let mut m = [[0.0; 4]; 3];
+        for (i, row) in m.iter_mut().enumerate() {
+            row[..3].copy_from_slice(&self.a[i]);
+            row[3] = self.b[i];
+        }
+        m
+    }
+
     /// Column j of A.
     pub fn column(&self, j: usize) -> [f64; 3] {
         [self.a[0][j], self.a[1][j], self.a[2][j]]
@@ -255,11 +265,7 @@ struct Elimination {
 }
 
 fn eliminate<R: Recorder>(sys: &System, col_norms: &[f64; 3], rec: &mut R) -> Elimination {
-    let mut m = [[0.0; 4]; 3];
-    for i in 0..3 {
-        m[i][..3].copy_from_slice(&sys.a[i]);
-        m[i][3] = sys.b[i];
-    }
+    let mut m = sys.augmented();
     let mut labels = [0, 1, 2];
     let mut det = 1.0;
     for col in 0..3 {

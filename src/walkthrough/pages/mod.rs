@@ -167,11 +167,7 @@ impl Ctx<'_> {
 
     /// `[A | b]` before any step.
     fn initial(&self) -> ([[f64; 4]; 3], Option<[[Q; 4]; 3]>) {
-        let mut m = [[0.0; 4]; 3];
-        for i in 0..3 {
-            m[i][..3].copy_from_slice(&self.sys().a[i]);
-            m[i][3] = self.sys().b[i];
-        }
+        let m = self.sys().augmented();
         let q = self.ex.map(|e| {
             let mut q = [[Q::ZERO; 4]; 3];
             for i in 0..3 {

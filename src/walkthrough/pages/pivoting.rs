@@ -6,7 +6,7 @@ use std::ops::{Div, Mul, Sub};
 
 use glam::DVec3;
 
-use crate::geom::system::{System, condition_number};
+use crate::geom::system::{StepOp, System, condition_number};
 use crate::geom::{Ray, Solution, Triangle};
 use crate::walkthrough::text::{self, NumFmt};
 use crate::walkthrough::{Block, Page};
@@ -43,13 +43,7 @@ impl Real for f64 {
 /// Gaussian elimination of `[A | b]` in `T`, with or without partial pivoting; `Err(col)`
 /// when the pivot of column `col` is exactly zero.
 fn eliminate<T: Real>(sys: &System, pivoting: bool) -> Result<[f64; 3], usize> {
-    let mut m = [[T::ZERO; 4]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            m[i][j] = T::of(sys.a[i][j]);
-        }
-        m[i][3] = T::of(sys.b[i]);
-    }
+    let mut m = sys.augmented().map(|row| row.map(T::of));
     let abs = |x: T| if x < T::ZERO { T::ZERO - x } else { x };
     for col in 0..3 {
         if pivoting {
@@ -123,25 +117,9 @@ fn runs(sys: &System, f: NumFmt) -> Vec<Block> {
     out
 }
 
-/// Whether pivoting changes anything for this system: does any column's pivot need a swap?
-fn needs_swaps(sys: &System) -> bool {
-    let mut m = sys.a;
-    for col in 0..3 {
-        let p = (col..3).fold(col, |p, r| if m[r][col].abs() > m[p][col].abs() { r } else { p });
-        if p != col {
-            return true;
-        }
-        if m[col][col] == 0.0 {
-            return false;
-        }
-        for r in col + 1..3 {
-            let f = m[r][col] / m[col][col];
-            for j in col..3 {
-                m[r][j] -= f * m[col][j];
-            }
-        }
-    }
-    false
+/// Whether pivoting changes anything for a solution: did its elimination swap rows?
+fn swapped(s: &Solution) -> bool {
+    s.steps.iter().any(|st| matches!(st.op, StepOp::Swap { .. }))
 }
 
 /// The classic example: an ordinary triangle whose system has a tiny first pivot.
@@ -157,7 +135,7 @@ pub(super) fn page(s: &Solution, f: NumFmt) -> Page {
         "Why partial pivoting? Naive elimination takes each pivot from the diagonal as it is, however small. Here is this system both ways, in f64 and in f32 (the precision of glTF's vertices and of most GPU code); each error is the largest difference from the pivoted f64 run:".into(),
     )];
     blocks.extend(runs(&s.system, f));
-    if !needs_swaps(&s.system) {
+    if !swapped(s) {
         blocks.push(Block::Text(
             "This system needs no row exchange (each pivot is already the largest in its column), so both ways take the same steps. A classic example shows the difference:".into(),
         ));
@@ -191,7 +169,7 @@ mod tests {
         assert!((pivoted[0] - 0.25).abs() < 1e-6, "{pivoted:?}");
         assert!((naive[0] - 0.25).abs() > 0.1, "naive f32 should lose β: {naive:?}");
         assert!((naive64[0] - 0.25).abs() > 1e-12 && (naive64[0] - 0.25).abs() < 1e-6, "{naive64:?}");
-        assert!(needs_swaps(&sys));
+        assert!(swapped(&crate::geom::system::solve_system(sys, true)));
         // The exact solution is what the pivoted f64 run finds.
         let x = eliminate::<f64>(&sys, true).unwrap();
         for (got, want) in x.iter().zip([0.25, 0.5, 1.0]) {
