@@ -249,8 +249,9 @@ pub fn origin_line(scene: &Scene, i: usize) -> String {
     let node = scene.document.nodes.get(o.node).and_then(|n| n.name.clone());
     let mesh = scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone());
     let q = |n: Option<String>| n.map(|n| format!(" \"{}\"", crate::safe::safe(&n))).unwrap_or_default();
+    let instance = o.instance.map(|k| format!(" · instance {k}")).unwrap_or_default();
     format!(
-        "{i}  node {}{} · mesh {}{} · primitive {} · local {}",
+        "{i}  node {}{}{instance} · mesh {}{} · primitive {} · local {}",
         o.node,
         q(node),
         o.mesh,
@@ -325,7 +326,8 @@ pub fn describe_step(st: &Step) -> String {
     }
 }
 
-/// `{"index":…, "node":…, "mesh":…, "primitive":…, "local":…, "vertices":[…]}` plus names.
+/// `{"index":…, "node":…, "mesh":…, "primitive":…, "instance":…, "local":…, "vertices":[…]}`
+/// plus names; `instance` is the GPU instance (`EXT_mesh_gpu_instancing`), else null.
 pub fn triangle_json(scene: &Scene, i: usize) -> Value {
     let o = scene.origin(i);
     let t = scene.triangle(i);
@@ -334,6 +336,7 @@ pub fn triangle_json(scene: &Scene, i: usize) -> Value {
         "node": o.node,
         "mesh": o.mesh,
         "primitive": o.primitive,
+        "instance": o.instance,
         "local": o.local,
         "node_name": scene.document.nodes.get(o.node).and_then(|n| n.name.clone()),
         "mesh_name": scene.document.meshes.get(o.mesh).and_then(|m| m.name.clone()),

@@ -9,7 +9,6 @@ use glam::{DQuat, DVec3};
 use super::update::{Change, error, info};
 use super::{Action, App, DEGREES_PER_TICK, Focus, nav};
 use crate::geom::{Ray, system};
-use crate::scene::TriangleOrigin;
 
 /// Applies an aiming action.
 pub(super) fn apply(app: &mut App, action: Action) -> Change {
@@ -80,11 +79,7 @@ pub(super) fn apply(app: &mut App, action: Action) -> Change {
         Action::FocusByOrigin(o) => match app.world.scene().find(&o) {
             Some(i) => focus_triangle(app, i),
             None => {
-                let TriangleOrigin { node, mesh, primitive, local } = o;
-                error(
-                    app,
-                    &format!(":tri {node}/{mesh}/{primitive}/{local}: no such triangle in the scene shown"),
-                );
+                error(app, &format!(":tri {}: no such triangle in the scene shown", o.path()));
             }
         },
         Action::FollowHit => app.aim.focus = Focus::Follow,

@@ -114,9 +114,19 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
                         node: n[0],
                         mesh: n[1],
                         primitive: n[2],
+                        instance: None,
                         local: n[3],
                     })),
-                    _ => Err(format!(":tri {a}: expected node/mesh/primitive/local, four whole numbers")),
+                    Ok(n) if n.len() == 5 => act(Action::FocusByOrigin(TriangleOrigin {
+                        node: n[0],
+                        instance: Some(n[1]),
+                        mesh: n[2],
+                        primitive: n[3],
+                        local: n[4],
+                    })),
+                    _ => Err(format!(
+                        ":tri {a}: expected node/mesh/primitive/local (or node/instance/mesh/primitive/local), whole numbers"
+                    )),
                 }
             } else {
                 let n = a.parse::<usize>().map_err(|_| format!(":tri {a}: expected a triangle index"))?;
@@ -344,8 +354,25 @@ mod tests {
         assert_eq!(parse("tri 17").unwrap(), vec![Action::FocusTriangle(17)]);
         assert_eq!(
             parse("tri 1/0/0/5").unwrap(),
-            vec![Action::FocusByOrigin(TriangleOrigin { node: 1, mesh: 0, primitive: 0, local: 5 })]
+            vec![Action::FocusByOrigin(TriangleOrigin {
+                node: 1,
+                mesh: 0,
+                primitive: 0,
+                instance: None,
+                local: 5
+            })]
         );
+        assert_eq!(
+            parse("tri 0/7/0/0/11").unwrap(),
+            vec![Action::FocusByOrigin(TriangleOrigin {
+                node: 0,
+                mesh: 0,
+                primitive: 0,
+                instance: Some(7),
+                local: 11
+            })]
+        );
+        assert!(parse("tri 0/1/2").is_err());
         assert_eq!(parse("tri next").unwrap(), vec![Action::FocusInMesh(1)]);
         assert_eq!(parse("tri prev").unwrap(), vec![Action::FocusInMesh(-1)]);
         assert_eq!(parse("ray camera 1").unwrap(), vec![Action::RayFromCamera(Some(1))]);

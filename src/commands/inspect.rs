@@ -77,6 +77,7 @@ pub fn to_json(scene: &Scene) -> Value {
                 "depth": in_walk.then_some(tree.depth[i]),
                 "parent": tree.parent[i],
                 "triangles": n.triangles,
+                "gpu_instances": n.gpu_instances,
                 "first_triangle": (!own.is_empty()).then_some(own.start),
                 "subtree_triangles": tree.subtree_triangles[i],
                 "matrix": matrix_json(&n.local),
@@ -235,7 +236,14 @@ pub fn to_text(scene: &Scene) -> String {
         let node = &d.nodes[n];
         let mut what = Vec::new();
         if let Some(m) = node.mesh {
-            what.push(format!("mesh {m} → {}", crate::fmt::count(node.triangles, "triangle", "triangles")));
+            let copies = node
+                .gpu_instances
+                .map(|k| format!(" × {}", crate::fmt::count(k as usize, "GPU instance", "GPU instances")))
+                .unwrap_or_default();
+            what.push(format!(
+                "mesh {m}{copies} → {}",
+                crate::fmt::count(node.triangles, "triangle", "triangles")
+            ));
         }
         if let Some(c) = node.camera {
             what.push(format!("camera {c}"));

@@ -54,6 +54,7 @@ fn scene_from(vertices: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Scene {
             node: 0,
             mesh: 0,
             primitive: 0,
+            instance: None,
             first: 0,
             count,
             mirrored: false,

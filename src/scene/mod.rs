@@ -2,7 +2,9 @@
 //!
 //! Numbering (SPEC §1): the scene shown (`scene`, else scene 0, else every root node) is
 //! walked depth-first, nodes in the order listed, children in order; each node with a mesh
-//! contributes its primitives in order, and each triangle primitive its triangles in order.
+//! contributes its primitives in order, and each triangle primitive its triangles in order;
+//! a node with `EXT_mesh_gpu_instancing` contributes its primitives once per instance, in
+//! instance order.
 //! Triangle `i` keeps its origin — node, mesh, primitive and index within the primitive.
 
 pub mod accessor;
@@ -38,6 +40,8 @@ pub struct PrimitiveInstance {
     pub mesh: u32,
     /// The primitive within the mesh.
     pub primitive: u32,
+    /// The GPU instance (`EXT_mesh_gpu_instancing`), when the node draws its mesh several times.
+    pub instance: Option<u32>,
     /// The global index of its first triangle.
     pub first: u32,
     /// How many triangles it has.
@@ -56,8 +60,22 @@ pub struct TriangleOrigin {
     pub mesh: usize,
     /// Primitive index within the mesh.
     pub primitive: usize,
+    /// The node's GPU instance (`EXT_mesh_gpu_instancing`), when it has them.
+    pub instance: Option<usize>,
     /// Index of the triangle within the primitive (after strip/fan expansion).
     pub local: usize,
+}
+
+impl TriangleOrigin {
+    /// `node/mesh/primitive/local`, or `node/instance/mesh/primitive/local` for a GPU
+    /// instance: what `:tri` takes.
+    pub fn path(&self) -> String {
+        let TriangleOrigin { node, mesh, primitive, instance, local } = self;
+        match instance {
+            Some(k) => format!("{node}/{k}/{mesh}/{primitive}/{local}"),
+            None => format!("{node}/{mesh}/{primitive}/{local}"),
+        }
+    }
 }
 
 /// Axis-aligned bounds in world space.
@@ -118,6 +136,8 @@ pub struct NodeInfo {
     pub in_scene: bool,
     /// World triangles this node itself contributes (not its children).
     pub triangles: usize,
+    /// Its mesh's GPU instances (`EXT_mesh_gpu_instancing`), when it draws them.
+    pub gpu_instances: Option<u64>,
 }
 
 /// A primitive of a mesh.
@@ -262,11 +282,13 @@ impl Scene {
             node: p.node as usize,
             mesh: p.mesh as usize,
             primitive: p.primitive as usize,
+            instance: p.instance.map(|k| k as usize),
             local: i - p.first as usize,
         }
     }
 
-    /// The global index of a triangle given by its origin, if it exists.
+    /// The global index of a triangle given by its origin, if it exists; an origin without an
+    /// instance names a GPU-instanced node's instance 0.
     pub fn find(&self, origin: &TriangleOrigin) -> Option<usize> {
         self.primitives
             .iter()
@@ -274,6 +296,11 @@ impl Scene {
                 p.node as usize == origin.node
                     && p.mesh as usize == origin.mesh
                     && p.primitive as usize == origin.primitive
+                    && match origin.instance {
+                        // Without an instance, a node's first (or only) one.
+                        None => p.instance.is_none_or(|k| k == 0),
+                        k => p.instance.map(|k| k as usize) == k,
+                    }
             })
             .filter(|p| origin.local < p.count as usize)
             .map(|p| p.first as usize + origin.local)

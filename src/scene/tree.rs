@@ -170,6 +170,7 @@ mod tests {
             world: DMat4::IDENTITY,
             in_scene: true,
             triangles: 0,
+            gpu_instances: None,
         }
     }
 
@@ -188,7 +189,7 @@ mod tests {
     }
 
     fn inst(node: u32, first: u32, count: u32) -> PrimitiveInstance {
-        PrimitiveInstance { node, mesh: 0, primitive: 0, first, count, mirrored: false }
+        PrimitiveInstance { node, mesh: 0, primitive: 0, instance: None, first, count, mirrored: false }
     }
 
     #[test]

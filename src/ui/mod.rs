@@ -211,14 +211,7 @@ pub fn status_line(app: &App, th: &Theme, width: usize) -> Line<'static> {
     // Which triangle the verdict is about, and the closest hit when that is another one.
     let label = |t: usize| {
         let o = scene.origin(t);
-        Span::raw(format!(
-            " ({}/{}/{}/{} {})",
-            o.node,
-            o.mesh,
-            o.primitive,
-            o.local,
-            scene.node_label(o.node)
-        ))
+        Span::raw(format!(" ({} {})", o.path(), scene.node_label(o.node)))
     };
     let about = |digits: Digits| -> (Vec<Span<'static>>, Option<Span<'static>>) {
         match (q.focus, q.closest) {

@@ -101,7 +101,7 @@ fn lines_with(app: &App, th: &Theme, width: u16, style: PanelStyle, tight: bool)
     );
     out.extend(wrapped(&title, th.heading));
     let node_name = scene.document.nodes.get(o.node).and_then(|n| n.name.clone()).unwrap_or_default();
-    let parts = if compact {
+    let mut parts = if compact {
         vec![
             format!("node {}", o.node),
             format!("mesh {}", o.mesh),
@@ -117,6 +117,9 @@ fn lines_with(app: &App, th: &Theme, width: u16, style: PanelStyle, tight: bool)
             format!("triangle {} of the primitive", o.local),
         ]
     };
+    if let Some(k) = o.instance {
+        parts.insert(1, if compact { format!("inst {k}") } else { format!("instance {k}") });
+    }
     out.extend(pack(parts.into_iter().map(|p| vec![dim(p)]).collect(), &dim(" · ".into()), width));
     let tri = scene.triangle(focus);
     out.extend(fitted(width, &LADDER, |d| {

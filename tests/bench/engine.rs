@@ -304,6 +304,7 @@ fn hostile_scene(kind: &str) -> Scene {
             node: 0,
             mesh: 0,
             primitive: 0,
+            instance: None,
             first: 0,
             count: n as u32,
             mirrored: false,

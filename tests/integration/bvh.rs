@@ -415,6 +415,7 @@ fn direct_scene(name: &str, vertices: Vec<DVec3>, tris: Vec<[u32; 3]>, per: usiz
             node: k as u32,
             mesh: 0,
             primitive: 0,
+            instance: None,
             first: (k * per) as u32,
             count: per.min(tris.len() - k * per) as u32,
             mirrored: false,

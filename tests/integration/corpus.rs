@@ -92,7 +92,17 @@ fn spec_differs_from_index(row: &Row) -> Option<&'static str> {
     match row.model() {
         "SimpleMorph" => Some("morph targets at default weights [0.5, 0.5]"),
         "RecursiveSkeletons" => Some("skinned at the joints' rest transforms"),
+        "SimpleInstancing" => Some("EXT_mesh_gpu_instancing expanded: 125 boxes"),
         _ => None,
+    }
+}
+
+/// INDEX.md counts EXT_mesh_gpu_instancing as not expanded; trisect expands it. The count
+/// when it is honoured, as INDEX.md's note on the model gives it.
+fn expanded_triangles(row: &Row) -> usize {
+    match row.model() {
+        "SimpleInstancing" => 1500,
+        _ => row.tris,
     }
 }
 
@@ -143,8 +153,13 @@ fn every_model_loads_as_the_index_says() {
             }
         };
         checked += 1;
-        if s.len() != row.tris {
-            failures.push(format!("{}: {} triangles, INDEX says {}", row.file, s.len(), row.tris));
+        if s.len() != expanded_triangles(row) {
+            failures.push(format!(
+                "{}: {} triangles, INDEX says {}",
+                row.file,
+                s.len(),
+                expanded_triangles(row)
+            ));
         }
         let mesh_nodes = s.document.nodes.iter().filter(|n| n.in_scene && n.mesh.is_some()).count();
         if mesh_nodes != row.mesh_nodes {
@@ -279,14 +294,19 @@ fn compare_with_oracle_as(
     rotated: bool,
 ) -> Result<(), String> {
     let name = g.path.display();
-    let got: Vec<(u32, u32, u32, u32)> =
-        s.primitives.iter().map(|p| (p.node, p.mesh, p.primitive, p.count)).collect();
-    let want: Vec<(u32, u32, u32, u32)> = instances
+    let got: Vec<(u32, Option<u32>, u32, u32, u32)> =
+        s.primitives.iter().map(|p| (p.node, p.instance, p.mesh, p.primitive, p.count)).collect();
+    let want: Vec<(u32, Option<u32>, u32, u32, u32)> = instances
         .iter()
-        .map(|i| (i.node as u32, i.mesh as u32, i.primitive as u32, i.triangles.len() as u32))
+        .map(|i| {
+            let k = i.instance.map(|k| k as u32);
+            (i.node as u32, k, i.mesh as u32, i.primitive as u32, i.triangles.len() as u32)
+        })
         .collect();
     if got != want {
-        return Err(format!("{name}: instances (node, mesh, primitive, count) {got:?}, oracle {want:?}"));
+        return Err(format!(
+            "{name}: instances (node, instance, mesh, primitive, count) {got:?}, oracle {want:?}"
+        ));
     }
     let (lo, hi) = oracle::bounds(instances);
     let tol = 1e-6 * (hi - lo).max_element().max(1e-30);
@@ -512,17 +532,41 @@ fn meshopt_samples_decode() {
     assert_eq!(a.vertices, b.vertices);
 }
 
+/// EXT_mesh_gpu_instancing: every instance is drawn, numbered node, then instance, then
+/// primitive (SPEC §1 extended), each triangle naming its instance; the loader's vertices
+/// equal the oracle's T·R·S on top of the node (checked with every oracle-readable model).
 #[test]
 #[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
-fn gpu_instancing_is_not_expanded_with_a_warning() {
+fn gpu_instancing_is_expanded_instance_by_instance() {
     let Some(dir) = samples_dir() else { return };
     for file in
         ["SimpleInstancing/glTF/SimpleInstancing.gltf", "SimpleInstancing/glTF-Binary/SimpleInstancing.glb"]
     {
         let s = load(&dir, file).unwrap();
-        assert_eq!(s.len(), 12);
-        let w: Vec<_> = s.warnings.iter().filter(|w| w.contains("EXT_mesh_gpu_instancing")).collect();
-        assert_eq!(w.len(), 1, "{file}: {:?}", s.warnings);
+        assert_eq!(s.len(), 125 * 12, "{file}");
+        assert!(s.warnings.is_empty(), "{file}: {:?}", s.warnings);
+        assert_eq!(s.document.nodes[0].gpu_instances, Some(125));
+        for i in [0, 11, 12, 700, 1499] {
+            let o = s.origin(i);
+            assert_eq!((o.node, o.instance, o.local), (0, Some(i / 12), i % 12), "{file}: triangle {i}");
+            assert_eq!(s.find(&o), Some(i));
+        }
+        let line = trisect::report::origin_line(&s, 777);
+        assert!(line.contains("node 0 · instance 64 · mesh 0"), "{line}");
+        assert_eq!(trisect::report::triangle_json(&s, 777)["instance"], 64);
+        // Without an instance, an origin names instance 0.
+        let o = trisect::scene::TriangleOrigin { instance: None, ..s.origin(5) };
+        assert_eq!(s.find(&o), Some(5));
+        // The boxes are where the oracle puts them: bounds well beyond the one box's [0, 1]³.
+        let g = Gltf::open(&dir.join(file));
+        let (lo, hi) = oracle::bounds(&g.instances(g.default_scene()));
+        let b = s.bounds.unwrap();
+        assert!(close(b.min, lo, 1e-9) && close(b.max, hi, 1e-9), "{file}: {b:?} vs {lo} .. {hi}");
+        assert!(b.max.x > 10.0, "{file}: {b:?}");
+        // The ceiling counts every instance.
+        let opts = LoadOptions { max_triangles: Some(1000), ..Default::default() };
+        let e = scene::load(&dir.join(file).display().to_string(), &opts).unwrap_err().to_string();
+        assert!(e.contains("1,500") || e.contains("1500"), "{e}");
     }
 }
 
@@ -579,6 +623,7 @@ fn triangle_origins_follow_the_depth_first_walk() {
                     node: inst.node,
                     mesh: inst.mesh,
                     primitive: inst.primitive,
+                    instance: inst.instance,
                     local,
                 });
             }

@@ -318,7 +318,7 @@ fn tiny_files_that_would_run_for_hours_or_eat_memory_are_bounded() {
                 // What the BVH holds after the degenerate and duplicate triangles are out.
                 let held = s.len() - st.degenerate - st.duplicates;
                 assert!(st.ploc.work <= 16 * held + 64, "{}: {st:?}", h.name);
-                if h.name.starts_with("same_indices") || h.name.starts_with("instanced") {
+                if h.name.starts_with("same_indices") || h.name.contains("instanced") {
                     assert_eq!(held, 1, "{}: identical triangles are held once: {st:?}", h.name);
                 }
                 if h.name.starts_with("zeros") {

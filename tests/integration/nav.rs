@@ -205,7 +205,7 @@ fn find_node_selects_and_frames_it() {
 #[test]
 fn next_and_previous_triangle_stay_in_the_focus_mesh() {
     let Some(mut app) = corpus(NEG, (100, 30)) else { return };
-    let o = scene::TriangleOrigin { node: 5, mesh: 5, primitive: 0, local: 0 };
+    let o = scene::TriangleOrigin { node: 5, mesh: 5, primitive: 0, instance: None, local: 0 };
     run(&mut app, "tri 5/5/0/0");
     let first = app.scene().find(&o).unwrap();
     assert_eq!(app.aim.focus, Focus::Pinned(first));

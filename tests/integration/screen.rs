@@ -9,6 +9,8 @@ use trisect::render::ColorMode;
 use trisect::scene::LoadOptions;
 
 use crate::support as common;
+
+use base64::Engine as _;
 use common::samples_dir;
 
 /// Sizes from the smallest people use over SSH to a large monitor.
@@ -389,21 +391,30 @@ fn small_terminals_get_a_notice_or_a_fitted_panel() {
     }
 }
 
-/// The load's warnings reach the viewer (once MeshPrimitiveModes, SimpleInstancing and an
-/// empty scene opened silently): a count in the status line and the list, as `inspect` gives
+/// The load's warnings reach the viewer (once MeshPrimitiveModes, instancing and an empty
+/// scene opened silently): a count in the status line and the list, as `inspect` gives
 /// it, under `:warnings` (at the top of help).
 #[test]
 #[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn load_warnings_reach_the_viewer() {
     let empty = common::scratch("screen").join("empty.gltf");
     std::fs::write(&empty, r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[]}],"scene":0}"#).unwrap();
-    let mut scenes = vec![empty.display().to_string()];
+    // GPU instancing that names no transform: one instance, with a warning.
+    let bare = common::scratch("screen").join("bare-instancing.gltf");
+    let tri: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0.].iter().flat_map(|v| v.to_le_bytes()).collect();
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&tri)
+    );
+    let json = serde_json::json!({"asset": {"version": "2.0"},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "nodes": [{"mesh": 0, "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {}}}}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}], "buffers": [{"byteLength": 36, "uri": uri}]});
+    std::fs::write(&bare, json.to_string()).unwrap();
+    let mut scenes = vec![empty.display().to_string(), bare.display().to_string()];
     if let Some(dir) = samples_dir() {
-        for m in
-            ["MeshPrimitiveModes/glTF/MeshPrimitiveModes.gltf", "SimpleInstancing/glTF/SimpleInstancing.gltf"]
-        {
-            scenes.push(dir.join(m).display().to_string());
-        }
+        scenes.push(dir.join("MeshPrimitiveModes/glTF/MeshPrimitiveModes.gltf").display().to_string());
     }
     for scene in &scenes {
         let loaded = trisect::scene::load(scene, &LoadOptions::default()).unwrap();

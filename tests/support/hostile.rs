@@ -106,6 +106,26 @@ pub fn files() -> Vec<Hostile> {
         expect: Ok(100_000),
     });
 
+    // One triangle drawn by EXT_mesh_gpu_instancing 50,000 times, then a billion times, from
+    // a translation accessor without a bufferView (all zeros): the instances are counted as
+    // nodes are, before anything is allocated.
+    let gpu = |count: u64| {
+        serde_json::to_vec(&json!({"asset": {"version": "2.0"}, "extensionsUsed": ["EXT_mesh_gpu_instancing"],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "nodes": [{"mesh": 0, "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": 1}}}}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                          {"componentType": 5126, "count": count, "type": "VEC3"}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "buffers": [{"byteLength": 36, "uri": data_uri(&one_triangle())}]}))
+        .unwrap()
+    };
+    out.push(Hostile { name: "gpu_instanced_50k.gltf", bytes: gpu(50_000), expect: Ok(50_000) });
+    out.push(Hostile {
+        name: "gpu_instanced_1g.gltf",
+        bytes: gpu(1 << 30),
+        expect: Err("the scene expands to 1,073,741,824 world triangles"),
+    });
+
     // 100,000 POINTS primitives: a warning each once made the load quadratic.
     let prims: Vec<Value> = (0..100_000).map(|_| json!({"attributes": {"POSITION": 0}, "mode": 0})).collect();
     out.push(Hostile {

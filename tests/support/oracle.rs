@@ -25,6 +25,8 @@ pub struct Instance {
     pub node: usize,
     pub mesh: usize,
     pub primitive: usize,
+    /// The GPU instance (EXT_mesh_gpu_instancing), if the node has them.
+    pub instance: Option<usize>,
     /// World triangles (a, b, c).
     pub triangles: Vec<[DVec3; 3]>,
 }
@@ -269,44 +271,77 @@ impl Gltf {
         for node in self.walk_order(scene) {
             let n = &self.list("nodes")[node];
             let Some(mesh) = n["mesh"].as_u64().map(|m| m as usize) else { continue };
-            for (p, prim) in self.list("meshes")[mesh]["primitives"].as_array().unwrap().iter().enumerate() {
-                let mode = prim["mode"].as_u64().unwrap_or(4);
-                if !(4..=6).contains(&mode) {
-                    continue;
-                }
-                let local = self.morphed_positions(node, mesh, p);
-                let world: Vec<DVec3> = match n["skin"].as_u64() {
-                    Some(s) if prim["attributes"].get("JOINTS_0").is_some() => self
-                        .skin_matrices(s as usize, prim, &worlds)
-                        .iter()
-                        .zip(&local)
-                        .map(|(m, v)| m.transform_point3(*v))
-                        .collect(),
-                    _ => local.iter().map(|v| worlds[node].unwrap().transform_point3(*v)).collect(),
-                };
-                let ix: Vec<usize> = match prim.get("indices") {
-                    Some(a) => self.accessor(idx(a)).iter().map(|v| v[0] as usize).collect(),
-                    None => (0..world.len()).collect(),
-                };
-                let mut triangles = Vec::new();
-                let mut push = |a: usize, b: usize, c: usize| triangles.push([world[a], world[b], world[c]]);
-                match mode {
-                    4 => ix.chunks_exact(3).for_each(|t| push(t[0], t[1], t[2])),
-                    5 => (0..ix.len().saturating_sub(2)).for_each(|i| {
-                        if i % 2 == 0 {
-                            push(ix[i], ix[i + 1], ix[i + 2])
-                        } else {
-                            push(ix[i], ix[i + 2], ix[i + 1])
-                        }
-                    }),
-                    _ => (0..ix.len().saturating_sub(2)).for_each(|i| push(ix[i + 1], ix[i + 2], ix[0])),
-                }
-                if !triangles.is_empty() {
-                    out.push(Instance { node, mesh, primitive: p, triangles });
+            let copies: Vec<(Option<usize>, DMat4)> = match self.gpu_instances(node) {
+                Some(m) => m.into_iter().enumerate().map(|(k, m)| (Some(k), m)).collect(),
+                None => vec![(None, DMat4::IDENTITY)],
+            };
+            for (instance, placed) in copies {
+                for (p, prim) in
+                    self.list("meshes")[mesh]["primitives"].as_array().unwrap().iter().enumerate()
+                {
+                    let mode = prim["mode"].as_u64().unwrap_or(4);
+                    if !(4..=6).contains(&mode) {
+                        continue;
+                    }
+                    let local = self.morphed_positions(node, mesh, p);
+                    let world: Vec<DVec3> = match n["skin"].as_u64() {
+                        Some(s) if prim["attributes"].get("JOINTS_0").is_some() => self
+                            .skin_matrices(s as usize, prim, &worlds)
+                            .iter()
+                            .zip(&local)
+                            .map(|(m, v)| m.transform_point3(*v))
+                            .collect(),
+                        _ => local
+                            .iter()
+                            .map(|v| (worlds[node].unwrap() * placed).transform_point3(*v))
+                            .collect(),
+                    };
+                    let ix: Vec<usize> = match prim.get("indices") {
+                        Some(a) => self.accessor(idx(a)).iter().map(|v| v[0] as usize).collect(),
+                        None => (0..world.len()).collect(),
+                    };
+                    let mut triangles = Vec::new();
+                    let mut push =
+                        |a: usize, b: usize, c: usize| triangles.push([world[a], world[b], world[c]]);
+                    match mode {
+                        4 => ix.chunks_exact(3).for_each(|t| push(t[0], t[1], t[2])),
+                        5 => (0..ix.len().saturating_sub(2)).for_each(|i| {
+                            if i % 2 == 0 {
+                                push(ix[i], ix[i + 1], ix[i + 2])
+                            } else {
+                                push(ix[i], ix[i + 2], ix[i + 1])
+                            }
+                        }),
+                        _ => (0..ix.len().saturating_sub(2)).for_each(|i| push(ix[i + 1], ix[i + 2], ix[0])),
+                    }
+                    if !triangles.is_empty() {
+                        out.push(Instance { node, mesh, primitive: p, instance, triangles });
+                    }
                 }
             }
         }
         out
+    }
+
+    /// A node's EXT_mesh_gpu_instancing transforms, each translation · rotation · scale
+    /// composed from its own matrices.
+    pub fn gpu_instances(&self, node: usize) -> Option<Vec<DMat4>> {
+        let attrs = &self.list("nodes")[node]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+        let read = |name: &str| attrs.get(name).map(|a| self.accessor(idx(a)));
+        let (t, r, s) = (read("TRANSLATION"), read("ROTATION"), read("SCALE"));
+        let n = [&t, &r, &s].iter().find_map(|a| a.as_ref().map(|a| a.len()))?;
+        Some(
+            (0..n)
+                .map(|k| {
+                    let t = t.as_ref().map_or(DVec3::ZERO, |t| DVec3::new(t[k][0], t[k][1], t[k][2]));
+                    let q = r.as_ref().map_or(glam::DQuat::IDENTITY, |r| {
+                        glam::DQuat::from_xyzw(r[k][0], r[k][1], r[k][2], r[k][3]).normalize()
+                    });
+                    let s = s.as_ref().map_or(DVec3::ONE, |s| DVec3::new(s[k][0], s[k][1], s[k][2]));
+                    DMat4::from_translation(t) * DMat4::from_quat(q) * DMat4::from_scale(s)
+                })
+                .collect(),
+        )
     }
 }
 

@@ -16,6 +16,7 @@
 //!   (morph targets at default weights, skins at rest).
 
 mod info;
+mod instancing;
 mod nodes;
 mod plan;
 mod pose;
@@ -139,7 +140,10 @@ fn ignorable_extension(name: &str) -> bool {
 
 /// Extensions trisect reads.
 fn supported_extension(name: &str) -> bool {
-    matches!(name, "KHR_mesh_quantization" | "EXT_meshopt_compression" | "KHR_meshopt_compression")
+    matches!(
+        name,
+        "KHR_mesh_quantization" | "EXT_meshopt_compression" | "KHR_meshopt_compression" | INSTANCING
+    )
 }
 
 const DRACO: &str = "KHR_draco_mesh_compression";
@@ -184,9 +188,6 @@ fn prepare<'a>(
     for ext in &root.extensions_required {
         if ext == DRACO {
             continue; // reported per primitive, naming the primitive
-        }
-        if ext == INSTANCING {
-            return Err(format!("extensionsRequired lists {INSTANCING}, which trisect does not expand yet"));
         }
         if !supported_extension(ext) && !ignorable_extension(ext) {
             return Err(format!("extensionsRequired lists {ext}, which trisect does not support"));
@@ -272,6 +273,9 @@ fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result:
     }
     for (n, t) in nodes.iter_mut().zip(&geometry.node_triangles) {
         n.triangles = *t;
+    }
+    for inst in &plans.instances {
+        nodes[inst.node].gpu_instances = inst.gpu.map(|g| g.count);
     }
     let cameras = info::camera_infos(&root, &nodes, &walk.order)?;
     let pose = pose_text(plans.uses_skin(), plans.uses_morph(), !root.animations.is_empty());

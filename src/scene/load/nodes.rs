@@ -127,6 +127,7 @@ pub(super) fn node_infos(root: &mut Root, graph: Graph, in_scene: &[bool]) -> Ve
             world,
             in_scene: in_scene[i],
             triangles: 0,
+            gpu_instances: None,
         })
         .collect()
 }

@@ -11,6 +11,7 @@ use gltf::json::mesh::{Mode, Semantic};
 use gltf::json::validation::Checked;
 
 use super::info::{Warnings, attribute, has_attribute, position_accessor, position_type_warning};
+use super::instancing::GpuInstances;
 use super::pose::morph_weights;
 use super::{DRACO, INSTANCING, LoadOptions};
 use crate::scene::accessor::{self, Views};
@@ -44,6 +45,8 @@ pub(super) struct Instance {
     pub(super) skin: Option<usize>,
     /// The node's (else the mesh's) morph weights.
     pub(super) weights: Option<Vec<f64>>,
+    /// `EXT_mesh_gpu_instancing`: the mesh is drawn once per instance.
+    pub(super) gpu: Option<GpuInstances>,
 }
 
 /// One primitive of one instance, as the readers take it.
@@ -52,6 +55,8 @@ pub(super) struct Plan<'a> {
     pub(super) mesh: usize,
     pub(super) primitive: usize,
     pub(super) world: DMat4,
+    /// The GPU instance (`EXT_mesh_gpu_instancing`), when the node has them.
+    pub(super) instance: Option<u32>,
     pub(super) mode: Mode,
     /// The skin, when the node has one and the primitive has joints.
     pub(super) skin: Option<usize>,
@@ -60,12 +65,26 @@ pub(super) struct Plan<'a> {
 }
 
 impl Instance {
-    pub(super) fn plan<'a>(&'a self, p: &PrimPlan, nodes: &[NodeInfo]) -> Plan<'a> {
+    /// How many times the mesh is drawn: its GPU instances, else once.
+    pub(super) fn copies(&self) -> u64 {
+        self.gpu.map_or(1, |g| g.count)
+    }
+
+    /// The plan of primitive `p` at this node, or at GPU instance `k` of it (placed by
+    /// `local`, on top of the node's world transform).
+    pub(super) fn plan<'a>(
+        &'a self,
+        p: &PrimPlan,
+        nodes: &[NodeInfo],
+        copy: Option<(u32, &DMat4)>,
+    ) -> Plan<'a> {
+        let world = nodes[self.node].world;
         Plan {
             node: self.node,
             mesh: self.mesh,
             primitive: p.primitive,
-            world: nodes[self.node].world,
+            world: copy.map_or(world, |(_, m)| world * *m),
+            instance: copy.map(|(k, _)| k),
             mode: p.mode,
             skin: self.skin.filter(|_| p.joints),
             weights: self.active_weights(p).map(|_| self.weights.as_deref().unwrap_or_default()),
@@ -84,7 +103,7 @@ impl Instance {
 pub(super) struct Plans {
     /// One per node of the walk that has a mesh, in walk order.
     pub(super) instances: Vec<Instance>,
-    /// How many instances each mesh has.
+    /// How many instances each mesh has (nodes, times their GPU instances).
     pub(super) instanced: Vec<u64>,
     /// Per mesh, how its primitives are read (empty for a mesh no node of the scene uses).
     pub(super) prims: Vec<Vec<PrimPlan>>,
@@ -113,7 +132,6 @@ pub(super) fn plan(
 ) -> Result<Plans, String> {
     let mut instances = Vec::new();
     let mut instanced = vec![0u64; root.meshes.len()];
-    let mut ignores_instancing = false;
     for &n in order {
         let node = &root.nodes[n];
         let Some(mesh_index) = node.mesh.map(|m| m.value()) else { continue };
@@ -121,8 +139,18 @@ pub(super) fn plan(
             .meshes
             .get(mesh_index)
             .ok_or_else(|| format!("nodes[{n}].mesh: mesh {mesh_index} does not exist"))?;
-        if node.extensions.as_ref().is_some_and(|e| e.others.contains_key(INSTANCING)) {
-            ignores_instancing = true;
+        let mut gpu = GpuInstances::of(root, n, node)?;
+        if gpu.is_some_and(|g| g.accessors().next().is_none()) {
+            warnings.once(format!(
+                "nodes[{n}].extensions.{INSTANCING} has no TRANSLATION, ROTATION or SCALE: one instance, at the node"
+            ));
+            gpu = None;
+        }
+        if gpu.is_some() && node.skin.is_some() {
+            warnings.once(format!(
+                "nodes[{n}]: {INSTANCING} on a skinned node is ignored (skinned vertices follow their joints)"
+            ));
+            gpu = None;
         }
         let skin = match node.skin.map(|s| s.value()) {
             Some(s) if s >= root.skins.len() => {
@@ -130,8 +158,9 @@ pub(super) fn plan(
             }
             other => other,
         };
-        instanced[mesh_index] += 1;
-        instances.push(Instance { node: n, mesh: mesh_index, skin, weights: morph_weights(node, mesh) });
+        let copies = gpu.map_or(1, |g| g.count);
+        instanced[mesh_index] = instanced[mesh_index].saturating_add(copies);
+        instances.push(Instance { node: n, mesh: mesh_index, skin, weights: morph_weights(node, mesh), gpu });
     }
     let mut prims: Vec<Vec<PrimPlan>> = vec![Vec::new(); root.meshes.len()];
     for (mesh_index, mesh) in root.meshes.iter().enumerate() {
@@ -151,9 +180,6 @@ pub(super) fn plan(
                 prims[mesh_index].push(plan);
             }
         }
-    }
-    if ignores_instancing {
-        warnings.once(format!("{INSTANCING} is not expanded: each instanced mesh appears once, at its node"));
     }
     Ok(Plans { instances, instanced, prims })
 }
@@ -254,11 +280,15 @@ pub(super) fn exact(root: &Root, views: &Views, plans: &Plans) -> Result<(u64, u
     }
     let (mut triangles, mut vertices, mut instances) = (0u64, 0u64, 0usize);
     for inst in &plans.instances {
+        if let Some(g) = &inst.gpu {
+            g.check(root, views).map_err(|e| format!("nodes[{}].extensions.{INSTANCING}: {e}", inst.node))?;
+        }
+        let copies = inst.copies();
         for p in &plans.prims[inst.mesh] {
             let (v, n) = counts[&(inst.mesh, p.primitive)];
-            triangles += n as u64;
-            vertices += v as u64;
-            instances += 1;
+            triangles += n as u64 * copies;
+            vertices += v as u64 * copies;
+            instances += copies as usize;
         }
     }
     Ok((triangles, vertices, instances))
@@ -288,6 +318,11 @@ pub(super) fn needed_accessors(
     let mut skins = vec![false; root.skins.len()];
     for inst in instances {
         let plans = &prim_plans[inst.mesh];
+        if let Some(g) = &inst.gpu
+            && !plans.is_empty()
+        {
+            out.extend(g.accessors());
+        }
         if !targets_of[inst.mesh] && plans.iter().any(|p| inst.active_weights(p).is_some()) {
             targets_of[inst.mesh] = true;
             for p in plans {
@@ -360,7 +395,8 @@ fn morph_work(root: &Root, instances: &[Instance], prim_plans: &[Vec<PrimPlan>])
     for inst in instances.iter().filter(|i| i.weights.as_ref().is_some_and(|w| !w.is_empty())) {
         for p in &morphed[inst.mesh] {
             if let Some(active) = inst.active_weights(p) {
-                work = work.saturating_add(budget::elements(root, p.pos).saturating_mul(active as u64));
+                let per_copy = budget::elements(root, p.pos).saturating_mul(active as u64);
+                work = work.saturating_add(per_copy.saturating_mul(inst.copies()));
             }
         }
     }
@@ -409,9 +445,10 @@ fn estimate_work(
     }
     for inst in instances {
         let (t, v, p) = per_mesh[inst.mesh];
-        work.triangles = work.triangles.saturating_add(t);
-        work.vertices = work.vertices.saturating_add(v);
-        work.instances = work.instances.saturating_add(p);
+        let k = inst.copies();
+        work.triangles = work.triangles.saturating_add(t.saturating_mul(k));
+        work.vertices = work.vertices.saturating_add(v.saturating_mul(k));
+        work.instances = work.instances.saturating_add(p.saturating_mul(k));
     }
     let biggest = (0..root.meshes.len())
         .filter(|&m| instanced[m] > 0)
@@ -421,7 +458,7 @@ fn estimate_work(
         .map(|m| {
             let (t, _, p) = per_mesh[m];
             format!(
-                "the most from meshes[{m}]: {} primitives and {} triangles, on {} nodes",
+                "the most from meshes[{m}]: {} primitives and {} triangles, {} times",
                 budget::group(p),
                 budget::group(t),
                 budget::group(instanced[m])

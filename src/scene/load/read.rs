@@ -8,10 +8,10 @@ use gltf::json::Root;
 use gltf::json::mesh::Mode;
 use rayon::prelude::*;
 
-use super::go_on;
 use super::info::Warnings;
 use super::plan::{Plan, Plans};
 use super::pose::{apply_morph, apply_skin};
+use super::{INSTANCING, go_on};
 use crate::scene::accessor::{self, Views};
 use crate::scene::{Bounds, MeshInfo, NodeInfo, PrimitiveInstance, Progress};
 
@@ -50,10 +50,22 @@ pub(super) fn geometry(
     let mut warned_leftover = HashSet::new();
     progress.phase("reading the geometry");
     for inst in &plans.instances {
-        go_on(progress)?;
-        progress.fraction(triangles.len() as f64 / planned.max(1) as f64);
-        for pp in &plans.prims[inst.mesh] {
-            let plan = inst.plan(pp, nodes);
+        let prims = &plans.prims[inst.mesh];
+        let copies = match &inst.gpu {
+            Some(g) if !prims.is_empty() => {
+                let here = format!("nodes[{}].extensions.{INSTANCING}", inst.node);
+                Some(g.matrices(root, views, &here)?)
+            }
+            _ => None,
+        };
+        let copies: Vec<Option<(u32, &DMat4)>> = match &copies {
+            Some(m) => m.iter().enumerate().map(|(k, m)| Some((k as u32, m))).collect(),
+            None => vec![None],
+        };
+        for (copy, pp) in copies.iter().flat_map(|c| prims.iter().map(move |p| (*c, p))) {
+            go_on(progress)?;
+            progress.fraction(triangles.len() as f64 / planned.max(1) as f64);
+            let plan = inst.plan(pp, nodes, copy);
             let here = format!("meshes[{}].primitives[{}]", plan.mesh, plan.primitive);
             let prim = &root.meshes[plan.mesh].primitives[plan.primitive];
             let base = vertices.len();
@@ -114,6 +126,7 @@ pub(super) fn geometry(
                     node: plan.node as u32,
                     mesh: plan.mesh as u32,
                     primitive: plan.primitive as u32,
+                    instance: plan.instance,
                     first: first as u32,
                     count: count as u32,
                     mirrored: plan.world.determinant() < 0.0 && plan.skin.is_none(),
