@@ -229,6 +229,8 @@ impl Cli {
             scene: self.scene_index,
             describe: false,
             max_triangles: self.max_triangles,
+            // The look is for what draws the viewport.
+            appearance: matches!(self.command, None | Some(Command::Script(_))),
         };
         let ctx = commands::Context { load, quiet: self.quiet, config: self.config.clone() };
         match self.command {

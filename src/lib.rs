@@ -41,6 +41,7 @@ pub mod report;
 pub mod rng;
 pub mod safe;
 pub mod scene;
+pub mod srgb;
 pub mod term;
 pub mod ui;
 pub mod walkthrough;

@@ -151,6 +151,8 @@ pub enum Action {
     CycleColorMode,
     /// Render with this cell mode.
     SetCellMode(CellMode),
+    /// Show surfaces this way (`None`: the next way).
+    SetShading(Option<crate::render::Shading>),
     /// Render with this colour depth.
     SetColorMode(ColorMode),
     /// Choose the panels' colours for this terminal background.

@@ -14,6 +14,8 @@ pub struct Cache {
     pub grid: Option<Grid>,
     /// The hidden-triangle mask generation it was made with.
     pub mask: u64,
+    /// The shading it was made with.
+    pub shading: render::Shading,
     /// The viewport as cells (scene + overlay), ready to draw.
     pub cells: CellGrid,
 }
@@ -31,12 +33,19 @@ pub(super) fn refresh(app: &mut App) {
     let grid = app.view.grid.filter(|_| app.view.show_grid);
     let cache = &mut app.cache;
     let stale = match &cache.framebuffer {
-        Some((v, _)) => *v != view || cache.grid != grid || cache.mask != app.nav.mask_generation,
+        Some((v, _)) => {
+            *v != view
+                || cache.grid != grid
+                || cache.mask != app.nav.mask_generation
+                || cache.shading != app.view.shading
+        }
         None => true,
     };
     if stale {
-        let fb = render::render_scene(&app.world, &view, grid.as_ref(), app.nav.mask.as_ref());
+        let shading = app.view.shading;
+        let fb = render::render_scene_as(&app.world, &view, grid.as_ref(), app.nav.mask.as_ref(), shading);
         cache.framebuffer = Some((view, fb));
+        cache.shading = shading;
         cache.grid = grid;
         cache.mask = app.nav.mask_generation;
     }

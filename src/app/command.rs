@@ -244,6 +244,11 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
             ["coarse"] => set(Setting::Coarse, Some(true)),
             _ => Err(":step takes fine or coarse".into()),
         },
+        "shade" | "shading" => match args.as_slice() {
+            [] => act(Action::SetShading(None)),
+            [s] => act(Action::SetShading(Some(s.parse().map_err(|e| format!(":shade {e}"))?))),
+            _ => Err(":shade takes material, flat, normals, triangle-id or depth".into()),
+        },
         "mode" => {
             let m = one("mode")?;
             act(Action::SetCellMode(m.parse::<CellMode>().map_err(|e| format!(":mode {e}"))?))
@@ -335,6 +340,7 @@ fn example(what: &str) -> &'static str {
         "cam" => ":cam 0,0,10 0,0,0 60",
         "tick" => ":tick 30",
         "mode" => ":mode braille",
+        "shade" | "shading" => ":shade normals",
         "color" => ":color 256",
         "precision" => ":precision 6",
         _ => ":help",

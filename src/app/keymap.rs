@@ -504,6 +504,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":tick N", "advance the animation by N ticks (30 per second)"),
     (":step fine|coarse", "step size for aiming"),
     (":mode halfblock|braille|ascii", "render mode"),
+    (":shade [material|flat|normals|triangle-id|depth]", "what surfaces show (alone: the next)"),
     (":color truecolor|256|16|mono", "colour depth"),
     (":theme dark|light", "the panels' colours for a dark or light terminal background"),
     (":warnings", "what the load skipped or approximated (also at the top of this help)"),

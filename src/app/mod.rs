@@ -138,6 +138,8 @@ pub struct View {
     pub show_grid: bool,
     /// Cell encoding.
     pub cells: CellMode,
+    /// What surfaces show (`:shade`).
+    pub shading: crate::render::Shading,
     /// Colour depth.
     pub color: ColorMode,
     /// The terminal's background, which the panels' colours are chosen for.
@@ -283,6 +285,7 @@ impl App {
                 grid,
                 show_grid: true,
                 cells,
+                shading: crate::render::Shading::default(),
                 color: opts.color,
                 theme: opts.theme,
                 colors: opts.colors,

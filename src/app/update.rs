@@ -95,7 +95,12 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
         A::SetCamera { .. } | A::ViewCamera(_) | A::CycleCamera | A::ViewFree | A::RayFromCamera(_) => {
             return camera::apply(app, action);
         }
-        A::CycleRenderMode | A::SetCellMode(_) | A::CycleColorMode | A::SetColorMode(_) | A::SetTheme(_) => {
+        A::CycleRenderMode
+        | A::SetCellMode(_)
+        | A::SetShading(_)
+        | A::CycleColorMode
+        | A::SetColorMode(_)
+        | A::SetTheme(_) => {
             return display(app, action);
         }
         A::ToggleGrid | A::TogglePanel | A::Resize(..) => return display(app, action),
@@ -202,6 +207,11 @@ fn display(app: &mut App, action: Action) -> Change {
         Action::CycleRenderMode | Action::SetCellMode(_) => {
             v.cells = if let Action::SetCellMode(m) = action { m } else { v.cells.next() };
             let text = format!("render mode: {}", v.cells.label());
+            info(app, &text);
+        }
+        Action::SetShading(s) => {
+            v.shading = s.unwrap_or(v.shading.next());
+            let text = format!("shading: {}", v.shading.name());
             info(app, &text);
         }
         Action::CycleColorMode | Action::SetColorMode(_) => {

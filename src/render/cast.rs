@@ -12,8 +12,9 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::color::Rgb;
 use super::view::Lens;
-use super::{AMBIENT, Framebuffer, Grid, NO_TRIANGLE, View};
+use super::{AMBIENT, Framebuffer, Grid, NO_TRIANGLE, Shading, View};
 use crate::scene::{Scene, TriangleMask, World};
 
 /// Renders the scene: per pixel the triangle seen, its distance, its shade and the grid's
@@ -26,6 +27,17 @@ pub fn render_scene(
     grid: Option<&Grid>,
     hidden: Option<&TriangleMask>,
 ) -> Framebuffer {
+    render_scene_as(world, view, grid, hidden, Shading::Flat)
+}
+
+/// [`render_scene`] with surfaces shown as `shading` says (see [`Shading`]).
+pub fn render_scene_as(
+    world: &World,
+    view: &View,
+    grid: Option<&Grid>,
+    hidden: Option<&TriangleMask>,
+    shading: Shading,
+) -> Framebuffer {
     let scene = world.scene();
     let mut fb = Framebuffer::empty(view.width, view.height);
     let w = fb.width;
@@ -35,13 +47,15 @@ pub fn render_scene(
     let view = View { width: fb.width, height: fb.height, ..*view };
     let lens = Lens::of(&view);
     let grid = grid.and_then(GridPlane::new);
+    let depth_range = depth_range(scene, &lens);
     fb.tri
         .par_chunks_mut(w)
         .zip(fb.depth.par_chunks_mut(w))
         .zip(fb.shade.par_chunks_mut(w))
         .zip(fb.grid.par_chunks_mut(w))
+        .zip(fb.albedo.par_chunks_mut(w))
         .enumerate()
-        .for_each(|(y, (((tri, depth), shade), cover))| {
+        .for_each(|(y, ((((tri, depth), shade), cover), albedo))| {
             for x in 0..w {
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
                 let (origin, dir) = lens.pixel_ray(px, py);
@@ -53,7 +67,13 @@ pub fn render_scene(
                     far = s;
                     tri[x] = id32;
                     depth[x] = s as f32;
-                    shade[x] = lambert(scene, id, dir);
+                    if shading == Shading::Flat {
+                        shade[x] = lambert(scene, id, dir);
+                    } else {
+                        let next = lens.pixel_ray(px + 1.0, py);
+                        let look = Pixel { scene, id, origin, dir, s, next, depth_range };
+                        (shade[x], albedo[x]) = look.shade(shading);
+                    }
                 }
                 if let Some(g) = &grid {
                     cover[x] = g.coverage(&lens, px, py, origin, dir, far);
@@ -78,9 +98,123 @@ fn primary_hit(
 /// Two-sided Lambert shade of triangle `id` seen along the unit direction `dir`, over the
 /// ambient floor; a degenerate triangle gets the floor.
 fn lambert(scene: &Scene, id: usize, dir: DVec3) -> u8 {
-    let cos = scene.triangle(id).normal().try_normalize().map_or(0.0, |n| n.dot(dir).abs().min(1.0));
+    lambert_of(scene.triangle(id).normal().try_normalize(), dir)
+}
+
+/// The two-sided head-light Lambert shade of a surface with unit normal `n` (none: the
+/// floor) seen along `dir`.
+fn lambert_of(n: Option<DVec3>, dir: DVec3) -> u8 {
+    let cos = n.map_or(0.0, |n| n.dot(dir).abs().min(1.0));
     let s = AMBIENT + (1.0 - AMBIENT) * cos;
     (s * 255.0).round().clamp(0.0, 255.0) as u8
+}
+
+/// The nearest and farthest distance of the scene's bounds from the camera (for
+/// [`Shading::Depth`]).
+fn depth_range(scene: &Scene, lens: &Lens) -> (f64, f64) {
+    let Some(b) = scene.bounds else { return (0.0, 1.0) };
+    let d = lens.distance(b.center());
+    let r = 0.5 * b.diagonal();
+    ((d - r).max(0.0), (d + r).max(1e-300))
+}
+
+/// One pixel's hit, for the shadings that need more than the face.
+struct Pixel<'a> {
+    scene: &'a Scene,
+    id: usize,
+    origin: DVec3,
+    dir: DVec3,
+    s: f64,
+    /// The ray of the pixel to the right (its footprint on the surface).
+    next: (DVec3, DVec3),
+    depth_range: (f64, f64),
+}
+
+impl Pixel<'_> {
+    /// The shade and the surface colour (sRGB) under `shading`.
+    fn shade(&self, shading: Shading) -> (u8, Option<Rgb>) {
+        let scene = self.scene;
+        let t = scene.triangle(self.id);
+        let face = t.normal().try_normalize();
+        match shading {
+            Shading::Flat => (lambert_of(face, self.dir), None),
+            Shading::TriangleId => (lambert_of(face, self.dir), Some(id_color(self.id))),
+            Shading::Depth => {
+                let (near, far) = self.depth_range;
+                let k = 1.0 - ((self.s - near) / (far - near)).clamp(0.0, 1.0);
+                let g = (40.0 + 215.0 * k).round() as u8;
+                (255, Some(Rgb(g, g, g)))
+            }
+            Shading::Material | Shading::Normals => {
+                let p = self.origin + self.dir * self.s;
+                let bary = barycentric(&t, p);
+                let prim =
+                    scene.primitives.partition_point(|q| q.first as usize <= self.id).saturating_sub(1);
+                let ap = &scene.appearance;
+                let tri = scene.triangles[self.id];
+                // The pixel's footprint on the triangle's plane, in texels (log2).
+                let lod = face
+                    .and_then(|n| {
+                        let (o, d) = self.next;
+                        let dn = d.dot(n);
+                        let step = ((t.a - o).dot(n) / dn * d + o - p).length();
+                        let density = ap.texel_density(prim, tri, 0.5 * t.normal().length())?;
+                        (dn != 0.0 && step.is_finite()).then(|| (step * density).max(1e-9).log2() as f32)
+                    })
+                    .unwrap_or(0.0);
+                let surface = ap.surface(prim, tri, bary, lod);
+                let n = surface.normal.or(face);
+                let shade = lambert_of(n, self.dir);
+                if shading == Shading::Normals {
+                    let n = n.unwrap_or(DVec3::ZERO);
+                    let c = |v: f64| ((v * 0.5 + 0.5) * 255.0).round().clamp(0.0, 255.0) as u8;
+                    return (shade, Some(Rgb(c(n.x), c(n.y), c(n.z))));
+                }
+                (shade, surface.base.map(to_rgb))
+            }
+        }
+    }
+}
+
+/// A linear RGBA colour as the terminal's sRGB (alpha dropped).
+fn to_rgb(c: [f32; 4]) -> Rgb {
+    let e = |v: f32| crate::srgb::linear_to_srgb(v as f64);
+    Rgb(e(c[0]), e(c[1]), e(c[2]))
+}
+
+/// Barycentric coordinates (α, β, γ) of `p`'s projection onto triangle `t`'s plane, for
+/// (a, b, c); (1, 0, 0) for a degenerate triangle.
+fn barycentric(t: &crate::geom::Triangle, p: DVec3) -> [f64; 3] {
+    let (e1, e2, q) = (t.b - t.a, t.c - t.a, p - t.a);
+    let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let (q1, q2) = (q.dot(e1), q.dot(e2));
+    let det = d11 * d22 - d12 * d12;
+    if det.is_nan() || det.abs() == 0.0 {
+        return [1.0, 0.0, 0.0];
+    }
+    let b = ((d22 * q1 - d12 * q2) / det).clamp(0.0, 1.0);
+    let c = ((d11 * q2 - d12 * q1) / det).clamp(0.0, 1.0 - b);
+    [1.0 - b - c, b, c]
+}
+
+/// A colour of its own for triangle `id`: hues spread by the golden ratio, bright enough to
+/// read on either background.
+fn id_color(id: usize) -> Rgb {
+    let h = (id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40; // 24 bits
+    let hue = (h as f64 / (1u64 << 24) as f64) * 6.0;
+    let (k, f) = (hue.floor() as u32 % 6, hue - hue.floor());
+    let (hi, lo) = (230.0, 70.0);
+    let up = lo + (hi - lo) * f;
+    let down = hi - (hi - lo) * f;
+    let (r, g, b) = match k {
+        0 => (hi, up, lo),
+        1 => (down, hi, lo),
+        2 => (lo, hi, up),
+        3 => (lo, down, hi),
+        4 => (up, lo, hi),
+        _ => (hi, lo, down),
+    };
+    Rgb(r as u8, g as u8, b as u8)
 }
 
 /// A validated grid: the plane axis, the two in-plane axes and the extent in cells.

@@ -347,7 +347,7 @@ fn argmin(table: &[Lab], p: Lab) -> usize {
 
 /// sRGB to OKLab (Björn Ottosson's matrices).
 fn oklab(c: Rgb) -> Lab {
-    let lin = linear_table();
+    let lin = crate::srgb::linear_table();
     let (r, g, b) = (lin[c.0 as usize], lin[c.1 as usize], lin[c.2 as usize]);
     let l = cbrt(0.4122214708 * r + 0.5363325363 * g + 0.0514459929 * b);
     let m = cbrt(0.2119034982 * r + 0.6806995451 * g + 0.1073969566 * b);
@@ -357,43 +357,6 @@ fn oklab(c: Rgb) -> Lab {
         1.9779984951 * l - 2.4285922050 * m + 0.4505937099 * s,
         0.0259040371 * l + 0.7827717662 * m - 0.8086757660 * s,
     ]
-}
-
-/// The sRGB transfer curve decoded for each 8-bit value: `((v + 0.055) / 1.055)^2.4`,
-/// computed as `x² · ⁵√(x²)`.
-fn linear_table() -> &'static [f64; 256] {
-    static TABLE: OnceLock<[f64; 256]> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        let mut t = [0.0; 256];
-        for (i, v) in t.iter_mut().enumerate() {
-            let c = i as f64 / 255.0;
-            *v = if c <= 0.04045 {
-                c / 12.92
-            } else {
-                let x = (c + 0.055) / 1.055;
-                let x2 = x * x;
-                x2 * fifth_root(x2)
-            };
-        }
-        t
-    })
-}
-
-/// The fifth root of `a` in [0, 1] by Newton's method from 1 (monotone convergence).
-fn fifth_root(a: f64) -> f64 {
-    if a <= 0.0 {
-        return 0.0;
-    }
-    let mut y = 1.0f64;
-    for _ in 0..200 {
-        let y2 = y * y;
-        let next = (4.0 * y + a / (y2 * y2)) / 5.0;
-        if next >= y {
-            break;
-        }
-        y = next;
-    }
-    y
 }
 
 /// The cube root of `a` ≥ 0 (an exponent-bits guess, then Newton's method).
@@ -421,7 +384,7 @@ mod tests {
         for i in 0..=255 {
             let c = i as f64 / 255.0;
             let exact = if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
-            let got = linear_table()[i];
+            let got = crate::srgb::linear_table()[i];
             assert!((got - exact).abs() < 1e-12, "linear({i}) = {got} vs {exact}");
         }
     }

@@ -32,10 +32,16 @@ struct Px {
     grid: u8,
     /// The sign region seen here (0: none), see [`super::SIGN_REGIONS`].
     region: u8,
+    /// The surface's own colour, for a triangle other than the hit and the focus.
+    albedo: Option<Rgb>,
+    /// The shade times the surface colour's luminance: what characters (ASCII, mono,
+    /// braille's dots) draw, since they have no colour to show it.
+    ink: u8,
 }
 
 impl Px {
-    const BACKGROUND: Px = Px { kind: Kind::Background, mark: Mark::None, shade: 0, grid: 0, region: 0 };
+    const BACKGROUND: Px =
+        Px { kind: Kind::Background, mark: Mark::None, shade: 0, grid: 0, region: 0, albedo: None, ink: 0 };
 
     /// Nothing at all: no surface, no mark, no grid, no region.
     fn is_empty(&self) -> bool {
@@ -81,10 +87,23 @@ impl<'a> Pixels<'a> {
         } else {
             Kind::Other
         };
+        let shade = if kind == Kind::Background { 0 } else { self.fb.shade.get(i).copied().unwrap_or(0) };
+        let albedo = if kind == Kind::Other { self.fb.albedo.get(i).copied().flatten() } else { None };
+        // Luminance lifted from the ambient floor, so that black stays visible as the floor.
+        let ink = match albedo {
+            Some(a) => {
+                let floor = (AMBIENT * 255.0) as u32;
+                let l = floor + a.luma() as u32 * (255 - floor) / 255;
+                (shade as u32 * l / 255) as u8
+            }
+            None => shade,
+        };
         Px {
             kind,
             mark: self.marks.and_then(|m| m.get(i).copied()).unwrap_or_default(),
-            shade: if kind == Kind::Background { 0 } else { self.fb.shade.get(i).copied().unwrap_or(0) },
+            shade,
+            albedo,
+            ink,
             grid: grid_level(self.fb.grid.get(i).copied().unwrap_or(0)),
             region: self.regions.and_then(|r| r.get(i).copied()).unwrap_or(0),
         }
@@ -156,7 +175,7 @@ fn px_rgb(p: &Px, pal: &Palette) -> Rgb {
     }
     let surface = match p.kind {
         Kind::Background => color::BACKGROUND,
-        k => kind_rgb(k, &pal.colors).scale(brightness(shade_level(p.shade), pal.color)),
+        k => p.albedo.unwrap_or(kind_rgb(k, &pal.colors)).scale(brightness(shade_level(p.shade), pal.color)),
     };
     let seen = if p.grid > 0 { surface.mix(color::GRID, p.grid) } else { surface };
     tint(seen, p.region)
@@ -274,7 +293,7 @@ fn half_block_mono(top: &Px, bottom: &Px) -> char {
         return '█';
     }
     let value = |p: &Px| {
-        if p.kind == Kind::Background { 0 } else { 64 + level(p.shade, 128) }
+        if p.kind == Kind::Background { 0 } else { 64 + level(p.ink, 128) }
     };
     let sum = value(top) + value(bottom);
     if sum == 0 {
@@ -307,16 +326,23 @@ fn braille(px: &Pixels, col: usize, row: usize, pal: &Palette, map: &mut Mapper)
     let mut best: Option<(u8, Mark, Kind)> = None;
     let mut shade_sum = [0u32; 4];
     let mut shade_n = [0u32; 4];
+    let mut albedo_sum = [0u32; 3];
+    let mut albedo_n = 0u32;
     for (dy, dither_row) in DITHER.iter().enumerate() {
         for (dx, &threshold) in dither_row.iter().enumerate() {
             let p = px.get(2 * col + dx, 4 * row + dy);
-            let surface = p.kind != Kind::Background && p.shade > threshold;
+            let surface = p.kind != Kind::Background && p.ink > threshold;
             let grid = p.grid > threshold;
             let rank = if p.mark != Mark::None {
                 10 + p.mark.priority()
             } else if surface {
                 shade_sum[p.kind as usize] += p.shade as u32;
                 shade_n[p.kind as usize] += 1;
+                if let Some(a) = p.albedo {
+                    albedo_sum =
+                        [albedo_sum[0] + a.0 as u32, albedo_sum[1] + a.1 as u32, albedo_sum[2] + a.2 as u32];
+                    albedo_n += 1;
+                }
                 1 + p.kind as u8
             } else if grid {
                 1
@@ -350,7 +376,13 @@ fn braille(px: &Pixels, col: usize, row: usize, pal: &Palette, map: &mut Mapper)
     } else {
         let k = kind as usize;
         let mean = (shade_sum[k] + shade_n[k] / 2) / shade_n[k].max(1);
-        kind_rgb(kind, &pal.colors).scale(brightness(mean.min(255) as u8, mode))
+        let base = if kind == Kind::Other && albedo_n > 0 {
+            let avg = |s: u32| ((s + albedo_n / 2) / albedo_n) as u8;
+            Rgb(avg(albedo_sum[0]), avg(albedo_sum[1]), avg(albedo_sum[2]))
+        } else {
+            kind_rgb(kind, &pal.colors)
+        };
+        base.scale(brightness(mean.min(255) as u8, mode))
     };
     Cell { ch, fg: map.map(rgb), bg: map.map(tint(color::BACKGROUND, region)) }
 }
@@ -367,7 +399,7 @@ fn ascii_char(p: &Px) -> char {
         Kind::Background => ' ',
         Kind::Hit => '#',
         Kind::Focus => '%',
-        Kind::Other => ASCII_RAMP[level(p.shade, ASCII_RAMP.len() as u32 - 1) as usize],
+        Kind::Other => ASCII_RAMP[level(p.ink, ASCII_RAMP.len() as u32 - 1) as usize],
     }
 }
 

@@ -30,7 +30,7 @@ mod view;
 #[cfg(test)]
 mod tests;
 
-pub use cast::render_scene;
+pub use cast::{render_scene, render_scene_as};
 pub use color::{ColorMode, Rgb};
 pub use encode::{encode, encode_pixel_grid, mark_rgb};
 pub use overlay::{draw_overlay, reach_past};
@@ -40,6 +40,57 @@ use glam::DVec3;
 use ratatui::style::Color;
 
 use crate::geom::{Ray, Triangle};
+
+/// What the viewport's surfaces show (`:shade`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+pub enum Shading {
+    /// The file's look: base colour factor, vertex colours and texture, lit along smooth
+    /// vertex normals; a surface the file gives no colour keeps the theme's triangle colour.
+    #[default]
+    Material,
+    /// One colour, face normals: the assignment's look.
+    Flat,
+    /// The shading normal as a colour (x, y, z → red, green, blue).
+    Normals,
+    /// Each triangle its own colour: what a pick will name.
+    #[value(name = "triangle-id")]
+    TriangleId,
+    /// Distance from the camera, near bright.
+    Depth,
+}
+
+impl Shading {
+    /// The canonical name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shading::Material => "material",
+            Shading::Flat => "flat",
+            Shading::Normals => "normals",
+            Shading::TriangleId => "triangle-id",
+            Shading::Depth => "depth",
+        }
+    }
+
+    /// The next one, as `:shade` without an argument cycles.
+    pub fn next(self) -> Shading {
+        match self {
+            Shading::Material => Shading::Flat,
+            Shading::Flat => Shading::Normals,
+            Shading::Normals => Shading::TriangleId,
+            Shading::TriangleId => Shading::Depth,
+            Shading::Depth => Shading::Material,
+        }
+    }
+}
+
+impl std::str::FromStr for Shading {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Shading, String> {
+        <Shading as clap::ValueEnum>::from_str(s, true)
+            .map_err(|_| format!("'{s}': expected material, flat, normals, triangle-id or depth"))
+    }
+}
 
 /// The triangle id of a pixel that shows no triangle.
 pub const NO_TRIANGLE: u32 = u32::MAX;
@@ -149,7 +200,7 @@ impl Grid {
 
 /// The result of the expensive pass: per pixel, row-major, `width · height` entries each.
 ///
-/// Invariant: all four vectors have length `width · height`.
+/// Invariant: all five vectors have length `width · height`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Framebuffer {
     /// Pixels per row.
@@ -167,6 +218,9 @@ pub struct Framebuffer {
     /// Grid coverage 0..=255 where the grid lies in front of the surface (or of the
     /// background); 0 elsewhere.
     pub grid: Vec<u8>,
+    /// The surface's own colour (sRGB, before shading) where the [`Shading`] gives one;
+    /// `None` keeps the theme's triangle colour (always, for [`Shading::Flat`]).
+    pub albedo: Vec<Option<color::Rgb>>,
 }
 
 /// The shade floor: a surface seen edge-on still gets this fraction of full brightness.
@@ -185,6 +239,7 @@ impl Framebuffer {
             depth: vec![f32::INFINITY; n],
             shade: vec![0; n],
             grid: vec![0; n],
+            albedo: vec![None; n],
         }
     }
 }

@@ -63,6 +63,7 @@ fn scene_from(vertices: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Scene {
         warnings: Vec::new(),
         bounds,
         pose: "static pose".into(),
+        appearance: Default::default(),
     }
 }
 

@@ -8,6 +8,7 @@
 //! Triangle `i` keeps its origin — node, mesh, primitive and index within the primitive.
 
 pub mod accessor;
+pub mod appearance;
 pub mod budget;
 pub mod builtin;
 pub mod bvh;
@@ -250,6 +251,8 @@ pub struct Scene {
     pub bounds: Option<Bounds>,
     /// The pose in use, e.g. "static pose (no animation)".
     pub pose: String,
+    /// How it looks (empty unless loaded with [`LoadOptions::appearance`]).
+    pub appearance: appearance::Appearance,
 }
 
 impl Scene {

@@ -185,6 +185,7 @@ mod tests {
             warnings: Vec::new(),
             bounds: None,
             pose: String::new(),
+            appearance: Default::default(),
         }
     }
 

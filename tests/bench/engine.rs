@@ -313,6 +313,7 @@ fn hostile_scene(kind: &str) -> Scene {
         warnings: Vec::new(),
         bounds: Some(bounds),
         pose: "static".into(),
+        appearance: Default::default(),
     }
 }
 

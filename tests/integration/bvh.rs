@@ -430,6 +430,7 @@ fn direct_scene(name: &str, vertices: Vec<DVec3>, tris: Vec<[u32; 3]>, per: usiz
         warnings: Vec::new(),
         bounds,
         pose: "static".into(),
+        appearance: Default::default(),
     }
 }
 

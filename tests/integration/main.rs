@@ -7,6 +7,7 @@
 mod support;
 
 mod app;
+mod appearance;
 mod architecture;
 mod bvh;
 mod cli;

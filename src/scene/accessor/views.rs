@@ -57,6 +57,11 @@ impl<'a> Views<'a> {
         Ok(Views { views })
     }
 
+    /// The bytes of view `index`, if it was resolved.
+    pub fn view_bytes(&self, index: usize) -> Option<&[u8]> {
+        self.views.get(index).and_then(|v| v.as_ref()).map(|v| v.bytes())
+    }
+
     pub(super) fn get(&self, index: usize, path: &str) -> Result<&ViewData<'a>, String> {
         self.views
             .get(index)

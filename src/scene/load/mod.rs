@@ -15,8 +15,10 @@
 //! - [`read`]: positions and indices straight into the world arrays, posed by [`pose`]
 //!   (morph targets at default weights, skins at rest).
 
+mod images;
 mod info;
 mod instancing;
+mod look;
 mod nodes;
 mod plan;
 mod pose;
@@ -48,6 +50,9 @@ pub struct LoadOptions {
     /// `--max-triangles`: the most world triangles, and (given at all) the bounds derived
     /// from the file's size lifted ([`budget`]).
     pub max_triangles: Option<u64>,
+    /// Read the look too (materials, vertex normals and colours, base-colour textures): for
+    /// the viewer and `script`, not needed by `cast` or `check`.
+    pub appearance: bool,
 }
 
 /// Loads a scene by name: a built-in (`@assignment`) or a path.
@@ -171,6 +176,8 @@ struct Prepared<'a> {
     data: u64,
     buffers: Vec<Option<BufferData<'a>>>,
     needed_views: Vec<bool>,
+    /// With [`LoadOptions::appearance`]: the materials and the images they use.
+    look: Option<(Vec<crate::scene::appearance::Material>, Vec<bool>)>,
 }
 
 fn prepare<'a>(
@@ -205,8 +212,25 @@ fn prepare<'a>(
     // Load what the plans need, and only that.
     go_on(progress)?;
     progress.phase("reading the buffers");
-    let needed_accessors = plan::needed_accessors(&root, &plans.instances, &plans.prims);
-    let (needed_views, needed_buffers) = plan::needed_views_and_buffers(&root, &needed_accessors)?;
+    let mut needed_accessors = plan::needed_accessors(&root, &plans.instances, &plans.prims);
+    let look = opts.appearance.then(|| {
+        let materials = look::materials(&root, &mut warnings);
+        needed_accessors.extend(look::needed_accessors(&root, &plans, &materials));
+        let (images, image_views) = look::needed_images(&root, &plans, &materials);
+        (materials, images, image_views)
+    });
+    needed_accessors.sort_unstable();
+    needed_accessors.dedup();
+    let (mut needed_views, mut needed_buffers) = plan::needed_views_and_buffers(&root, &needed_accessors)?;
+    for &v in look.iter().flat_map(|l| &l.2) {
+        needed_views[v] = true;
+        for b in super::accessor::view_buffers(&root.buffer_views[v]) {
+            if let Some(n) = needed_buffers.get_mut(b) {
+                *n = true;
+            }
+        }
+    }
+    let look = look.map(|(m, i, _)| (m, i));
     let policy = UriPolicy { allow_outside: opts.allow_outside_uris };
     let mut buffers: Vec<Option<BufferData>> = Vec::with_capacity(root.buffers.len());
     for (i, b) in root.buffers.iter().enumerate() {
@@ -230,7 +254,7 @@ fn prepare<'a>(
     let limits = budget::Limits::new(opts.max_triangles);
     budget::check(&work, data, limits, &biggest, budget::available_memory())?;
     go_on(progress)?;
-    Ok(Prepared { root, warnings, walk, meshes, plans, nodes, work, data, buffers, needed_views })
+    Ok(Prepared { root, warnings, walk, meshes, plans, nodes, work, data, buffers, needed_views, look })
 }
 
 /// What loading a file would take, counted as the load counts it before allocating: the
@@ -245,23 +269,49 @@ pub fn predict(origin: Origin, bytes: Vec<u8>, opts: &LoadOptions) -> Result<(Wo
 
 fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result::Result<Scene, String> {
     let Prepared {
-        root, mut warnings, walk, mut meshes, plans, mut nodes, work, buffers, needed_views, ..
+        root,
+        mut warnings,
+        walk,
+        mut meshes,
+        plans,
+        mut nodes,
+        work,
+        buffers,
+        needed_views,
+        look,
+        data,
+        ..
     } = prepare(asset, opts, progress)?;
     let views = Views::resolve(&root, &buffers, &needed_views)?;
     go_on(progress)?;
 
     let (triangles, vertices, instances) = plan::exact(&root, &views, &plans)?;
     debug_assert!(triangles <= work.triangles && vertices <= work.vertices, "the estimate bounds the load");
+    let (mut look, images) = match look {
+        Some((materials, images)) => (Some(look::Look::new(materials, vertices as usize)), images),
+        None => (None, Vec::new()),
+    };
     let geometry = read::geometry(
         &root,
         &views,
         &plans,
         &nodes,
         (triangles, vertices, instances),
-        &mut meshes,
+        (&mut meshes, look.as_mut()),
         &mut warnings,
         progress,
     )?;
+    let appearance = match look {
+        Some(mut l) => {
+            progress.phase("decoding textures");
+            let policy = UriPolicy { allow_outside: opts.allow_outside_uris };
+            let budget = budget::memory_budget(data);
+            l.appearance.images =
+                look::decode_images(asset, &root, &views, &images, policy, budget, &mut warnings);
+            l.appearance
+        }
+        None => Default::default(),
+    };
 
     let bounds = read::bounds_of(&geometry.vertices, &geometry.triangles);
     if geometry.triangles.is_empty() {
@@ -308,6 +358,7 @@ fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result:
         warnings: warnings.into_list(),
         bounds,
         pose,
+        appearance,
     })
 }
 

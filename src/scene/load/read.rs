@@ -9,6 +9,7 @@ use gltf::json::mesh::Mode;
 use rayon::prelude::*;
 
 use super::info::Warnings;
+use super::look::Look;
 use super::plan::{Plan, Plans};
 use super::pose::{apply_morph, apply_skin};
 use super::{INSTANCING, go_on};
@@ -32,7 +33,7 @@ pub(super) fn geometry(
     plans: &Plans,
     nodes: &[NodeInfo],
     (planned, planned_vertices, planned_instances): (u64, u64, usize),
-    meshes: &mut [MeshInfo],
+    (meshes, mut look): (&mut [MeshInfo], Option<&mut Look>),
     warnings: &mut Warnings,
     progress: &Progress,
 ) -> Result<Geometry, String> {
@@ -73,6 +74,9 @@ pub(super) fn geometry(
                 .map_err(|e| format!("{here}: {e}"))?;
             if base + vcount > u32::MAX as usize {
                 return Err("the scene has more than 4 billion world vertices".into());
+            }
+            if let Some(look) = look.as_deref_mut() {
+                look.primitive(root, views, &plan, base, vcount, warnings);
             }
             let first = triangles.len();
             scratch.clear();
@@ -131,6 +135,9 @@ pub(super) fn geometry(
                     count: count as u32,
                     mirrored: plan.world.determinant() < 0.0 && plan.skin.is_none(),
                 });
+                if let Some(look) = look.as_deref_mut() {
+                    look.push_material(root, &plan);
+                }
             }
             let info = &mut meshes[plan.mesh].primitives[plan.primitive];
             info.triangles = count;
