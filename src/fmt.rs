@@ -7,6 +7,29 @@ pub fn count(n: usize, one: &str, many: &str) -> String {
     format!("{n} {}", if n == 1 { one } else { many })
 }
 
+/// A size in bytes for people: `812 B`, `217 KiB`, `3.1 MiB`, `1.2 GiB`.
+pub fn bytes(n: u64) -> String {
+    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
+    if n < 1024 {
+        return format!("{n} B");
+    }
+    let mut v = n as f64 / 1024.0;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if v < 10.0 { format!("{v:.1} {}", UNITS[u]) } else { format!("{v:.0} {}", UNITS[u]) }
+}
+
+/// A number rounded for reading: at most `places` decimals, trailing zeros dropped
+/// (`0.8`, `0.16`, `1`).
+pub fn rounded(x: f64, places: usize) -> String {
+    let s = format!("{:.*}", places, unsign_zero(x));
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if s == "-0" { "0".into() } else { s }
+}
+
 /// Where indices run in a collection of `len` (`scenes 0–2`, or `no scenes`).
 pub fn range(len: usize, many: &str) -> String {
     match len {

@@ -290,6 +290,7 @@ fn inspect() -> Value {
         ("targets", index()),
         ("triangles", index()),
         ("skipped", nullable(string())),
+        ("declared_triangles", nullable(index())),
     ]);
     let mesh = object(&[
         ("index", index()),
@@ -342,5 +343,59 @@ fn inspect() -> Value {
         ("extensions_used", array(string())),
         ("extensions_required", array(string())),
         ("warnings", array(string())),
+        (
+            "materials",
+            array(object(&[
+                ("index", index()),
+                ("name", nullable(string())),
+                ("base_color", fixed(number(), 4)),
+                ("textures", array(object(&[("slot", string()), ("texture", index())]))),
+                ("alpha_mode", one_of(&["OPAQUE", "MASK", "BLEND"])),
+                ("alpha_cutoff", nullable(number())),
+                ("double_sided", boolean()),
+            ])),
+        ),
+        (
+            "textures",
+            array(object(&[
+                ("index", index()),
+                ("name", nullable(string())),
+                ("image", nullable(index())),
+                ("sampler", nullable(index())),
+            ])),
+        ),
+        (
+            "images",
+            array(object(&[
+                ("index", index()),
+                ("name", nullable(string())),
+                ("mime_type", nullable(string())),
+                ("stored", string()),
+                ("bytes", nullable(index())),
+                ("width", nullable(index())),
+                ("height", nullable(index())),
+            ])),
+        ),
+        (
+            "samplers",
+            array(object(&[
+                ("index", index()),
+                ("name", nullable(string())),
+                ("mag_filter", nullable(string())),
+                ("min_filter", nullable(string())),
+                ("wrap_s", string()),
+                ("wrap_t", string()),
+            ])),
+        ),
+        (
+            "animation_clips",
+            array(object(&[
+                ("index", index()),
+                ("name", nullable(string())),
+                ("channels", index()),
+                ("duration", nullable(number())),
+            ])),
+        ),
+        ("extensions", array(object(&[("name", string()), ("required", boolean()), ("trisect", string())]))),
     ])
 }

@@ -22,7 +22,10 @@ pub mod tree;
 mod world;
 
 pub use bvh::Hit;
-pub use load::{LoadOptions, load, load_bytes, load_path, load_with, predict};
+pub use load::{
+    AnimationEntry, Catalog, ImageEntry, LoadOptions, MaterialEntry, SamplerEntry, TextureEntry,
+    extension_support, load, load_bytes, load_path, load_with, predict,
+};
 pub use mask::TriangleMask;
 pub use progress::{Cancelled, Progress};
 pub use tree::{CameraPose, NodeTree, camera_pose};
@@ -160,6 +163,9 @@ pub struct PrimitiveInfo {
     pub triangles: usize,
     /// Why it contributes no triangles, if it does not.
     pub skipped: Option<String>,
+    /// Triangles its accessors declare when its data is not decoded (Draco): what it would
+    /// contribute per instance.
+    pub declared: Option<usize>,
 }
 
 /// A mesh of the file.
@@ -227,6 +233,8 @@ pub struct Document {
     pub skins: usize,
     /// Animations in the file (not played: the static pose is shown).
     pub animations: usize,
+    /// Materials, textures, images, samplers and animations, as `inspect` lists them.
+    pub catalog: Catalog,
 }
 
 /// World-space triangles with their origins, and the document they came from.

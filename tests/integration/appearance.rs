@@ -345,3 +345,54 @@ fn crc32(bytes: &[u8]) -> u32 {
     }
     !c
 }
+
+/// `inspect` lists what a file holds besides geometry, like gltf-transform's: materials with
+/// their textures, images with size in pixels (from the header, checked here against the
+/// decoder) and bytes, samplers, animations with their duration, and what trisect does
+/// with each extension; the JSON keeps full precision.
+#[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
+fn inspect_lists_materials_images_samplers_and_animations() {
+    let Some(dir) = samples_dir() else { return };
+    let bin = env!("CARGO_BIN_EXE_trisect");
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(bin).args(args).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let man = dir.join("CesiumMan/glTF-Binary/CesiumMan.glb").display().to_string();
+    let text = run(&["inspect", &man]);
+    for want in [
+        "0 \"Cesium_Man-effect\": base colour (1, 1, 1, 1); baseColor texture 0; OPAQUE",
+        "0: image 0, sampler 0",
+        "0: 1024×1024 px, 205 KiB, image/jpeg, bufferView 8",
+        "0: mag LINEAR, min NEAREST_MIPMAP_LINEAR, wrap REPEAT × REPEAT",
+        "0: 57 channels, 1.958 s",
+    ] {
+        assert!(text.contains(want), "'{want}' not in\n{text}");
+    }
+    let json: serde_json::Value = serde_json::from_str(&run(&["inspect", &man, "--format", "json"])).unwrap();
+    let d = json["animation_clips"][0]["duration"].as_f64().unwrap();
+    assert!((d - 1.958).abs() < 5e-4 && d != 1.958, "full precision: {d}");
+    assert_eq!(json["animations"], 1);
+    // The header's size is the decoder's.
+    let g = Gltf::open(std::path::Path::new(&man));
+    let view = &g.json["bufferViews"][8];
+    let off = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let len = view["byteLength"].as_u64().unwrap() as usize;
+    let jpeg = &g.buffers[0][off..off + len];
+    let mut d = zune_jpeg::JpegDecoder::new(zune_jpeg::zune_core::bytestream::ZCursor::new(jpeg));
+    d.decode_headers().unwrap();
+    assert_eq!(d.dimensions(), Some((1024, 1024)));
+    assert_eq!(json["images"][0]["bytes"], len as u64);
+    // Extensions say what trisect does with them.
+    let text =
+        run(&["inspect", &dir.join("SimpleInstancing/glTF/SimpleInstancing.gltf").display().to_string()]);
+    assert!(text.contains("  EXT_mesh_gpu_instancing: read"), "{text}");
+    let text = run(&["inspect", &dir.join("Box/glTF-Draco/Box.gltf").display().to_string()]);
+    assert!(text.contains("KHR_draco_mesh_compression, required: not decoded"), "{text}");
+    // Cameras state their clipping planes and aspect.
+    let text = run(&["inspect", &dir.join("Cameras/glTF/Cameras.gltf").display().to_string()]);
+    assert!(text.contains("perspective, yfov 40.107°, aspect 1, znear 0.01, zfar 100"), "{text}");
+    assert!(text.contains("orthographic, xmag 1 ymag 1, znear 0.01, zfar 100"), "{text}");
+}

@@ -649,3 +649,37 @@ fn triangle_origins_follow_the_depth_first_walk() {
         assert_eq!(s.origin(first).node, node as usize);
     }
 }
+
+/// Draco primitives are not decoded (see the README), but `inspect` reports the triangles
+/// their accessors declare: per mesh node, INDEX.md's counts.
+#[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
+fn draco_primitives_declare_their_triangles() {
+    let Some((dir, rows)) = corpus() else { return };
+    let mut seen = 0;
+    for row in rows.iter().filter(|r| r.draco()) {
+        let opts = LoadOptions { describe: true, ..Default::default() };
+        let s = scene::load(&dir.join(&row.file).display().to_string(), &opts).unwrap();
+        let d = &s.document;
+        let declared: usize = d
+            .nodes
+            .iter()
+            .filter(|n| n.in_scene)
+            .filter_map(|n| n.mesh.map(|m| &d.meshes[m]))
+            .flat_map(|m| m.primitives.iter().map(|p| p.declared.expect("every primitive is Draco")))
+            .sum();
+        assert_eq!(declared, row.tris, "{}", row.file);
+        let bin = env!("CARGO_BIN_EXE_trisect");
+        let out = std::process::Command::new(bin)
+            .args(["inspect", &dir.join(&row.file).display().to_string()])
+            .output()
+            .unwrap();
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(
+            text.contains(&format!("and {} more that primitives not decoded declare", row.tris)),
+            "{text}"
+        );
+        seen += 1;
+    }
+    assert_eq!(seen, 4);
+}

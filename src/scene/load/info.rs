@@ -163,6 +163,7 @@ pub(super) fn mesh_infos(root: &Root) -> Vec<MeshInfo> {
                         targets: p.targets.as_ref().map(|t| t.len()).unwrap_or(0),
                         triangles,
                         skipped: None,
+                        declared: None,
                     }
                 })
                 .collect(),

@@ -15,6 +15,7 @@
 //! - [`read`]: positions and indices straight into the world arrays, posed by [`pose`]
 //!   (morph targets at default weights, skins at rest).
 
+mod catalog;
 mod images;
 mod info;
 mod instancing;
@@ -35,6 +36,7 @@ use super::source::{self, Asset, BufferData, Origin, UriPolicy};
 use super::{Document, MeshInfo, NodeInfo, Scene, SceneEntry};
 use crate::error::{Error, Result};
 use crate::safe::kept;
+pub use catalog::{AnimationEntry, Catalog, ImageEntry, MaterialEntry, SamplerEntry, TextureEntry};
 use info::{Warnings, kept_name};
 
 /// How to load.
@@ -143,6 +145,18 @@ fn ignorable_extension(name: &str) -> bool {
         )
 }
 
+/// What trisect does with an extension, for `inspect`: `read`, `ignored (…)` or
+/// `not supported`.
+pub fn extension_support(name: &str) -> &'static str {
+    match name {
+        DRACO => "not decoded (refused, or its fallback read)",
+        "KHR_texture_transform" => "read (viewport)",
+        n if supported_extension(n) => "read",
+        n if ignorable_extension(n) => "ignored (does not change geometry)",
+        _ => "not supported",
+    }
+}
+
 /// Extensions trisect reads.
 fn supported_extension(name: &str) -> bool {
     matches!(
@@ -227,6 +241,19 @@ fn prepare<'a>(
         for b in super::accessor::view_buffers(&root.buffer_views[v]) {
             if let Some(n) = needed_buffers.get_mut(b) {
                 *n = true;
+            }
+        }
+    }
+    if opts.describe {
+        // `inspect` reads the images' headers, wherever they are.
+        for v in root.images.iter().filter_map(|i| i.buffer_view.map(|v| v.value())) {
+            if v < root.buffer_views.len() {
+                needed_views[v] = true;
+                for b in super::accessor::view_buffers(&root.buffer_views[v]) {
+                    if let Some(n) = needed_buffers.get_mut(b) {
+                        *n = true;
+                    }
+                }
             }
         }
     }
@@ -348,6 +375,13 @@ fn build(asset: &Asset, opts: &LoadOptions, progress: &Progress) -> std::result:
         generator: kept_name(&root.asset.generator),
         skins: root.skins.len(),
         animations: root.animations.len(),
+        catalog: catalog::catalog(
+            &root,
+            asset,
+            Some(&views),
+            UriPolicy { allow_outside: opts.allow_outside_uris },
+            opts.describe,
+        ),
     };
     Ok(Scene {
         name: asset.origin.name.clone(),

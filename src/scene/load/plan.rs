@@ -223,6 +223,9 @@ fn primitive_plan(
             }
             warnings.once(format!("{here}: {why}: skipped"));
             info.skipped = Some(format!("{DRACO}: not decoded"));
+            let n = prim.indices.map(|i| i.value()).unwrap_or(pos);
+            let n = root.accessors.get(n).map_or(0, |a| a.count.0 as usize);
+            info.declared = Some(if mode == Mode::Triangles { n / 3 } else { n.saturating_sub(2) });
             return Ok(None);
         }
         warnings.once(format!("{here}: {DRACO} ignored; reading the uncompressed fallback"));

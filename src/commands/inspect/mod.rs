@@ -1,5 +1,7 @@
 //! `trisect inspect`: the structure of a glTF file as trisect sees it (text, JSON, Markdown).
 
+mod catalog;
+
 use crate::error::Result;
 use crate::scene::LoadOptions;
 use clap::ValueEnum;
@@ -106,6 +108,7 @@ pub fn to_json(scene: &Scene) -> Value {
                     "targets": p.targets,
                     "triangles": p.triangles,
                     "skipped": p.skipped,
+                    "declared_triangles": p.declared,
                 })).collect::<Vec<_>>(),
             })
         })
@@ -136,7 +139,7 @@ pub fn to_json(scene: &Scene) -> Value {
             v
         })
         .collect();
-    json!({
+    let mut out = json!({
         "version": crate::fmt::JSON_VERSION,
         "file": scene.name,
         "generator": d.generator,
@@ -156,7 +159,13 @@ pub fn to_json(scene: &Scene) -> Value {
         "extensions_used": d.extensions_used,
         "extensions_required": d.extensions_required,
         "warnings": scene.warnings,
-    })
+    });
+    if let Value::Object(o) = &mut out {
+        for (k, v) in catalog::json(d) {
+            o.insert(k.to_string(), v);
+        }
+    }
+    out
 }
 
 /// Tree levels indented in the text form; deeper nodes show their depth as a number.
@@ -211,6 +220,19 @@ pub fn to_text(scene: &Scene) -> String {
         None => line("scene       none defined: every root node is shown".into()),
     }
     line(format!("triangles   {}  ({} world vertices)", scene.len(), scene.vertices.len()));
+    // Primitives not decoded (Draco) still declare their triangles: per node that uses them.
+    let declared: usize = d
+        .nodes
+        .iter()
+        .filter(|n| n.in_scene)
+        .filter_map(|n| n.mesh.and_then(|m| d.meshes.get(m)))
+        .flat_map(|m| m.primitives.iter().filter_map(|p| p.declared))
+        .sum();
+    if declared > 0 {
+        line(format!(
+            "            and {declared} more that primitives not decoded declare (their accessors' counts)"
+        ));
+    }
     match scene.bounds {
         Some(b) => line(format!("bounds      min {}  max {}", vec_short(b.min), vec_short(b.max))),
         None => line("bounds      none (no triangles)".into()),
@@ -280,9 +302,12 @@ pub fn to_text(scene: &Scene) -> String {
             };
             let attrs: Vec<String> =
                 prim.attributes.iter().map(|(k, v)| format!("{} {v}", safe(k))).collect();
-            let tail = match &prim.skipped {
-                Some(why) => format!("skipped: {why}"),
-                None => {
+            let tail = match (&prim.skipped, prim.declared) {
+                (Some(why), Some(n)) => {
+                    format!("skipped: {why}; {} declared", crate::fmt::count(n, "triangle", "triangles"))
+                }
+                (Some(why), None) => format!("skipped: {why}"),
+                (None, _) => {
                     format!("{} per instance", crate::fmt::count(prim.triangles, "triangle", "triangles"))
                 }
             };
@@ -300,11 +325,25 @@ pub fn to_text(scene: &Scene) -> String {
         line("cameras".into());
         for (i, c) in d.cameras.iter().enumerate() {
             let p = match c.projection {
-                CameraProjection::Perspective { yfov, .. } => {
-                    format!("perspective, yfov {}°", short(yfov.to_degrees()))
+                CameraProjection::Perspective { yfov, aspect, znear, zfar } => {
+                    let r = |x: f64| crate::fmt::rounded(x, 4);
+                    let aspect = aspect.map(|a| format!(", aspect {}", r(a))).unwrap_or_default();
+                    let far = zfar.map_or("infinite".to_string(), r);
+                    format!(
+                        "perspective, yfov {}°{aspect}, znear {}, zfar {far}",
+                        r(yfov.to_degrees()),
+                        r(znear)
+                    )
                 }
-                CameraProjection::Orthographic { xmag, ymag, .. } => {
-                    format!("orthographic, xmag {} ymag {}", short(xmag), short(ymag))
+                CameraProjection::Orthographic { xmag, ymag, znear, zfar } => {
+                    let r = |x: f64| crate::fmt::rounded(x, 4);
+                    format!(
+                        "orthographic, xmag {} ymag {}, znear {}, zfar {}",
+                        r(xmag),
+                        r(ymag),
+                        r(znear),
+                        r(zfar)
+                    )
                 }
             };
             line(format!("  {i}{}: {p}; on nodes {:?}", name(&c.name), c.nodes));
@@ -317,6 +356,9 @@ pub fn to_text(scene: &Scene) -> String {
                 ));
             }
         }
+    }
+    for l in catalog::text(d) {
+        line(l);
     }
     if scene.warnings.is_empty() {
         line("warnings    none".into());
