@@ -2,7 +2,7 @@
 
 use super::update::{Change, error, info};
 use super::{Action, App, GltfView, ViewMode};
-use crate::geom::camera::Projection;
+use crate::geom::camera::{Frame, Projection};
 use crate::geom::{Camera, Ray};
 use crate::scene::{self, CameraPose, CameraProjection};
 
@@ -34,18 +34,35 @@ pub fn gltf_camera(app: &App, pose: &CameraPose) -> Camera {
         _ if depth > 0.0 => depth,
         _ => app.view.scale.max(1e-30),
     };
-    let projection = match pose.projection {
-        CameraProjection::Perspective { yfov, .. } => Projection::Perspective { yfov },
-        CameraProjection::Orthographic { ymag, .. } => Projection::Orthographic { ymag },
+    let (projection, frame) = match pose.projection {
+        CameraProjection::Perspective { yfov, aspect, znear, zfar } => {
+            (Projection::Perspective { yfov }, Frame { aspect, znear, zfar })
+        }
+        CameraProjection::Orthographic { xmag, ymag, znear, zfar } => {
+            let aspect = (xmag / ymag).abs();
+            let aspect = (aspect.is_finite() && aspect > 0.0).then_some(aspect);
+            (Projection::Orthographic { ymag }, Frame { aspect, znear, zfar: Some(zfar) })
+        }
     };
-    Camera { eye: pose.eye, target: pose.eye + pose.forward * dist, up: pose.up, projection }
+    Camera {
+        eye: pose.eye,
+        target: pose.eye + pose.forward * dist,
+        up: pose.up,
+        projection,
+        frame: Some(frame),
+    }
 }
 
 fn projection_text(p: &CameraProjection) -> String {
+    let r = |x: f64| crate::fmt::rounded(x, 3);
     match p {
-        CameraProjection::Perspective { yfov, .. } => format!("perspective {:.1}°", yfov.to_degrees()),
-        CameraProjection::Orthographic { ymag, .. } => {
-            format!("orthographic ymag {}", crate::fmt::short(*ymag))
+        CameraProjection::Perspective { yfov, aspect, znear, zfar } => {
+            let aspect = aspect.map(|a| format!(" aspect {}", r(a))).unwrap_or_default();
+            let far = zfar.map_or("∞".to_string(), r);
+            format!("perspective {:.1}°{aspect} z {}–{far}", yfov.to_degrees(), r(*znear))
+        }
+        CameraProjection::Orthographic { xmag, ymag, znear, zfar } => {
+            format!("orthographic {}×{} z {}–{}", r(*xmag), r(*ymag), r(*znear), r(*zfar))
         }
     }
 }

@@ -29,6 +29,20 @@ pub struct Camera {
     pub up: DVec3,
     /// Projection.
     pub projection: Projection,
+    /// A glTF camera's authored frame (aspect ratio, clipping planes), when looked through.
+    pub frame: Option<Frame>,
+}
+
+/// What a glTF camera says beyond its projection: the image's aspect ratio (shown
+/// letterboxed in a viewport of another shape) and its clipping planes (along forward).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Width / height of the image (`aspectRatio`, or `xmag / ymag`).
+    pub aspect: Option<f64>,
+    /// `znear`: nothing nearer along forward is drawn.
+    pub znear: f64,
+    /// `zfar`: nothing farther is drawn (`None`: infinite).
+    pub zfar: Option<f64>,
 }
 
 /// The camera's orthonormal basis: `forward` points from eye to target, `right × up` =
@@ -51,6 +65,7 @@ impl Camera {
             target,
             up: DVec3::Y,
             projection: Projection::Perspective { yfov: yfov_degrees.to_radians() },
+            frame: None,
         }
     }
 

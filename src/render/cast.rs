@@ -58,22 +58,40 @@ pub fn render_scene_as(
         .for_each(|(y, ((((tri, depth), shade), cover), albedo))| {
             for x in 0..w {
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                if !lens.in_frame(px, py) {
+                    continue; // a letterbox bar: background
+                }
                 let (origin, dir) = lens.pixel_ray(px, py);
                 let mut far = f64::INFINITY;
-                if let Some((id, s)) = primary_hit(world, origin, dir, hidden)
-                    && let Ok(id32) = u32::try_from(id)
-                    && id32 != NO_TRIANGLE
-                {
-                    far = s;
-                    tri[x] = id32;
-                    depth[x] = s as f32;
-                    if shading == Shading::Flat {
-                        shade[x] = lambert(scene, id, dir);
+                // Past surfaces cut out by their material (alphaMode MASK), a few deep.
+                let mut skip = 0.0;
+                for _ in 0..MAX_CUTOUTS {
+                    let Some((id, s)) = clipped_hit(world, &lens, origin + dir * skip, dir, hidden) else {
+                        break;
+                    };
+                    let s = s + skip;
+                    let Ok(id32) = u32::try_from(id) else { break };
+                    if id32 == NO_TRIANGLE {
+                        break;
+                    }
+                    let (sh, colour) = if shading == Shading::Flat {
+                        (lambert(scene, id, dir), None)
                     } else {
                         let next = lens.pixel_ray(px + 1.0, py);
                         let look = Pixel { scene, id, origin, dir, s, next, depth_range };
-                        (shade[x], albedo[x]) = look.shade(shading);
-                    }
+                        match look.shade(shading) {
+                            None => {
+                                skip = s + cut_step(s);
+                                continue;
+                            }
+                            Some(v) => v,
+                        }
+                    };
+                    far = s;
+                    tri[x] = id32;
+                    depth[x] = s as f32;
+                    (shade[x], albedo[x]) = (sh, colour);
+                    break;
                 }
                 if let Some(g) = &grid {
                     cover[x] = g.coverage(&lens, px, py, origin, dir, far);
@@ -81,6 +99,37 @@ pub fn render_scene_as(
             }
         });
     fb
+}
+
+/// How many cut-out surfaces a pixel looks through before it gives up (shows background).
+const MAX_CUTOUTS: usize = 8;
+
+/// How far past a cut-out surface at distance `s` the next search starts: a relative step
+/// beyond f32 rounding of the display query.
+fn cut_step(s: f64) -> f64 {
+    s.abs() * 1e-5 + 1e-9
+}
+
+/// [`primary_hit`] between a glTF camera's clipping planes (along forward): the ray starts
+/// at the near plane, and what lies beyond the far plane is not seen.
+fn clipped_hit(
+    world: &World,
+    lens: &Lens,
+    origin: DVec3,
+    dir: DVec3,
+    hidden: Option<&TriangleMask>,
+) -> Option<(usize, f64)> {
+    let Some((znear, zfar)) = lens.clip else { return primary_hit(world, origin, dir, hidden) };
+    let cos = dir.dot(lens.basis.forward);
+    if cos <= 0.0 {
+        return None;
+    }
+    // Forward depth grows by `cos` per unit along the ray (from the eye plane for a
+    // perspective camera, from the pixel's origin on it for an orthographic one).
+    let start = znear / cos;
+    let (id, s) = primary_hit(world, origin + dir * start, dir, hidden)?;
+    let s = s + start;
+    (s * cos <= zfar).then_some((id, s))
 }
 
 /// The first triangle not in `hidden` along `origin + s·dir` (`dir` a unit vector) and its
@@ -131,19 +180,20 @@ struct Pixel<'a> {
 }
 
 impl Pixel<'_> {
-    /// The shade and the surface colour (sRGB) under `shading`.
-    fn shade(&self, shading: Shading) -> (u8, Option<Rgb>) {
+    /// The shade and the surface colour (sRGB) under `shading`; `None` where the material
+    /// cuts the surface out (alphaMode MASK below its cutoff), in the material shading.
+    fn shade(&self, shading: Shading) -> Option<(u8, Option<Rgb>)> {
         let scene = self.scene;
         let t = scene.triangle(self.id);
         let face = t.normal().try_normalize();
         match shading {
-            Shading::Flat => (lambert_of(face, self.dir), None),
-            Shading::TriangleId => (lambert_of(face, self.dir), Some(id_color(self.id))),
+            Shading::Flat => Some((lambert_of(face, self.dir), None)),
+            Shading::TriangleId => Some((lambert_of(face, self.dir), Some(id_color(self.id)))),
             Shading::Depth => {
                 let (near, far) = self.depth_range;
                 let k = 1.0 - ((self.s - near) / (far - near)).clamp(0.0, 1.0);
                 let g = (40.0 + 215.0 * k).round() as u8;
-                (255, Some(Rgb(g, g, g)))
+                Some((255, Some(Rgb(g, g, g))))
             }
             Shading::Material | Shading::Normals => {
                 let p = self.origin + self.dir * self.s;
@@ -168,9 +218,12 @@ impl Pixel<'_> {
                 if shading == Shading::Normals {
                     let n = n.unwrap_or(DVec3::ZERO);
                     let c = |v: f64| ((v * 0.5 + 0.5) * 255.0).round().clamp(0.0, 255.0) as u8;
-                    return (shade, Some(Rgb(c(n.x), c(n.y), c(n.z))));
+                    return Some((shade, Some(Rgb(c(n.x), c(n.y), c(n.z)))));
                 }
-                (shade, surface.base.map(to_rgb))
+                if surface.cut {
+                    return None;
+                }
+                Some((shade, surface.base.map(to_rgb)))
             }
         }
     }

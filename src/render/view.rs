@@ -60,6 +60,12 @@ impl View {
 
     /// The primary ray through pixel coordinates `(x, y)` (pixel centres at `+0.5`): origin
     /// and unit direction. The inverse of [`View::project`]; aim a mouse click with it.
+    /// Pixel coordinates `(x, y)` lie in the authored image (not in a letterbox bar of a
+    /// glTF camera whose aspect ratio is not the viewport's).
+    pub fn in_frame(&self, x: f64, y: f64) -> bool {
+        Lens::of(self).in_frame(x, y)
+    }
+
     pub fn pixel_ray(&self, x: f64, y: f64) -> (DVec3, DVec3) {
         Lens::of(self).pixel_ray(x, y)
     }
@@ -87,6 +93,11 @@ pub(crate) struct Lens {
     pub height: f64,
     /// Points nearer than this along forward are clipped (perspective only).
     pub near: f64,
+    /// The authored image inside the viewport: the largest |u| and |v| it covers (1, 1 but
+    /// for a glTF camera whose aspect ratio differs from the viewport's: the rest is bars).
+    pub inside: (f64, f64),
+    /// A glTF camera's clipping planes, along forward.
+    pub clip: Option<(f64, f64)>,
 }
 
 /// The smallest and largest vertical field of view used (radians); others are clamped.
@@ -110,6 +121,16 @@ impl Lens {
         };
         let distance = cam.distance();
         let near = if distance.is_finite() && distance > 0.0 { distance * 1e-4 } else { 1e-6 };
+        // An authored aspect A in a viewport of aspect V: pillarboxed (|u| ≤ A/V) when the
+        // viewport is wider, letterboxed when it is narrower (the authored width fills it, so
+        // the image grows by A/V vertically and |v| ≤ V/A is the picture).
+        let authored = cam.frame.and_then(|f| f.aspect).filter(|a| a.is_finite() && *a > 0.0);
+        let (hy, inside) = match authored {
+            Some(a) if a > aspect => (hy * a / aspect, (1.0, aspect / a)),
+            Some(a) => (hy, (a / aspect, 1.0)),
+            None => (hy, (1.0, 1.0)),
+        };
+        let clip = cam.frame.map(|f| (f.znear.max(0.0), f.zfar.unwrap_or(f64::INFINITY)));
         Lens {
             eye: cam.eye,
             basis: cam.basis(),
@@ -119,6 +140,8 @@ impl Lens {
             width: view.width as f64,
             height: view.height as f64,
             near: near.max(1e-12),
+            inside,
+            clip,
         }
     }
 
@@ -128,6 +151,12 @@ impl Lens {
         let u = if self.width > 0.0 { 2.0 * x / self.width - 1.0 } else { 0.0 };
         let v = if self.height > 0.0 { 1.0 - 2.0 * y / self.height } else { 0.0 };
         (u, v)
+    }
+
+    /// Pixel coordinates `(x, y)` lie in the authored image (not in a letterbox bar).
+    pub fn in_frame(&self, x: f64, y: f64) -> bool {
+        let (u, v) = self.uv(x, y);
+        u.abs() <= self.inside.0 && v.abs() <= self.inside.1
     }
 
     pub fn pixel_ray(&self, x: f64, y: f64) -> (DVec3, DVec3) {

@@ -396,3 +396,93 @@ fn inspect_lists_materials_images_samplers_and_animations() {
     assert!(text.contains("perspective, yfov 40.107°, aspect 1, znear 0.01, zfar 100"), "{text}");
     assert!(text.contains("orthographic, xmag 1 ymag 1, znear 0.01, zfar 100"), "{text}");
 }
+
+/// A glTF camera is looked through as authored: its aspect ratio letterboxed into the
+/// viewport (bars are background), its clipping planes honoured.
+#[test]
+fn gltf_cameras_keep_their_aspect_and_clipping_planes() {
+    use trisect::geom::camera::Frame;
+    let w = World::new(open("@assignment"));
+    let c = w.scene().bounds.unwrap().center();
+    let base = Camera::perspective(c + DVec3::Z * 6.0, c, 60.0);
+    let view = |frame: Option<Frame>| View {
+        camera: Camera { frame, ..base },
+        width: 60,
+        height: 60,
+        pixel_aspect: 1.0,
+    };
+    let drawn = |fb: &Framebuffer, rows: std::ops::Range<usize>| {
+        rows.flat_map(|y| (0..fb.width).map(move |x| (x, y)))
+            .filter(|(x, y)| fb.tri[y * fb.width + x] != NO_TRIANGLE)
+            .count()
+    };
+    // Aspect 2 in a square viewport: the picture is the middle half of the rows.
+    let wide = view(Some(Frame { aspect: Some(2.0), znear: 0.0, zfar: None }));
+    assert!(!wide.in_frame(30.0, 5.0) && wide.in_frame(30.0, 30.0) && wide.in_frame(0.5, 30.0));
+    let fb = render_scene_as(&w, &wide, None, None, Shading::Material);
+    assert_eq!(drawn(&fb, 0..14) + drawn(&fb, 46..60), 0, "the bars show nothing");
+    assert!(drawn(&fb, 16..44) > 0);
+    // The authored width fills the viewport: the same scene point is at the same column.
+    let plain = view(None);
+    let p = w.scene().triangle(0).centroid();
+    let (xa, _, _) = wide.project(p).unwrap();
+    let (xb, _, _) = plain.project(p).unwrap();
+    assert!((xa - 30.0).abs() < (xb - 30.0).abs() + 1e-9, "letterboxing shows more across, not less");
+    // Aspect 1/2: pillarboxed, the middle half of the columns.
+    let tall = view(Some(Frame { aspect: Some(0.5), znear: 0.0, zfar: None }));
+    assert!(!tall.in_frame(5.0, 30.0) && tall.in_frame(30.0, 30.0) && tall.in_frame(30.0, 0.5));
+    // Clipping: a near plane beyond the scene shows nothing, a far plane before it too; planes
+    // around it show what the free camera shows.
+    let d = (base.eye - c).length();
+    for (znear, zfar, visible) in
+        [(d + 50.0, None, false), (0.0, Some(d * 0.1), false), (0.01, Some(d * 10.0), true)]
+    {
+        let fb =
+            render_scene_as(&w, &view(Some(Frame { aspect: None, znear, zfar })), None, None, Shading::Flat);
+        assert_eq!(drawn(&fb, 0..60) > 0, visible, "znear {znear} zfar {zfar:?}");
+        if visible {
+            assert_eq!(fb.tri, render_scene(&w, &plain, None, None).tri);
+        }
+    }
+}
+
+/// alphaMode MASK cuts the surface out of the picture where alpha < alphaCutoff: the
+/// viewport sees what lies behind (the hit test does not: the maths is about triangles).
+#[test]
+fn masked_materials_let_the_picture_through() {
+    use base64::Engine as _;
+    let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
+    // Two triangles facing +Z: the front one (z = 1) masked out by a factor's alpha of 0.2.
+    let v: Vec<u8> = [-1f32, -1., 1., 1., -1., 1., 0., 1., 1., -1., -1., 0., 1., -1., 0., 0., 1., 0.]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let json = serde_json::json!({"asset": {"version": "2.0"},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}, {"attributes": {"POSITION": 1}, "material": 1}]}],
+        "materials": [
+            {"pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.2]}, "alphaMode": "MASK", "alphaCutoff": 0.5},
+            {"pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}}],
+        "nodes": [{"mesh": 0}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                      {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 72}],
+        "buffers": [{"byteLength": 72, "uri": format!("data:application/octet-stream;base64,{}", b64(&v))}]});
+    let path = common::scratch("appearance").join("mask.gltf");
+    std::fs::write(&path, json.to_string()).unwrap();
+    let w = World::new(open(&path.display().to_string()));
+    let view = View {
+        camera: Camera::perspective(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, 0.5), 40.0),
+        width: 40,
+        height: 40,
+        pixel_aspect: 1.0,
+    };
+    let centre = 20 * 40 + 20;
+    let material = render_scene_as(&w, &view, None, None, Shading::Material);
+    assert_eq!(material.tri[centre], 1, "the masked front triangle is seen through");
+    assert_eq!(material.albedo[centre].map(|c| (c.0, c.1)), Some((255, 0)));
+    let flat = render_scene_as(&w, &view, None, None, Shading::Flat);
+    assert_eq!(flat.tri[centre], 0, "flat shading shows the triangles as they are");
+    let ray = trisect::geom::Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();
+    let hit = w.closest_hit(&ray, Default::default(), None).unwrap();
+    assert_eq!(hit.triangle, 0, "the hit test ignores materials");
+}
