@@ -264,27 +264,36 @@ pub(super) fn decode_images(
     budget: u64,
     warnings: &mut Warnings,
 ) -> Vec<Option<crate::scene::appearance::Texture>> {
-    let mut out = Vec::with_capacity(needed.len());
-    for (i, img) in root.images.iter().enumerate() {
-        if !needed[i] {
-            out.push(None);
-            continue;
-        }
-        let bytes: Result<std::borrow::Cow<[u8]>, String> = match (&img.uri, img.buffer_view) {
-            (Some(uri), _) => source::read_uri(asset, uri, policy, MAX_IMAGE_FILE).map(Into::into),
-            (None, Some(v)) => {
-                views.view_bytes(v.value()).map(Into::into).ok_or_else(|| "its bufferView has no data".into())
+    use rayon::prelude::*;
+    // One image per task: at most one full-size decode per core is alive at once.
+    let decoded: Vec<Option<Result<crate::scene::appearance::Texture, String>>> = root
+        .images
+        .par_iter()
+        .enumerate()
+        .with_max_len(1)
+        .map(|(i, img)| {
+            if !needed[i] {
+                return None;
             }
-            (None, None) => Err("it has neither a uri nor a bufferView".into()),
-        };
-        let decoded = bytes.and_then(|b| super::images::decode(&b, budget));
-        match decoded {
-            Ok(t) => out.push(Some(t)),
+            let bytes: Result<std::borrow::Cow<[u8]>, String> = match (&img.uri, img.buffer_view) {
+                (Some(uri), _) => source::read_uri(asset, uri, policy, MAX_IMAGE_FILE).map(Into::into),
+                (None, Some(v)) => {
+                    views.view_bytes(v.value()).map(Into::into).ok_or_else(|| "its bufferView has no data".into())
+                }
+                (None, None) => Err("it has neither a uri nor a bufferView".into()),
+            };
+            Some(bytes.and_then(|b| super::images::decode(&b, budget)))
+        })
+        .collect();
+    decoded
+        .into_iter()
+        .enumerate()
+        .map(|(i, d)| match d? {
+            Ok(t) => Some(t),
             Err(e) => {
                 warnings.once(format!("images[{i}]: {e}: its materials show their factor"));
-                out.push(None);
+                None
             }
-        }
-    }
-    out
+        })
+        .collect()
 }
