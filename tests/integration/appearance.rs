@@ -486,3 +486,87 @@ fn masked_materials_let_the_picture_through() {
     let hit = w.closest_hit(&ray, Default::default(), None).unwrap();
     assert_eq!(hit.triangle, 0, "the hit test ignores materials");
 }
+
+/// The README's textured screen: BoxTextured's class map and the colours of a row of its
+/// cells, as `script --format ansi` prints them (the texture's colours vary across the face).
+#[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
+fn the_readme_textured_screen_is_current() {
+    use trisect::headless::{self, ScriptFormat, ScriptRun};
+    let Some(dir) = samples_dir() else { return };
+    let keys = ":ray 5,5,5 1,1,1<Enter>:panel off<Enter>:grid off<Enter>:cam 0,0.4,2.2 0,0,0 40<Enter>";
+    let shot = |format| {
+        let run = ScriptRun {
+            scene: dir.join("BoxTextured/glTF/BoxTextured.gltf").display().to_string(),
+            items: trisect::input::parse_script(keys).unwrap(),
+            size: (48, 18),
+            format,
+            color: trisect::render::ColorMode::TrueColor,
+        };
+        headless::run(&run, &LoadOptions { appearance: true, ..Default::default() }).unwrap()
+    };
+    let text = shot(ScriptFormat::Text);
+    let ansi = shot(ScriptFormat::Ansi);
+    // Row 12 of the viewport, cells 12–28 step 2: each cell's top and bottom colour.
+    let row = ansi.lines().nth(12).unwrap();
+    let mut cells = Vec::new();
+    let (mut fg, mut bg) = (String::new(), String::new());
+    let mut rest = row;
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix("\u{1b}[") {
+            let end = r.find('m').unwrap();
+            let parts: Vec<&str> = r[..end].split(';').collect();
+            let mut k = 0;
+            while k < parts.len() {
+                match (parts[k], parts.get(k + 1)) {
+                    ("38", Some(&"2")) => {
+                        fg = format!(
+                            "#{:02x}{:02x}{:02x}",
+                            parts[k + 2].parse::<u8>().unwrap(),
+                            parts[k + 3].parse::<u8>().unwrap(),
+                            parts[k + 4].parse::<u8>().unwrap()
+                        );
+                        k += 5;
+                    }
+                    ("48", Some(&"2")) => {
+                        bg = format!(
+                            "#{:02x}{:02x}{:02x}",
+                            parts[k + 2].parse::<u8>().unwrap(),
+                            parts[k + 3].parse::<u8>().unwrap(),
+                            parts[k + 4].parse::<u8>().unwrap()
+                        );
+                        k += 5;
+                    }
+                    ("38", Some(&"5")) | ("48", Some(&"5")) => {
+                        let c = trisect::render::color::xterm_rgb(parts[k + 2].parse().unwrap());
+                        let hex = format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2);
+                        if parts[k] == "38" {
+                            fg = hex
+                        } else {
+                            bg = hex
+                        }
+                        k += 3;
+                    }
+                    _ => k += 1,
+                }
+            }
+            rest = &r[end + 1..];
+        } else {
+            let ch = rest.chars().next().unwrap();
+            let (top, bottom) = if ch == '▄' { (bg.clone(), fg.clone()) } else { (fg.clone(), bg.clone()) };
+            cells.push(format!("{top} / {bottom}"));
+            rest = &rest[ch.len_utf8()..];
+        }
+    }
+    let table: String = (12..=28)
+        .step_by(2)
+        .map(|c| {
+            format!("| {c} | `{}` | {} |\n", text.lines().nth(12).unwrap().chars().nth(c).unwrap(), cells[c])
+        })
+        .collect();
+    let expected =
+        format!("```text\n{text}```\n\n| column | class | top / bottom pixel |\n|---|---|---|\n{table}");
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let section = readme.split("### How a scene looks").nth(1).expect("README has the section");
+    assert!(section.contains(&expected), "update the README's textured screen to:\n{expected}");
+}

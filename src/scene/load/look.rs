@@ -277,9 +277,10 @@ pub(super) fn decode_images(
             }
             let bytes: Result<std::borrow::Cow<[u8]>, String> = match (&img.uri, img.buffer_view) {
                 (Some(uri), _) => source::read_uri(asset, uri, policy, MAX_IMAGE_FILE).map(Into::into),
-                (None, Some(v)) => {
-                    views.view_bytes(v.value()).map(Into::into).ok_or_else(|| "its bufferView has no data".into())
-                }
+                (None, Some(v)) => views
+                    .view_bytes(v.value())
+                    .map(Into::into)
+                    .ok_or_else(|| "its bufferView has no data".into()),
                 (None, None) => Err("it has neither a uri nor a bufferView".into()),
             };
             Some(bytes.and_then(|b| super::images::decode(&b, budget)))
