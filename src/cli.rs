@@ -231,6 +231,7 @@ impl Cli {
             max_triangles: self.max_triangles,
             // The look is for what draws the viewport.
             appearance: matches!(self.command, None | Some(Command::Script(_))),
+            draco_helper: None,
         };
         let ctx = commands::Context { load, quiet: self.quiet, config: self.config.clone() };
         match self.command {

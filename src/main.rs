@@ -1,6 +1,11 @@
 //! The `trisect` binary: parse the command line, run it, map errors to exit codes.
 
 fn main() {
+    // The Draco decoding child (see `scene::load::draco`): not a command for people.
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some(trisect::scene::draco::CHILD_COMMAND) {
+        std::process::exit(trisect::scene::draco::child_main(&args[2..]));
+    }
     trisect::scene::memory::map_large_allocations();
     let cli = trisect::cli::Cli::parse_or_exit();
     match cli.run() {

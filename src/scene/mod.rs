@@ -22,6 +22,7 @@ pub mod tree;
 mod world;
 
 pub use bvh::Hit;
+pub use load::draco;
 pub use load::{
     AnimationEntry, Catalog, ImageEntry, LoadOptions, MaterialEntry, SamplerEntry, TextureEntry,
     extension_support, load, load_bytes, load_path, load_with, predict,

@@ -390,7 +390,7 @@ fn inspect_lists_materials_images_samplers_and_animations() {
         run(&["inspect", &dir.join("SimpleInstancing/glTF/SimpleInstancing.gltf").display().to_string()]);
     assert!(text.contains("  EXT_mesh_gpu_instancing: read"), "{text}");
     let text = run(&["inspect", &dir.join("Box/glTF-Draco/Box.gltf").display().to_string()]);
-    assert!(text.contains("KHR_draco_mesh_compression, required: not decoded"), "{text}");
+    assert!(text.contains("KHR_draco_mesh_compression, required: decoded (in a child process"), "{text}");
     // Cameras state their clipping planes and aspect.
     let text = run(&["inspect", &dir.join("Cameras/glTF/Cameras.gltf").display().to_string()]);
     assert!(text.contains("perspective, yfov 40.107°, aspect 1, znear 0.01, zfar 100"), "{text}");

@@ -573,25 +573,70 @@ fn a_rays_file_without_line_ends_is_refused() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// `inspect` describes a Draco-compressed file, with a warning for each primitive it cannot
-/// decode, while `cast` (which needs the triangles) refuses it naming the primitive.
+/// Draco streams are decoded in a child process under a memory and CPU limit: the real Box
+/// decodes and is hit; a 25-byte stream that claims 10⁹ or 10⁸ faces (which makes the decoder
+/// allocate by that count) is one error line naming the primitive for `cast`, and a warning
+/// for `inspect`, which still reports the triangles the accessors declare.
 #[test]
 #[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
-fn inspect_describes_what_cast_refuses() {
+fn draco_streams_are_decoded_in_a_jail() {
+    use base64::Engine as _;
     let Some(dir) = common::samples_dir() else { return };
     let draco = dir.join("Box/glTF-Draco/Box.gltf");
-    let draco = draco.to_str().unwrap();
-    let j = json(&ok(&["inspect", draco, "--format", "json"]));
-    let warnings: Vec<&str> = j["warnings"].as_array().unwrap().iter().filter_map(|w| w.as_str()).collect();
-    assert!(
-        warnings
-            .iter()
-            .any(|w| w.starts_with("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported")),
-        "{warnings:?}"
-    );
-    assert_eq!(j["triangles"].as_u64(), Some(0));
-    let e = fails(&["cast", draco, "--origin", "0,0,5", "--dir", "0,0,-1"], None, 1);
-    assert!(e.contains("meshes[0].primitives[0]: KHR_draco_mesh_compression is not supported"), "{e}");
+    let j = json(&ok(&[
+        "cast",
+        draco.to_str().unwrap(),
+        "--origin",
+        "0,0,5",
+        "--dir",
+        "0,0,-1",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(j["hit"], true, "{j}");
+    let scratch_dir = scratch("draco-jail");
+    for faces in [1_000_000_000u64, 100_000_000] {
+        // DRACO 2.2, mesh, edgebreaker, no flags; standard traversal; then LEB128 counts.
+        let mut stream = b"DRACO".to_vec();
+        stream.extend([2, 2, 1, 1, 0, 0, 0]);
+        let leb = |mut v: u64, out: &mut Vec<u8>| loop {
+            let b = (v & 0x7f) as u8;
+            v >>= 7;
+            if v == 0 {
+                out.push(b);
+                break;
+            }
+            out.push(b | 0x80);
+        };
+        leb(3, &mut stream); // vertices
+        leb(faces, &mut stream);
+        stream.extend([0]);
+        for _ in 0..4 {
+            leb(0, &mut stream);
+        }
+        stream.extend([0, 1, 0]);
+        let gltf = serde_json::json!({"asset": {"version": "2.0"},
+            "extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1,
+                "extensions": {"KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}}}]}],
+            "nodes": [{"mesh": 0}],
+            "accessors": [{"componentType": 5126, "count": 3, "type": "VEC3"}, {"componentType": 5123, "count": 3, "type": "SCALAR"}],
+            "bufferViews": [{"buffer": 0, "byteLength": stream.len()}],
+            "buffers": [{"byteLength": stream.len(), "uri": format!("data:application/octet-stream;base64,{}",
+                base64::engine::general_purpose::STANDARD.encode(&stream))}]});
+        let path = scratch_dir.join(format!("hostile-{faces}.gltf"));
+        std::fs::write(&path, gltf.to_string()).unwrap();
+        let p = path.to_str().unwrap();
+        let t0 = std::time::Instant::now();
+        let e = fails(&["cast", p, "--origin", "0,0,5", "--dir", "0,0,-1"], None, 1);
+        eprintln!("{faces} faces: refused in {:?}", t0.elapsed());
+        assert!(e.contains("meshes[0].primitives[0]: KHR_draco_mesh_compression: "), "{e}");
+        assert!(!e.trim_end().contains('\n'), "one line: {e}");
+        let text = ok(&["inspect", p]).stdout;
+        assert!(text.contains("and 1 more that primitives not decoded declare"), "{text}");
+        assert!(text.contains("KHR_draco_mesh_compression: not decoded; 1 triangle declared"), "{text}");
+    }
+    let _ = std::fs::remove_dir_all(scratch_dir);
 }
 
 /// A reader that stops early (`trisect … | head -1`) is not a failure: every command that

@@ -77,8 +77,13 @@ fn index_rows(dir: &Path) -> Vec<Row> {
     rows
 }
 
+/// The trisect binary decodes Draco in a child process; the tests name it.
+pub fn options() -> LoadOptions {
+    LoadOptions { draco_helper: Some(Path::new(env!("CARGO_BIN_EXE_trisect"))), ..Default::default() }
+}
+
 fn load(dir: &Path, file: &str) -> Result<Scene, trisect::Error> {
-    scene::load_path(&dir.join(file), &LoadOptions::default())
+    scene::load_path(&dir.join(file), &options())
 }
 
 fn corpus() -> Option<(PathBuf, Vec<Row>)> {
@@ -120,8 +125,10 @@ fn index_lists_the_corpus() {
     assert_eq!(rows.iter().filter(|r| r.draco()).count(), 4);
 }
 
-/// Counts, bounds, mesh-node counts and index types as INDEX.md gives them; Draco variants
-/// fail naming the primitive.
+/// Counts, bounds, mesh-node counts and index types as INDEX.md gives them. Draco rows'
+/// bounds in INDEX.md come from the accessors' min/max corners (marked `~`, and padded by a
+/// quantisation step): their decoded bounds are checked against the same model's
+/// uncompressed row instead, to the quantisation's precision.
 #[test]
 #[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
 fn every_model_loads_as_the_index_says() {
@@ -130,21 +137,6 @@ fn every_model_loads_as_the_index_says() {
     let mut checked = 0;
     for row in &rows {
         let result = load(&dir, &row.file);
-        if row.draco() {
-            match result {
-                Ok(s) => failures.push(format!(
-                    "{}: loaded {} triangles, expected the Draco error",
-                    row.file,
-                    s.len()
-                )),
-                Err(e) => {
-                    if let Err(why) = check_draco_error(&dir, row, &e) {
-                        failures.push(why);
-                    }
-                }
-            }
-            continue;
-        }
         let s = match result {
             Ok(s) => s,
             Err(e) => {
@@ -187,6 +179,18 @@ fn every_model_loads_as_the_index_says() {
             continue; // asserted against independent numbers below
         }
         let b = s.bounds.expect("triangles have bounds");
+        if row.draco() {
+            let plain = rows.iter().find(|r| r.model() == row.model() && !r.draco() && r.tris == row.tris);
+            let plain = plain.unwrap_or_else(|| panic!("{}: no uncompressed row", row.file));
+            let tol = 2e-3 * (plain.max - plain.min).max_element();
+            if !close(b.min, plain.min, tol) || !close(b.max, plain.max, tol) {
+                failures.push(format!(
+                    "{}: decoded bounds {:?} .. {:?}, the uncompressed {} has {:?} .. {:?} (tolerance {tol})",
+                    row.file, b.min, b.max, plain.file, plain.min, plain.max
+                ));
+            }
+            continue;
+        }
         let extent = (row.max - row.min).max_element();
         let tol = if row.approximate {
             1e-3 * extent
@@ -220,41 +224,6 @@ fn every_model_loads_as_the_index_says() {
         failures.join("\n")
     );
     assert!(checked >= 55, "only {checked} models were checked");
-}
-
-/// The documented Draco error: one line, naming the file and a primitive that really is
-/// Draco-compressed.
-fn check_draco_error(dir: &Path, row: &Row, e: &trisect::Error) -> Result<(), String> {
-    let msg = e.to_string();
-    let path = dir.join(&row.file).display().to_string();
-    let Some(rest) = msg.strip_prefix(&format!("{path}: ")) else {
-        return Err(format!("{}: the message does not start with the file: {msg}", row.file));
-    };
-    if msg.contains('\n') {
-        return Err(format!("{}: the message is not one line: {msg:?}", row.file));
-    }
-    let (here, why) = rest.split_once(": ").ok_or_else(|| format!("{}: {msg}", row.file))?;
-    if !why.starts_with("KHR_draco_mesh_compression is not supported") {
-        return Err(format!("{}: unexpected message: {msg}", row.file));
-    }
-    // meshes[M].primitives[P]
-    let nums: Vec<usize> = here
-        .split(|c: char| !c.is_ascii_digit())
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse().unwrap())
-        .collect();
-    if !here.starts_with("meshes[") || !here.contains("].primitives[") || nums.len() != 2 {
-        return Err(format!("{}: the message does not name a primitive: {msg}", row.file));
-    }
-    let g = Gltf::open(&dir.join(&row.file));
-    let prim = &g.json["meshes"][nums[0]]["primitives"][nums[1]];
-    if prim["extensions"]["KHR_draco_mesh_compression"].is_null() {
-        return Err(format!("{}: {here} is not Draco-compressed: {msg}", row.file));
-    }
-    if !matches!(e, trisect::Error::Load { .. }) || e.exit_code() != 1 {
-        return Err(format!("{}: not a load error (exit code {})", row.file, e.exit_code()));
-    }
-    Ok(())
 }
 
 /// Files the oracle can read: everything but Draco and meshopt-only data. (meshopt-fallback
@@ -650,33 +619,43 @@ fn triangle_origins_follow_the_depth_first_walk() {
     }
 }
 
-/// Draco primitives are not decoded (see the README), but `inspect` reports the triangles
-/// their accessors declare: per mesh node, INDEX.md's counts.
+/// Draco primitives decode (in a child process) to INDEX.md's triangle counts, and the
+/// decoded geometry is where the uncompressed variant's is, triangle for triangle up to the
+/// quantisation: the same number of triangles whose centroids' bounds agree.
 #[test]
 #[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
-fn draco_primitives_declare_their_triangles() {
+fn draco_primitives_decode_to_the_uncompressed_geometry() {
     let Some((dir, rows)) = corpus() else { return };
     let mut seen = 0;
     for row in rows.iter().filter(|r| r.draco()) {
-        let opts = LoadOptions { describe: true, ..Default::default() };
-        let s = scene::load(&dir.join(&row.file).display().to_string(), &opts).unwrap();
-        let d = &s.document;
-        let declared: usize = d
-            .nodes
-            .iter()
-            .filter(|n| n.in_scene)
-            .filter_map(|n| n.mesh.map(|m| &d.meshes[m]))
-            .flat_map(|m| m.primitives.iter().map(|p| p.declared.expect("every primitive is Draco")))
-            .sum();
-        assert_eq!(declared, row.tris, "{}", row.file);
-        let bin = env!("CARGO_BIN_EXE_trisect");
-        let out = std::process::Command::new(bin)
-            .args(["inspect", &dir.join(&row.file).display().to_string()])
-            .output()
-            .unwrap();
-        let text = String::from_utf8(out.stdout).unwrap();
+        let s = load(&dir, &row.file).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(s.len(), row.tris, "{}", row.file);
         assert!(
-            text.contains(&format!("and {} more that primitives not decoded declare", row.tris)),
+            s.document
+                .meshes
+                .iter()
+                .flat_map(|m| &m.primitives)
+                .all(|p| p.declared.is_none() && p.skipped.is_none())
+        );
+        let plain =
+            rows.iter().find(|r| r.model() == row.model() && !r.draco() && r.tris == row.tris).unwrap();
+        let u = load(&dir, &plain.file).unwrap();
+        // Mean of the centroids, and the spread of the areas: the same shape.
+        let mean = |s: &Scene| (0..s.len()).map(|i| s.triangle(i).centroid()).sum::<DVec3>() / s.len() as f64;
+        let extent = (plain.max - plain.min).max_element();
+        assert!(close(mean(&s), mean(&u), 2e-3 * extent), "{}: {} vs {}", row.file, mean(&s), mean(&u));
+        let (a, b) = (area(&s), area(&u));
+        assert!((a - b).abs() <= 1e-2 * b, "{}: area {a} vs {b}", row.file);
+        let text = {
+            let bin = env!("CARGO_BIN_EXE_trisect");
+            let out = std::process::Command::new(bin)
+                .args(["inspect", &dir.join(&row.file).display().to_string()])
+                .output()
+                .unwrap();
+            String::from_utf8(out.stdout).unwrap()
+        };
+        assert!(
+            text.contains(&format!("triangles   {}", row.tris)) && !text.contains("not decoded"),
             "{text}"
         );
         seen += 1;

@@ -688,3 +688,61 @@ fn opens_check_for_a_cancel_all_along_and_stop() {
     assert!(matches!(r, Err(trisect::Error::Cancelled)), "{:?}", r.map(|(w, _)| w.scene().len()));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Draco streams with flipped bits (the decoder panicked on some, decoded garbage from
+/// others): every load ends with triangles that passed the usual checks or with one error
+/// line, never a panic of trisect itself; the decoding child takes the blow.
+#[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
+fn draco_streams_with_flipped_bits_load_or_fail_cleanly() {
+    use trisect::scene::{self, LoadOptions};
+    let Some(dir) = common::samples_dir() else { return };
+    let json: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("Box/glTF-Draco/Box.gltf")).unwrap()).unwrap();
+    let bin = std::fs::read(dir.join("Box/glTF-Draco/Box.bin")).unwrap();
+    let view = &json["bufferViews"]
+        [json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"]
+            .as_u64()
+            .unwrap() as usize];
+    let (off, len) =
+        (view["byteOffset"].as_u64().unwrap_or(0) as usize, view["byteLength"].as_u64().unwrap() as usize);
+    let out = scratch("draco-flips");
+    let opts =
+        LoadOptions { draco_helper: Some(Path::new(env!("CARGO_BIN_EXE_trisect"))), ..Default::default() };
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    let (mut loaded, mut refused) = (0, 0);
+    for trial in 0..48 {
+        let mut b = bin.clone();
+        for _ in 0..1 + next() % 4 {
+            let bit = (next() as usize) % (8 * len);
+            b[off + bit / 8] ^= 1 << (bit % 8);
+        }
+        let mut j = json.clone();
+        j["buffers"][0]["uri"] = Value::String(format!(
+            "data:application/octet-stream;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(&b)
+        ));
+        let path = out.join(format!("flip-{trial}.gltf"));
+        write(&path, &j);
+        match scene::load_path(&path, &opts) {
+            Ok(s) => {
+                loaded += 1;
+                assert!(s.len() <= 12 && s.vertices.iter().all(|v| v.is_finite()), "trial {trial}");
+            }
+            Err(e) => {
+                refused += 1;
+                let e = e.to_string();
+                assert!(!e.contains('\n') && e.contains("meshes[0].primitives[0]"), "trial {trial}: {e}");
+            }
+        }
+    }
+    eprintln!("{loaded} loaded, {refused} refused");
+    assert_eq!(loaded + refused, 48);
+    let _ = std::fs::remove_dir_all(out);
+}

@@ -82,6 +82,11 @@ pub(super) fn has_attribute(prim: &json::mesh::Primitive, f: impl Fn(&Semantic) 
     attribute(prim, f).is_some()
 }
 
+/// The accessor of the attribute named `name` (`POSITION`, `TEXCOORD_0`, `_CUSTOM`, …).
+pub(super) fn attribute_by_name(prim: &json::mesh::Primitive, name: &str) -> Option<usize> {
+    prim.attributes.iter().find(|(k, _)| semantic_name(k) == name).map(|(_, v)| v.value())
+}
+
 fn semantic_name(s: &Checked<Semantic>) -> String {
     match s {
         Checked::Valid(Semantic::Positions) => "POSITION".into(),

@@ -16,6 +16,7 @@
 //!   (morph targets at default weights, skins at rest).
 
 mod catalog;
+pub mod draco;
 mod images;
 mod info;
 mod instancing;
@@ -55,6 +56,9 @@ pub struct LoadOptions {
     /// Read the look too (materials, vertex normals and colours, base-colour textures): for
     /// the viewer and `script`, not needed by `cast` or `check`.
     pub appearance: bool,
+    /// The program that decodes Draco streams in a child process (`PROGRAM __decode-draco`):
+    /// `None` is this executable (trisect itself); tests name the trisect binary.
+    pub draco_helper: Option<&'static Path>,
 }
 
 /// Loads a scene by name: a built-in (`@assignment`) or a path.
@@ -149,7 +153,7 @@ fn ignorable_extension(name: &str) -> bool {
 /// `not supported`.
 pub fn extension_support(name: &str) -> &'static str {
     match name {
-        DRACO => "not decoded (refused, or its fallback read)",
+        DRACO => "decoded (in a child process with a memory limit), or its fallback read",
         "KHR_texture_transform" => "read (viewport)",
         n if supported_extension(n) => "read",
         n if ignorable_extension(n) => "ignored (does not change geometry)",
@@ -219,7 +223,7 @@ fn prepare<'a>(
     let graph = nodes::graph(&root, &mut warnings)?;
     let walk = nodes::walk(&root, opts, &graph, &mut warnings)?;
     let mut meshes = info::mesh_infos(&root);
-    let plans = plan::plan(&root, &walk.order, opts, &mut meshes, &mut warnings)?;
+    let mut plans = plan::plan(&root, &walk.order, &mut meshes, &mut warnings)?;
     let nodes = nodes::node_infos(&mut root, graph, &walk.in_scene);
     let (work, biggest) = plan::count(&root, &plans, opts)?;
 
@@ -258,6 +262,24 @@ fn prepare<'a>(
         }
     }
     let look = look.map(|(m, i, _)| (m, i));
+    // Draco streams: their views' buffers are read too.
+    let draco_prims: Vec<(usize, usize, usize)> = plans
+        .prims
+        .iter()
+        .enumerate()
+        .flat_map(|(m, ps)| ps.iter().filter(|p| p.draco).map(move |p| (m, p.primitive)))
+        .filter_map(|(m, p)| draco::extension(&root.meshes[m].primitives[p]).map(|(v, _)| (m, p, v)))
+        .collect();
+    for &(m, p, v) in &draco_prims {
+        let view = root.buffer_views.get(v).ok_or_else(|| {
+            format!("meshes[{m}].primitives[{p}].extensions.{DRACO}: bufferView {v} does not exist")
+        })?;
+        for b in super::accessor::view_buffers(view) {
+            if let Some(n) = needed_buffers.get_mut(b) {
+                *n = true;
+            }
+        }
+    }
     let policy = UriPolicy { allow_outside: opts.allow_outside_uris };
     let mut buffers: Vec<Option<BufferData>> = Vec::with_capacity(root.buffers.len());
     for (i, b) in root.buffers.iter().enumerate() {
@@ -281,7 +303,65 @@ fn prepare<'a>(
     let limits = budget::Limits::new(opts.max_triangles);
     budget::check(&work, data, limits, &biggest, budget::available_memory())?;
     go_on(progress)?;
+    if !draco_prims.is_empty() {
+        progress.phase("decoding Draco");
+        let helper = match opts.draco_helper {
+            Some(p) => p.to_path_buf(),
+            None => {
+                std::env::current_exe().map_err(|e| format!("cannot find trisect to decode Draco: {e}"))?
+            }
+        };
+        let mut patched = vec![false; root.accessors.len()];
+        let mut streams = Vec::new();
+        for &(m, p, v) in &draco_prims {
+            streams.push(view_slice(&root, &buffers, v).map_err(|e| {
+                format!("meshes[{m}].primitives[{p}].extensions.{DRACO}: bufferView {v}: {e}")
+            })?);
+        }
+        for (&(m, p, _), stream) in draco_prims.iter().zip(streams) {
+            go_on(progress)?;
+            let budget = budget::memory_budget(data);
+            match draco::decode_primitive(
+                &mut root,
+                &mut buffers,
+                &stream,
+                (m, p),
+                &helper,
+                budget,
+                &mut patched,
+            ) {
+                Ok(views) => {
+                    meshes[m].primitives[p].declared = None;
+                    needed_views.resize(root.buffer_views.len(), false);
+                    for v in views {
+                        needed_views[v] = true;
+                    }
+                }
+                // `inspect` describes the file anyway, with what the accessors declare.
+                Err(e) if opts.describe => {
+                    warnings.once(format!("{e}: skipped"));
+                    meshes[m].primitives[p].skipped = Some(format!("{DRACO}: not decoded"));
+                    plans.prims[m].retain(|q| q.primitive != p);
+                }
+                Err(e) => return Err(e),
+            }
+        }
+    }
     Ok(Prepared { root, warnings, walk, meshes, plans, nodes, work, data, buffers, needed_views, look })
+}
+
+/// The bytes of a plain buffer view (a Draco stream), copied.
+fn view_slice(root: &Root, buffers: &[Option<BufferData>], v: usize) -> std::result::Result<Vec<u8>, String> {
+    let view = &root.buffer_views[v];
+    let b = view.buffer.value();
+    let data = buffers.get(b).and_then(|b| b.as_ref()).ok_or("its buffer is not loaded")?;
+    let bytes = data.bytes().map_err(|e| e.to_string())?;
+    let start = view.byte_offset.map_or(0, |o| o.0) as usize;
+    let len = view.byte_length.0 as usize;
+    bytes
+        .get(start..start.saturating_add(len))
+        .map(<[u8]>::to_vec)
+        .ok_or_else(|| "lies outside its buffer".into())
 }
 
 /// What loading a file would take, counted as the load counts it before allocating: the

@@ -36,6 +36,8 @@ pub(super) struct PrimPlan {
     pub(super) joints: bool,
     /// Morph targets.
     pub(super) targets: usize,
+    /// Its data is Draco-compressed with no fallback: decoded before it is read.
+    pub(super) draco: bool,
 }
 
 /// One node's use of a mesh.
@@ -126,7 +128,6 @@ impl Plans {
 pub(super) fn plan(
     root: &Root,
     order: &[usize],
-    opts: &LoadOptions,
     meshes: &mut [MeshInfo],
     warnings: &mut Warnings,
 ) -> Result<Plans, String> {
@@ -168,15 +169,9 @@ pub(super) fn plan(
             continue;
         }
         for (p, prim) in mesh.primitives.iter().enumerate() {
-            if let Some(plan) = primitive_plan(
-                root,
-                mesh_index,
-                p,
-                prim,
-                opts,
-                &mut meshes[mesh_index].primitives[p],
-                warnings,
-            )? {
+            if let Some(plan) =
+                primitive_plan(root, mesh_index, p, prim, &mut meshes[mesh_index].primitives[p], warnings)?
+            {
                 prims[mesh_index].push(plan);
             }
         }
@@ -185,13 +180,12 @@ pub(super) fn plan(
 }
 
 /// How primitive `p` of mesh `mesh_index` is read, or `None` when it is skipped (points and
-/// lines, no POSITION, Draco without a fallback while describing).
+/// lines, no POSITION). Draco without a fallback is decoded before it is read.
 fn primitive_plan(
     root: &Root,
     mesh_index: usize,
     p: usize,
     prim: &gltf::json::mesh::Primitive,
-    opts: &LoadOptions,
     info: &mut crate::scene::PrimitiveInfo,
     warnings: &mut Warnings,
 ) -> Result<Option<PrimPlan>, String> {
@@ -212,23 +206,22 @@ fn primitive_plan(
         info.skipped = Some(why);
         return Ok(None);
     };
+    let mut draco = false;
     if prim.extensions.as_ref().is_some_and(|e| e.others.contains_key(DRACO)) {
         let has_fallback = root.accessors.get(pos).is_some_and(|a| a.buffer_view.is_some());
         if !has_fallback || root.extensions_required.iter().any(|e| e == DRACO) {
-            let why = format!(
-                "{DRACO} is not supported (decompress the file first, e.g. `gltf-transform copy in.gltf out.glb`)"
-            );
-            if !opts.describe {
-                return Err(format!("{here}: {why}"));
+            if super::draco::extension(prim).is_none() || prim.indices.is_none() || mode != Mode::Triangles {
+                return Err(format!(
+                    "{here}.extensions.{DRACO} needs a bufferView, attributes, indices and TRIANGLES"
+                ));
             }
-            warnings.once(format!("{here}: {why}: skipped"));
-            info.skipped = Some(format!("{DRACO}: not decoded"));
+            draco = true;
             let n = prim.indices.map(|i| i.value()).unwrap_or(pos);
             let n = root.accessors.get(n).map_or(0, |a| a.count.0 as usize);
-            info.declared = Some(if mode == Mode::Triangles { n / 3 } else { n.saturating_sub(2) });
-            return Ok(None);
+            info.declared = Some(n / 3);
+        } else {
+            warnings.once(format!("{here}: {DRACO} ignored; reading the uncompressed fallback"));
         }
-        warnings.once(format!("{here}: {DRACO} ignored; reading the uncompressed fallback"));
     }
     if let Some(w) = position_type_warning(root, pos) {
         warnings.once(format!("{here}.attributes.POSITION: {w}"));
@@ -239,6 +232,7 @@ fn primitive_plan(
         pos,
         joints: has_attribute(prim, |s| matches!(s, Semantic::Joints(0))),
         targets: prim.targets.as_ref().map(|t| t.len()).unwrap_or(0),
+        draco,
     }))
 }
 
@@ -357,7 +351,7 @@ pub(super) fn needed_accessors(
 fn check_dataless(root: &Root, instances: &[Instance], prim_plans: &[Vec<PrimPlan>]) -> Result<(), String> {
     let (mut dataless, mut distinct) = (0u64, HashMap::new());
     for inst in instances {
-        for p in &prim_plans[inst.mesh] {
+        for p in prim_plans[inst.mesh].iter().filter(|p| !p.draco) {
             let prim = &root.meshes[inst.mesh].primitives[p.primitive];
             let roles = [(Some(p.pos), "attributes.POSITION"), (prim.indices.map(|i| i.value()), "indices")];
             for (a, role) in roles {
