@@ -65,6 +65,8 @@ pub enum Setting {
     Practice,
     /// Predict mode in the walkthrough (the student says each result before it is shown).
     Predict,
+    /// Rays pass where an alphaMode MASK material cuts its surface out (`:alpha`).
+    Alpha,
 }
 
 /// A key on the quiz's answer line.
@@ -129,6 +131,8 @@ pub enum Action {
     ToggleSweep,
     /// Show or hide the focus triangle's edge lines across the plane.
     ToggleSignLines,
+    /// Let the hit test pass cut-out (MASK) surfaces, or not.
+    ToggleAlpha,
     /// Turn d to the next (+1) or previous (−1) transition of the rotation sweep.
     SweepJump(i32),
     /// Advance the animation clock by N ticks (30 ticks per second).

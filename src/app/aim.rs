@@ -233,11 +233,35 @@ fn aim_through_cell(app: &mut App, col: u16, row: u16) {
     }
 }
 
+/// How many cut-out surfaces the hit test looks through before it gives up.
+const MAX_CUTOUTS: usize = 64;
+
+/// The closest hit that is not cut out by its material (alphaMode MASK below its cutoff at
+/// the hit's barycentrics), among the triangles not hidden.
+fn past_cutouts(app: &App) -> Option<crate::scene::Hit> {
+    let scene = app.world.scene();
+    let q = &app.query;
+    let mut mask = app.nav.mask.clone().unwrap_or_else(|| crate::scene::TriangleMask::new(scene.len()));
+    for _ in 0..MAX_CUTOUTS {
+        let h = app.world.closest_hit(&q.ray, q.rules, Some(&mask))?;
+        let prim = scene.primitives.partition_point(|p| p.first as usize <= h.triangle).saturating_sub(1);
+        let bary = [1.0 - h.beta - h.gamma, h.beta, h.gamma];
+        if !scene.appearance.surface(prim, scene.triangles[h.triangle], bary, 0.0).cut {
+            return Some(h);
+        }
+        mask.insert_range(h.triangle..h.triangle + 1);
+    }
+    None
+}
+
 /// Recomputes the closest hit, the focus and its system (with steps), and the hit node.
 pub(super) fn recompute(app: &mut App) {
     let start = Instant::now();
-    let q = &mut app.query;
-    q.closest = app.world.closest_hit(&q.ray, q.rules, app.nav.mask.as_ref());
+    app.query.closest = if app.view.alpha {
+        past_cutouts(app)
+    } else {
+        app.world.closest_hit(&app.query.ray, app.query.rules, app.nav.mask.as_ref())
+    };
     app.nav.through_hidden = nav::through_hidden(app);
     let q = &mut app.query;
     q.focus = match app.aim.focus {

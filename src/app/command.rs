@@ -268,6 +268,7 @@ pub fn parse(line: &str) -> Result<Vec<Action>, String> {
         "panel" => set(Setting::Panel, on_off(args.first().copied(), "panel")?),
         "walk" | "walkthrough" => set(Setting::Walkthrough, on_off(args.first().copied(), "walk")?),
         "signs" => set(Setting::SignLines, on_off(args.first().copied(), "signs")?),
+        "alpha" => set(Setting::Alpha, on_off(args.first().copied(), "alpha")?),
         "practice" => set(Setting::Practice, on_off(args.first().copied(), "practice")?),
         "predict" => set(Setting::Predict, on_off(args.first().copied(), "predict")?),
         "sweep" => match args.as_slice() {

@@ -505,6 +505,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     (":step fine|coarse", "step size for aiming"),
     (":mode halfblock|braille|ascii", "render mode"),
     (":shade [material|flat|normals|triangle-id|depth]", "what surfaces show (alone: the next)"),
+    (":alpha on|off", "the hit test passes MASK cut-outs (off: triangles only)"),
     (":color truecolor|256|16|mono", "colour depth"),
     (":theme dark|light", "the panels' colours for a dark or light terminal background"),
     (":warnings", "what the load skipped or approximated (also at the top of this help)"),

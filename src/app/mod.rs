@@ -158,6 +158,9 @@ pub struct View {
     pub sweep: bool,
     /// The focus triangle's edge lines drawn across the plane (`b`).
     pub sign_lines: bool,
+    /// The hit test passes where an alphaMode MASK material cuts its surface out (`:alpha`;
+    /// off by default, so that the maths sees triangles only).
+    pub alpha: bool,
 }
 
 impl View {
@@ -295,6 +298,7 @@ impl App {
                 clock: opts.clock,
                 sweep: false,
                 sign_lines: false,
+                alpha: false,
             },
             input: Input { mode: Mode::Normal, line: LineEdit::default(), help_scroll: 0, message: None },
             nav,

@@ -86,6 +86,16 @@ fn apply(app: &mut App, action: Action, effect: &mut Option<Effect>) -> Change {
             app.view.sign_lines = !app.view.sign_lines;
             return Change::VIEW;
         }
+        A::ToggleAlpha => {
+            app.view.alpha = !app.view.alpha;
+            let text = if app.view.alpha {
+                "alpha cut-outs on: the hit test passes where a MASK material cuts its surface out"
+            } else {
+                "alpha cut-outs off: the hit test sees every triangle"
+            };
+            info(app, text);
+            return Change::QUERY;
+        }
         A::SetRay { .. } | A::SetOrigin(_) | A::SetDir(_) | A::AimThroughCell(..) => {
             return aim::apply(app, action);
         }
@@ -194,6 +204,7 @@ fn set(app: &mut App, setting: Setting, value: Option<bool>, effect: &mut Option
         Setting::Cramer => (w.is_some_and(|w| w.cramer), Action::ToggleMethod),
         Setting::Sweep => (app.view.sweep, Action::ToggleSweep),
         Setting::SignLines => (app.view.sign_lines, Action::ToggleSignLines),
+        Setting::Alpha => (app.view.alpha, Action::ToggleAlpha),
         Setting::Practice => (quiz_mode == Some(QuizMode::Practice), Action::ToggleQuiz(QuizMode::Practice)),
         Setting::Predict => (quiz_mode == Some(QuizMode::Predict), Action::ToggleQuiz(QuizMode::Predict)),
     };

@@ -56,6 +56,8 @@ pub fn render_scene_as(
         .zip(fb.albedo.par_chunks_mut(w))
         .enumerate()
         .for_each(|(y, ((((tri, depth), shade), cover), albedo))| {
+            // Per pixel of the row: the opacity of the see-through surface in front, if any.
+            let mut blended: Vec<Option<f32>> = vec![None; w];
             for x in 0..w {
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
                 if !lens.in_frame(px, py) {
@@ -74,8 +76,8 @@ pub fn render_scene_as(
                     if id32 == NO_TRIANGLE {
                         break;
                     }
-                    let (sh, colour) = if shading == Shading::Flat {
-                        (lambert(scene, id, dir), None)
+                    let (sh, colour, blend) = if shading == Shading::Flat {
+                        (lambert(scene, id, dir), None, None)
                     } else {
                         let next = lens.pixel_ray(px + 1.0, py);
                         let look = Pixel { scene, id, origin, dir, s, next, depth_range };
@@ -87,11 +89,27 @@ pub fn render_scene_as(
                             Some(v) => v,
                         }
                     };
-                    far = s;
-                    tri[x] = id32;
-                    depth[x] = s as f32;
-                    (shade[x], albedo[x]) = (sh, colour);
-                    break;
+                    if tri[x] == NO_TRIANGLE {
+                        far = s;
+                        tri[x] = id32;
+                        depth[x] = s as f32;
+                        (shade[x], albedo[x]) = (sh, colour);
+                    } else if let (Some(front), Some(back)) = (albedo[x], colour) {
+                        // Behind a see-through (BLEND) surface: what lies behind, shaded, shows
+                        // through by the front's transparency (the front keeps the pixel).
+                        let a = blended[x].take().unwrap_or(1.0);
+                        let lit = |c: Rgb, s: u8| c.scale(s);
+                        albedo[x] = Some(lit(front, shade[x]).mix(lit(back, sh), ((1.0 - a) * 255.0) as u8));
+                        shade[x] = 255;
+                        break;
+                    }
+                    match blend {
+                        Some(a) if blended[x].is_none() && albedo[x].is_some() => {
+                            blended[x] = Some(a);
+                            skip = s + cut_step(s);
+                        }
+                        _ => break,
+                    }
                 }
                 if let Some(g) = &grid {
                     cover[x] = g.coverage(&lens, px, py, origin, dir, far);
@@ -182,18 +200,18 @@ struct Pixel<'a> {
 impl Pixel<'_> {
     /// The shade and the surface colour (sRGB) under `shading`; `None` where the material
     /// cuts the surface out (alphaMode MASK below its cutoff), in the material shading.
-    fn shade(&self, shading: Shading) -> Option<(u8, Option<Rgb>)> {
+    fn shade(&self, shading: Shading) -> Option<(u8, Option<Rgb>, Option<f32>)> {
         let scene = self.scene;
         let t = scene.triangle(self.id);
         let face = t.normal().try_normalize();
         match shading {
-            Shading::Flat => Some((lambert_of(face, self.dir), None)),
-            Shading::TriangleId => Some((lambert_of(face, self.dir), Some(id_color(self.id)))),
+            Shading::Flat => Some((lambert_of(face, self.dir), None, None)),
+            Shading::TriangleId => Some((lambert_of(face, self.dir), Some(id_color(self.id)), None)),
             Shading::Depth => {
                 let (near, far) = self.depth_range;
                 let k = 1.0 - ((self.s - near) / (far - near)).clamp(0.0, 1.0);
                 let g = (40.0 + 215.0 * k).round() as u8;
-                Some((255, Some(Rgb(g, g, g))))
+                Some((255, Some(Rgb(g, g, g)), None))
             }
             Shading::Material | Shading::Normals => {
                 let p = self.origin + self.dir * self.s;
@@ -214,16 +232,24 @@ impl Pixel<'_> {
                     .unwrap_or(0.0);
                 let surface = ap.surface(prim, tri, bary, lod);
                 let n = surface.normal.or(face);
-                let shade = lambert_of(n, self.dir);
+                // A one-sided material's back face (its winding, mirrored instances flipped,
+                // turned away from the eye) gets only the ambient floor.
+                let mirrored = scene.primitives.get(prim).is_some_and(|q| q.mirrored);
+                let back = face.is_some_and(|f| (f.dot(self.dir) > 0.0) != mirrored);
+                let shade = if surface.one_sided && back {
+                    lambert_of(None, self.dir)
+                } else {
+                    lambert_of(n, self.dir)
+                };
                 if shading == Shading::Normals {
                     let n = n.unwrap_or(DVec3::ZERO);
                     let c = |v: f64| ((v * 0.5 + 0.5) * 255.0).round().clamp(0.0, 255.0) as u8;
-                    return Some((shade, Some(Rgb(c(n.x), c(n.y), c(n.z)))));
+                    return Some((shade, Some(Rgb(c(n.x), c(n.y), c(n.z))), None));
                 }
                 if surface.cut {
                     return None;
                 }
-                Some((shade, surface.base.map(to_rgb)))
+                Some((shade, surface.base.map(to_rgb), surface.blend))
             }
         }
     }

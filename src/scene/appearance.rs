@@ -194,6 +194,11 @@ pub struct Surface {
     pub double_sided: bool,
     /// Cut out here (MASK below its cutoff).
     pub cut: bool,
+    /// See-through: BLEND with this opacity (below 1).
+    pub blend: Option<f32>,
+    /// Its material says which side is the front (not double-sided): a back face is drawn
+    /// unlit.
+    pub one_sided: bool,
 }
 
 impl Appearance {
@@ -243,7 +248,12 @@ impl Appearance {
             Some(AlphaMode::Mask(cutoff)) => base.is_some_and(|b| b[3] < cutoff),
             _ => false,
         };
-        Surface { base, normal, double_sided: material.is_some_and(|m| m.double_sided), cut }
+        let blend = match material.map(|m| m.alpha) {
+            Some(AlphaMode::Blend) => base.map(|b| b[3].clamp(0.0, 1.0)).filter(|a| *a < 1.0),
+            _ => None,
+        };
+        let double_sided = material.is_some_and(|m| m.double_sided);
+        Surface { base, normal, double_sided, cut, blend, one_sided: material.is_some() && !double_sided }
     }
 
     /// The UV area (in texels² of the largest level) per world area of triangle `tri` of

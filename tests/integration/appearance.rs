@@ -447,7 +447,8 @@ fn gltf_cameras_keep_their_aspect_and_clipping_planes() {
 }
 
 /// alphaMode MASK cuts the surface out of the picture where alpha < alphaCutoff: the
-/// viewport sees what lies behind (the hit test does not: the maths is about triangles).
+/// viewport sees what lies behind; the hit test does too only behind `:alpha on` (by default
+/// the maths is about triangles).
 #[test]
 fn masked_materials_let_the_picture_through() {
     use base64::Engine as _;
@@ -485,6 +486,20 @@ fn masked_materials_let_the_picture_through() {
     let ray = trisect::geom::Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0)).unwrap();
     let hit = w.closest_hit(&ray, Default::default(), None).unwrap();
     assert_eq!(hit.triangle, 0, "the hit test ignores materials");
+    // Behind `:alpha on`, the viewer's hit test lets the ray through the cut-out too.
+    use trisect::app::{App, AppOptions, update};
+    let mut app = App::new(w, AppOptions::sized((100, 30)));
+    let run = |app: &mut App, line: &str| {
+        for a in trisect::app::command::parse(line).unwrap() {
+            update(app, a);
+        }
+    };
+    run(&mut app, "ray 0,0,5 0,0,-1");
+    assert_eq!(app.query.closest.map(|h| h.triangle), Some(0));
+    run(&mut app, "alpha on");
+    assert_eq!(app.query.closest.map(|h| (h.triangle, h.t)), Some((1, 5.0)), "through the cut-out");
+    run(&mut app, "alpha off");
+    assert_eq!(app.query.closest.map(|h| h.triangle), Some(0));
 }
 
 /// The README's textured screen: BoxTextured's class map and the colours of a row of its
@@ -569,4 +584,79 @@ fn the_readme_textured_screen_is_current() {
     let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let section = readme.split("### How a scene looks").nth(1).expect("README has the section");
     assert!(section.contains(&expected), "update the README's textured screen to:\n{expected}");
+}
+
+/// BLEND is drawn see-through (the front triangle keeps the pixel, what lies behind shows by
+/// its transparency), and a one-sided material's back face is unlit.
+#[test]
+fn blended_surfaces_show_what_is_behind_and_back_faces_are_dark() {
+    use base64::Engine as _;
+    let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
+    let v: Vec<u8> = [-1f32, -1., 1., 1., -1., 1., 0., 1., 1., -1., -1., 0., 1., -1., 0., 0., 1., 0.]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let json = serde_json::json!({"asset": {"version": "2.0"},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}, {"attributes": {"POSITION": 1}, "material": 1}]}],
+        "materials": [
+            {"pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.5]}, "alphaMode": "BLEND", "doubleSided": true},
+            {"pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}}],
+        "nodes": [{"mesh": 0}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                      {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 72}],
+        "buffers": [{"byteLength": 72, "uri": format!("data:application/octet-stream;base64,{}", b64(&v))}]});
+    let path = common::scratch("appearance").join("blend.gltf");
+    std::fs::write(&path, json.to_string()).unwrap();
+    let w = World::new(open(&path.display().to_string()));
+    let view = |z: f64| View {
+        camera: Camera::perspective(DVec3::new(0.0, 0.0, z), DVec3::new(0.0, 0.0, 0.5), 40.0),
+        width: 40,
+        height: 40,
+        pixel_aspect: 1.0,
+    };
+    let centre = 20 * 40 + 20;
+    let fb = render_scene_as(&w, &view(5.0), None, None, Shading::Material);
+    assert_eq!(fb.tri[centre], 0, "the see-through triangle keeps the pixel");
+    let c = fb.albedo[centre].unwrap();
+    assert!(c.0 > 60 && c.1 > 60 && c.2 == 0, "green over red: {c:?}");
+    // From behind, the one-sided red triangle faces away: it is at the ambient floor.
+    let fb = render_scene_as(&w, &view(-5.0), None, None, Shading::Material);
+    let red = (0..fb.tri.len()).find(|i| fb.tri[*i] == 1).expect("the red triangle is seen");
+    assert_eq!(fb.shade[red], (trisect::render::AMBIENT * 255.0).round() as u8);
+    // Flat shading lights both sides alike.
+    let flat = render_scene_as(&w, &view(-5.0), None, None, Shading::Flat);
+    assert!(flat.shade[red] > 200, "{}", flat.shade[red]);
+}
+
+/// VertexColorTest: the "Test" row's checks are multiplied by red, green or blue vertex
+/// colours, which zero the other two channels (an engine that ignores COLOR_0 shows a
+/// cyan, magenta or yellow X there). Wherever all three of a triangle's vertices have a
+/// channel at 0, every pixel of it has that channel at 0; and such pixels exist.
+#[test]
+#[cfg_attr(not(corpus), ignore = "needs the sample corpus ../shared/gltf-samples")]
+fn vertex_colours_multiply_the_texture() {
+    let Some(dir) = samples_dir() else { return };
+    let s = open(&dir.join("VertexColorTest/glTF-Binary/VertexColorTest.glb").display().to_string());
+    let w = World::new(s);
+    let view = head_on(w.scene(), 160, 1.2);
+    let fb = render_scene_as(&w, &view, None, None, Shading::Material);
+    let scene = w.scene();
+    let colors = &scene.appearance.colors;
+    assert_eq!(colors.len(), scene.vertices.len());
+    let mut zeroed = 0;
+    for i in 0..fb.tri.len() {
+        if fb.tri[i] == NO_TRIANGLE {
+            continue;
+        }
+        let tri = scene.triangles[fb.tri[i] as usize].map(|v| colors[v as usize]);
+        let c = fb.albedo[i].unwrap();
+        for (k, got) in [c.0, c.1, c.2].into_iter().enumerate() {
+            if tri.iter().all(|v| v[k] == 0.0) {
+                assert_eq!(got, 0, "pixel {i}: channel {k} should be zeroed by COLOR_0 {tri:?}");
+                zeroed += 1;
+            }
+        }
+    }
+    assert!(zeroed > 200, "only {zeroed} zeroed channels seen");
 }
