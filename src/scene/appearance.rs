@@ -288,6 +288,34 @@ mod tests {
     }
 
     #[test]
+    fn a_texture_transform_moves_the_lookup() {
+        // Offset u by a half: (0.25, 0.25) reads the green texel at (0.75, 0.25).
+        let r = TextureRef {
+            texture: 0,
+            image: Some(0),
+            texcoord: 0,
+            wrap: [Wrap::Repeat; 2],
+            nearest: true,
+            transform: Some([1.0, 0.0, 0.5, 0.0, 1.0, 0.0]),
+        };
+        let m = Material {
+            name: None,
+            base_color: [1.0; 4],
+            texture: Some(r),
+            alpha: AlphaMode::Opaque,
+            double_sided: false,
+        };
+        let ap = Appearance {
+            materials: vec![m],
+            images: vec![Some(checker())],
+            primitive_material: vec![Some(0)],
+            uvs: vec![Vec2::new(0.25, 0.25); 3],
+            ..Default::default()
+        };
+        assert_eq!(ap.surface(0, [0, 1, 2], [1.0, 0.0, 0.0], 0.0).base, Some([0.0, 1.0, 0.0, 1.0]));
+    }
+
+    #[test]
     fn wrap_modes_fold_as_gltf_says() {
         assert_eq!(Wrap::Repeat.apply(1.25), 0.25);
         assert_eq!(Wrap::Repeat.apply(-0.25), 0.75);

@@ -279,3 +279,25 @@ fn color_mode_detection() {
         assert_eq!(ColorMode::detect(ct, term, no_color), want, "{ct:?} {term:?} {no_color}");
     }
 }
+
+#[test]
+fn surface_colours_show_in_colour_and_as_luminance_in_characters() {
+    // Two pixels of other triangles at full light: one black, one white material colour.
+    let mut fb = Framebuffer::empty(2, 1);
+    fb.tri = vec![1, 2];
+    fb.shade = vec![255, 255];
+    fb.albedo = vec![Some(Rgb(0, 0, 0)), Some(Rgb(255, 255, 255))];
+    let ov = Overlay { width: 2, height: 1, marks: vec![Mark::None; 2], regions: Vec::new() };
+    let pal = |color, mode| Palette { hit: None, focus: None, color, mode, colors: Default::default() };
+    // True colour: the material's colours, not the theme's triangle colour.
+    let px = encode_pixel_grid(&fb, &ov, &pal(ColorMode::TrueColor, CellMode::HalfBlock));
+    assert_eq!(px, vec![Rgb(0, 0, 0), Rgb(255, 255, 255)]);
+    // ASCII in monochrome: black is drawn lighter than white (the ramp follows luminance).
+    let cells = encode(&fb, &ov, &pal(ColorMode::Mono, CellMode::Ascii));
+    let rank = |c: char| ASCII_RAMP.iter().position(|r| *r == c).expect("a ramp character");
+    assert!(rank(cells.cells[0].ch) < rank(cells.cells[1].ch), "{:?}", cells.cells);
+    // Without a material colour the shade alone decides, as before.
+    fb.albedo = vec![None, None];
+    let cells = encode(&fb, &ov, &pal(ColorMode::Mono, CellMode::Ascii));
+    assert_eq!(cells.cells[0].ch, cells.cells[1].ch);
+}

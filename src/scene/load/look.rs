@@ -298,3 +298,28 @@ pub(super) fn decode_images(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// KHR_texture_transform: T(offset) · R(rotation) · S(scale), its rotation turning u
+    /// towards −v, as the extension's example matrix.
+    #[test]
+    fn texture_transforms_compose_as_the_extension_says() {
+        let m = texture_transform(
+            &serde_json::json!({"offset": [0.5, 0.0], "rotation": std::f64::consts::FRAC_PI_2, "scale": [2.0, 3.0]}),
+        );
+        let apply = |u: f32, v: f32| (m[0] * u + m[1] * v + m[2], m[3] * u + m[4] * v + m[5]);
+        let (u, v) = apply(1.0, 0.0);
+        assert!((u - 0.5).abs() < 1e-6 && (v + 2.0).abs() < 1e-6, "({u}, {v})");
+        let (u, v) = apply(0.0, 1.0);
+        assert!((u - 3.5).abs() < 1e-6 && v.abs() < 1e-6, "({u}, {v})");
+        // Defaults: the identity; non-finite values fall back to it.
+        assert_eq!(texture_transform(&serde_json::json!({})), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(
+            texture_transform(&serde_json::json!({"scale": [1e39, 1.0]})),
+            [1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        );
+    }
+}
