@@ -630,6 +630,9 @@ fn draco_primitives_decode_to_the_uncompressed_geometry() {
     for row in rows.iter().filter(|r| r.draco()) {
         let s = load(&dir, &row.file).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(s.len(), row.tris, "{}", row.file);
+        // A program other than trisect (this test) is never run as the decoder.
+        let e = scene::load_path(&dir.join(&row.file), &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("decoding needs the trisect binary (this program is 'integration-"), "{e}");
         assert!(
             s.document
                 .meshes

@@ -157,6 +157,21 @@ fn decode_here(bytes: &[u8], ids: &[usize]) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
+/// This executable, when it is trisect (its file name starts with `trisect`): the only
+/// program that knows [`CHILD_COMMAND`].
+pub(super) fn this_trisect() -> Result<std::path::PathBuf, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find trisect to decode Draco: {e}"))?;
+    let name = exe.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    if name.starts_with("trisect") {
+        Ok(exe)
+    } else {
+        Err(format!(
+            "{DRACO}: decoding needs the trisect binary (this program is '{}'; see LoadOptions::draco_helper)",
+            crate::safe::safe(name)
+        ))
+    }
+}
+
 /// Decodes `stream` in a child process (`helper`, run as `helper __decode-draco`), allowed
 /// `budget` bytes of memory beyond its own; `expected` is (points, faces, components per
 /// attribute) as the accessors declare them, which the output must match exactly.

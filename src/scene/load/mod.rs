@@ -57,7 +57,8 @@ pub struct LoadOptions {
     /// the viewer and `script`, not needed by `cast` or `check`.
     pub appearance: bool,
     /// The program that decodes Draco streams in a child process (`PROGRAM __decode-draco`):
-    /// `None` is this executable (trisect itself); tests name the trisect binary.
+    /// `None` is this executable when it is trisect (another program using the library, a
+    /// test or a fuzzer, must name the trisect binary: it is never run with that argument).
     pub draco_helper: Option<&'static Path>,
 }
 
@@ -307,9 +308,7 @@ fn prepare<'a>(
         progress.phase("decoding Draco");
         let helper = match opts.draco_helper {
             Some(p) => p.to_path_buf(),
-            None => {
-                std::env::current_exe().map_err(|e| format!("cannot find trisect to decode Draco: {e}"))?
-            }
+            None => draco::this_trisect()?,
         };
         let mut patched = vec![false; root.accessors.len()];
         let mut streams = Vec::new();
