@@ -244,7 +244,7 @@ fn past_cutouts(app: &App) -> Option<crate::scene::Hit> {
     let mut mask = app.nav.mask.clone().unwrap_or_else(|| crate::scene::TriangleMask::new(scene.len()));
     for _ in 0..MAX_CUTOUTS {
         let h = app.world.closest_hit(&q.ray, q.rules, Some(&mask))?;
-        let prim = scene.primitives.partition_point(|p| p.first as usize <= h.triangle).saturating_sub(1);
+        let prim = scene.instance_index(h.triangle);
         let bary = [1.0 - h.beta - h.gamma, h.beta, h.gamma];
         if !scene.appearance.surface(prim, scene.triangles[h.triangle], bary, 0.0).cut {
             return Some(h);

@@ -216,8 +216,7 @@ impl Pixel<'_> {
             Shading::Material | Shading::Normals => {
                 let p = self.origin + self.dir * self.s;
                 let bary = barycentric(&t, p);
-                let prim =
-                    scene.primitives.partition_point(|q| q.first as usize <= self.id).saturating_sub(1);
+                let prim = scene.instance_index(self.id);
                 let ap = &scene.appearance;
                 let tri = scene.triangles[self.id];
                 // The pixel's footprint on the triangle's plane, in texels (log2).
@@ -234,7 +233,7 @@ impl Pixel<'_> {
                 let n = surface.normal.or(face);
                 // A one-sided material's back face (its winding, mirrored instances flipped,
                 // turned away from the eye) gets only the ambient floor.
-                let mirrored = scene.primitives.get(prim).is_some_and(|q| q.mirrored);
+                let mirrored = scene.primitives[prim].mirrored;
                 let back = face.is_some_and(|f| (f.dot(self.dir) > 0.0) != mirrored);
                 let shade = if surface.one_sided && back {
                     lambert_of(None, self.dir)

@@ -283,8 +283,13 @@ impl Scene {
 
     /// The primitive instance triangle `i` belongs to. Panics if `i >= len()`.
     pub fn instance_of(&self, i: usize) -> &PrimitiveInstance {
-        let k = self.primitives.partition_point(|p| (p.first as usize) <= i);
-        &self.primitives[k - 1]
+        &self.primitives[self.instance_index(i)]
+    }
+
+    /// The index in `primitives` of the instance triangle `i` belongs to (what
+    /// [`appearance::Appearance`] is indexed by). Panics if `i >= len()`.
+    pub fn instance_index(&self, i: usize) -> usize {
+        self.primitives.partition_point(|p| (p.first as usize) <= i) - 1
     }
 
     /// Where triangle `i` came from. Panics if `i >= len()`.

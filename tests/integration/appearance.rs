@@ -446,31 +446,40 @@ fn gltf_cameras_keep_their_aspect_and_clipping_planes() {
     }
 }
 
+/// Two triangles facing +Z, one behind the other: the front one (z = 1) in `front`, the back
+/// one (z = 0) opaque red with the default sides.
+fn two_layers(name: &str, front: serde_json::Value) -> World {
+    use base64::Engine as _;
+    let v: Vec<u8> = [-1f32, -1., 1., 1., -1., 1., 0., 1., 1., -1., -1., 0., 1., -1., 0., 0., 1., 0.]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&v)
+    );
+    let json = serde_json::json!({"asset": {"version": "2.0"},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}, {"attributes": {"POSITION": 1}, "material": 1}]}],
+        "materials": [front, {"pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}}],
+        "nodes": [{"mesh": 0}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                      {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 72}],
+        "buffers": [{"byteLength": 72, "uri": uri}]});
+    let path = common::scratch("appearance").join(name);
+    std::fs::write(&path, json.to_string()).unwrap();
+    World::new(open(&path.display().to_string()))
+}
+
 /// alphaMode MASK cuts the surface out of the picture where alpha < alphaCutoff: the
 /// viewport sees what lies behind; the hit test does too only behind `:alpha on` (by default
 /// the maths is about triangles).
 #[test]
 fn masked_materials_let_the_picture_through() {
-    use base64::Engine as _;
-    let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
-    // Two triangles facing +Z: the front one (z = 1) masked out by a factor's alpha of 0.2.
-    let v: Vec<u8> = [-1f32, -1., 1., 1., -1., 1., 0., 1., 1., -1., -1., 0., 1., -1., 0., 0., 1., 0.]
-        .iter()
-        .flat_map(|v| v.to_le_bytes())
-        .collect();
-    let json = serde_json::json!({"asset": {"version": "2.0"},
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}, {"attributes": {"POSITION": 1}, "material": 1}]}],
-        "materials": [
-            {"pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.2]}, "alphaMode": "MASK", "alphaCutoff": 0.5},
-            {"pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}}],
-        "nodes": [{"mesh": 0}],
-        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
-                      {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3"}],
-        "bufferViews": [{"buffer": 0, "byteLength": 72}],
-        "buffers": [{"byteLength": 72, "uri": format!("data:application/octet-stream;base64,{}", b64(&v))}]});
-    let path = common::scratch("appearance").join("mask.gltf");
-    std::fs::write(&path, json.to_string()).unwrap();
-    let w = World::new(open(&path.display().to_string()));
+    let w = two_layers(
+        "mask.gltf",
+        serde_json::json!({"pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.2]}, "alphaMode": "MASK", "alphaCutoff": 0.5}),
+    );
     let view = View {
         camera: Camera::perspective(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, 0.5), 40.0),
         width: 40,
@@ -590,25 +599,10 @@ fn the_readme_textured_screen_is_current() {
 /// its transparency), and a one-sided material's back face is unlit.
 #[test]
 fn blended_surfaces_show_what_is_behind_and_back_faces_are_dark() {
-    use base64::Engine as _;
-    let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
-    let v: Vec<u8> = [-1f32, -1., 1., 1., -1., 1., 0., 1., 1., -1., -1., 0., 1., -1., 0., 0., 1., 0.]
-        .iter()
-        .flat_map(|v| v.to_le_bytes())
-        .collect();
-    let json = serde_json::json!({"asset": {"version": "2.0"},
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}, {"attributes": {"POSITION": 1}, "material": 1}]}],
-        "materials": [
-            {"pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.5]}, "alphaMode": "BLEND", "doubleSided": true},
-            {"pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}}],
-        "nodes": [{"mesh": 0}],
-        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
-                      {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3"}],
-        "bufferViews": [{"buffer": 0, "byteLength": 72}],
-        "buffers": [{"byteLength": 72, "uri": format!("data:application/octet-stream;base64,{}", b64(&v))}]});
-    let path = common::scratch("appearance").join("blend.gltf");
-    std::fs::write(&path, json.to_string()).unwrap();
-    let w = World::new(open(&path.display().to_string()));
+    let w = two_layers(
+        "blend.gltf",
+        serde_json::json!({"pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.5]}, "alphaMode": "BLEND", "doubleSided": true}),
+    );
     let view = |z: f64| View {
         camera: Camera::perspective(DVec3::new(0.0, 0.0, z), DVec3::new(0.0, 0.0, 0.5), 40.0),
         width: 40,
