@@ -212,8 +212,10 @@ fn image(
     let mut mime = img.mime_type.as_ref().map(|m| crate::safe::kept(m.0.clone()));
     let (stored, bytes, head): (String, Option<u64>, Option<Vec<u8>>) = match (&img.uri, img.buffer_view) {
         (Some(uri), _) if uri.get(..5).is_some_and(|p| p.eq_ignore_ascii_case("data:")) => {
-            let data = source::read_uri(asset, uri, policy, u64::MAX).ok();
-            ("data: URI".into(), data.as_ref().map(|d| d.len() as u64), data.filter(|_| headers))
+            // Decoded only to read its header; its size is the base64 payload's otherwise.
+            let data = if headers { source::read_uri(asset, uri, policy, u64::MAX).ok() } else { None };
+            let bytes = data.as_ref().map(|d| d.len() as u64).or_else(|| base64_len(uri));
+            ("data: URI".into(), bytes, data)
         }
         (Some(uri), _) => {
             let size =
@@ -224,9 +226,10 @@ fn image(
         (None, Some(v)) => {
             let len = root.buffer_views.get(v.value()).map(|b| b.byte_length.0);
             let head = views
+                .filter(|_| headers)
                 .and_then(|vs| vs.view_bytes(v.value()))
                 .map(|b| b[..b.len().min(HEADER as usize)].to_vec());
-            (format!("bufferView {}", v.value()), len, head.filter(|_| headers))
+            (format!("bufferView {}", v.value()), len, head)
         }
         (None, None) => ("nowhere (no uri, no bufferView)".into(), None, None),
     };
@@ -236,6 +239,15 @@ fn image(
         Some(size)
     });
     ImageEntry { name: kept_name(&img.name), mime, stored, bytes, size }
+}
+
+/// The bytes a base64 `data:` URI holds, from its payload's length.
+fn base64_len(uri: &str) -> Option<u64> {
+    let (meta, payload) = uri.split_once(',')?;
+    if !meta.to_ascii_lowercase().ends_with(";base64") {
+        return None;
+    }
+    Some(payload.trim_end_matches('=').len() as u64 * 3 / 4)
 }
 
 /// The MIME type and pixel size a PNG or JPEG header gives.
