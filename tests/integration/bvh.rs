@@ -372,9 +372,9 @@ fn wide_and_narrow_node_tests_give_identical_hits() {
     }
 }
 
-/// `cast_many` sorts its rays and walks them in interleaved groups: every result is still
-/// the brute-force one, in input order, under both rules, for batches above and below the
-/// size at which it sorts (and a last group that is not full).
+/// `cast_many` walks its rays in interleaved groups on every core: every result is still
+/// the brute-force one, in input order, under both rules, for one ray, less than a group,
+/// and many groups on several threads (with a last group that is not full).
 #[test]
 fn batches_of_interleaved_walks_equal_brute_force() {
     let scene = generated("soup.glb", trisect::generate::GenKind::Soup { count: 2000, size: 0.08, seed: 21 });

@@ -9,7 +9,8 @@ use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::ploc::PlocBuilder;
 use rayon::prelude::*;
 
-use super::{BuildStats, Bvh, Duplicates, Frame, Meta, PAD, Packed, ploc, release_free_memory, to_f32, wide};
+use super::leaf::{self, Block};
+use super::{BuildStats, Bvh, Duplicates, Frame, PAD, ploc, release_free_memory, to_f32, walk, wide};
 use crate::scene::{Cancelled, Progress, Scene, memory};
 
 /// obvhs build presets, fastest build first (slower traversal) to best traversal.
@@ -53,8 +54,8 @@ impl Bvh {
         let n = scene.vertices.len();
         let mut new_index = vec![u32::MAX; n];
         let mut next = 0u32;
-        for m in &bvh.meta {
-            for &v in &m.v {
+        for m in &bvh.verts {
+            for &v in m {
                 let slot = &mut new_index[v as usize];
                 if *slot == u32::MAX {
                     *slot = next;
@@ -74,18 +75,17 @@ impl Bvh {
         scene.vertices = vertices;
         let remap = |t: &mut [u32; 3]| *t = t.map(|v| new_index[v as usize]);
         scene.triangles.par_iter_mut().with_min_len(4096).for_each(remap);
-        bvh.meta.par_iter_mut().with_min_len(4096).for_each(|m| remap(&mut m.v));
+        bvh.verts.par_iter_mut().with_min_len(4096).for_each(remap);
         release_free_memory();
         Ok(bvh)
     }
 
     fn build_impl(scene: &Scene, quality: BuildQuality, progress: &Progress) -> Result<Bvh, Cancelled> {
         let frame = Frame::of(scene.bounds);
-        let pack = |t: &[u32; 3]| Packed { v: t.map(|v| to_f32(frame.point(scene.vertices[v as usize]))) };
+        let pack = |t: &[u32; 3]| t.map(|v| to_f32(frame.point(scene.vertices[v as usize])));
         let pad = Vec3A::splat(PAD);
         let aabb_of = |t: &[u32; 3]| {
-            let p = pack(t);
-            let [a, b, c] = p.v.map(Vec3A::from_array);
+            let [a, b, c] = pack(t).map(Vec3A::from_array);
             Aabb::new(a.min(b).min(c) - pad, a.max(b).max(c) + pad)
         };
         let start = std::time::Instant::now();
@@ -124,28 +124,48 @@ impl Bvh {
             let n = bvh2.primitive_indices.len();
             // Room for a node per four triangles, more than a collapsed tree usually needs
             // (one per nine on the icosphere); the vector grows if a tree needs more.
-            let mut tree = wide::Tree::collapse(&bvh2, memory::huge_vec(n / 4 + 1), Vec::with_capacity(n));
-            tree.order.par_iter_mut().with_min_len(4096).for_each(|slot| *slot = entries[*slot as usize]);
+            let mut tree =
+                wide::Tree::collapse(&bvh2, memory::huge_vec(n / 4 + 1), Vec::with_capacity(n + n / 2));
+            tree.order
+                .par_iter_mut()
+                .with_min_len(4096)
+                .filter(|slot| **slot != leaf::EMPTY)
+                .for_each(|slot| *slot = entries[*slot as usize]);
             tree
         };
         stats.core = start.elapsed();
         progress.check()?;
         progress.fraction(0.9);
-        // Traversal hands us slots; everything a candidate needs is stored by slot, so a leaf's
-        // triangles are read from consecutive memory.
+        // Traversal hands us blocks; everything a candidate needs is stored by slot, so a
+        // leaf's triangles are read from consecutive memory.
         let order = tree.order;
-        let mut tris = memory::huge_vec(order.len());
+        let mut blocks = memory::huge_vec(order.len() / 4);
+        order
+            .par_chunks(4)
+            .with_min_len(1024)
+            .map(|ids| {
+                let mut b = Block::UNUSED;
+                for (lane, &id) in ids.iter().enumerate().filter(|(_, id)| **id != leaf::EMPTY) {
+                    b.set(lane, id, pack(&scene.triangles[id as usize]));
+                }
+                b
+            })
+            .collect_into_vec(&mut blocks);
+        // A leaf of several blocks (not one the builders make) flags all but its last.
+        for node in &tree.nodes {
+            for lane in (0..8).filter(|&lane| node.count[lane] > 1) {
+                let first = (node.child[lane] & !wide::LEAF) as usize;
+                for b in &mut blocks[first..first + node.count[lane] as usize - 1] {
+                    b.ids[3] |= leaf::MORE;
+                }
+            }
+        }
+        let mut verts = memory::huge_vec(order.len());
         order
             .par_iter()
             .with_min_len(4096)
-            .map(|&i| pack(&scene.triangles[i as usize]))
-            .collect_into_vec(&mut tris);
-        let mut meta = memory::huge_vec(order.len());
-        order
-            .par_iter()
-            .with_min_len(4096)
-            .map(|&i| Meta { id: i, v: scene.triangles[i as usize] })
-            .collect_into_vec(&mut meta);
+            .map(|&i| if i == leaf::EMPTY { [0; 3] } else { scene.triangles[i as usize] })
+            .collect_into_vec(&mut verts);
         let nodes = tree.nodes;
         let (lo, hi) = match scene.bounds {
             Some(b) => {
@@ -154,7 +174,7 @@ impl Bvh {
             }
             None => (DVec3::ONE, -DVec3::ONE),
         };
-        Ok(Bvh { nodes, tris, meta, frame, lo, hi, wide: wide::available(), dups, stats })
+        Ok(Bvh { nodes, blocks, verts, frame, lo, hi, wide: walk::available(), dups, stats })
     }
 }
 

@@ -1,8 +1,8 @@
 //! The acceleration structure: closest hit as `Option<Hit>` with our triangle ids.
 //!
-//! obvhs builds a binary PLOC tree, which [`wide`] collapses into eight-wide nodes and walks;
-//! the triangles are stored in the tree's slot order, which nothing outside this module
-//! sees. The BVH works in f32 in a normalised frame (the scene's
+//! [`ploc`] builds a binary tree, which [`wide`] collapses into eight-wide nodes and
+//! [`walk`] walks; the triangles are stored in the tree's slot order, four to a block
+//! ([`leaf`]), which nothing outside this module sees. The BVH works in f32 in a normalised frame (the scene's
 //! bounds mapped to about [−1, 1]³ by a power-of-two scale, so any scene from 1e−20 to 1e20
 //! metres fits f32 well). Its tests are conservative — padded boxes and a triangle filter
 //! that only rejects what its own rounding-error bound proves to be a miss — and every
@@ -15,9 +15,11 @@
 
 mod batch;
 mod build;
+mod leaf;
 pub mod oracle;
 pub mod ploc;
 mod query;
+pub mod walk;
 pub mod wide;
 
 pub use build::BuildQuality;
@@ -52,20 +54,6 @@ const FILTER_E: f32 = 64.0 * (f32::EPSILON / 2.0) * 2.5;
 /// Relative tie tolerance on t.
 const TIE: f64 = 1e-12;
 
-/// A triangle in the normalised frame, f32, in BVH order.
-#[derive(Debug, Clone, Copy)]
-struct Packed {
-    v: [[f32; 3]; 3],
-}
-
-/// What a candidate needs besides its f32 copy: the triangle's id and vertex indices (so
-/// that the f64 vertices are fetched without going through the scene's triangle table).
-#[derive(Debug, Clone, Copy)]
-struct Meta {
-    id: u32,
-    v: [u32; 3],
-}
-
 /// Maps world space to the BVH's normalised frame: `p' = (p − center) · inv_scale`.
 #[derive(Debug, Clone, Copy)]
 struct Frame {
@@ -90,13 +78,18 @@ impl Frame {
 /// The acceleration structure over a scene's triangles.
 pub struct Bvh {
     nodes: Vec<wide::Node>,
-    tris: Vec<Packed>,
-    meta: Vec<Meta>,
+    /// The leaves' triangles in f32, four to a block, and their ids.
+    blocks: Vec<leaf::Block>,
+    /// Per slot (block `b`'s lane `l` is slot `4b + l`) the triangle's vertex indices, so
+    /// that a candidate's f64 vertices are fetched without going through the scene's
+    /// triangle table (zeros in unused lanes).
+    verts: Vec<[u32; 3]>,
     frame: Frame,
     /// Padded bounds in the normalised frame.
     lo: DVec3,
     hi: DVec3,
-    /// Node tests take eight lanes of AVX2 (found at run time) rather than a portable loop.
+    /// Node tests take eight lanes of AVX2 and FMA (found at run time) rather than a portable
+    /// loop.
     wide: bool,
     /// Triangles found through an identical lower-numbered one.
     dups: Duplicates,
@@ -131,7 +124,7 @@ impl Bvh {
     /// the CPU has AVX2; ignored where it has not). Both visit the same nodes and give the
     /// same hits; the choice exists for benchmarks and the test that checks it.
     pub fn set_wide(&mut self, on: bool) {
-        self.wide = on && wide::available();
+        self.wide = on && walk::available();
     }
 
     /// Whether closest-hit queries use the eight-wide node test.
@@ -142,8 +135,8 @@ impl Bvh {
     /// Bytes held (approximate), for the memory figures.
     pub fn heap_bytes(&self) -> usize {
         std::mem::size_of_val(&self.nodes[..])
-            + self.tris.len() * std::mem::size_of::<Packed>()
-            + self.meta.len() * std::mem::size_of::<Meta>()
+            + std::mem::size_of_val(&self.blocks[..])
+            + std::mem::size_of_val(&self.verts[..])
     }
 }
 

@@ -1,10 +1,13 @@
 //! The queries: the closest hit (exactly the brute force's), every hit along the ray, and
 //! the f32 first surface the viewport draws.
 
+use std::mem::MaybeUninit;
+
 use glam::{DVec3, Vec3A};
 
-use super::wide::{self, WalkRay};
-use super::{Bvh, FILTER_E, Hit, PAD, Packed, Rules, TIE, to_f32, triangle_at};
+use super::leaf::{self, Filter};
+use super::walk::{self, GroupLeaves, Leaves, WalkRay};
+use super::{Bvh, Hit, PAD, Rules, TIE, to_f32, triangle_at};
 use crate::geom::{Ray, system};
 use crate::scene::{Scene, TriangleMask};
 
@@ -27,28 +30,132 @@ struct Pass {
     query: usize,
 }
 
-impl Bvh {
-    /// One ray's walk with every leaf primitive passed to `hit` (which returns the new far
-    /// limit, or ∞): the slot and limit of the closest, if any.
-    fn walk_one(&self, ob: WalkRay, mut hit: impl FnMut(&WalkRay, usize) -> f32) -> Option<(usize, f32)> {
-        let mut walks = [wide::Walk::new(ob)];
-        wide::run(
-            &self.nodes,
-            &mut walks,
-            self.wide,
-            |a, b| self.prefetch(a, b),
-            |_, _, _| true,
-            |_, r, slot| hit(r, slot),
-        );
-        walks[0].result()
+/// The leaves of a group of closest-hit walks: the filter, then the f64 verdict, each hit
+/// offered to its ray's [`Best`].
+struct Closest<'a> {
+    bvh: &'a Bvh,
+    scene: &'a Scene,
+    rays: &'a [Ray],
+    rules: Rules,
+    hidden: Option<&'a TriangleMask>,
+    passes: Vec<Pass>,
+    bests: Vec<Best>,
+}
+
+impl GroupLeaves for Closest<'_> {
+    #[inline(always)]
+    fn prefetch(&self, block: u32) {
+        self.bvh.prefetch(block);
     }
 
-    /// Requests the f32 triangles and metadata of slots `first..=last` (a hint).
     #[inline(always)]
-    fn prefetch(&self, first: usize, last: usize) {
-        let n = last.saturating_sub(first) + 1;
-        wide::prefetch_bytes(self.tris.as_ptr().wrapping_add(first), n);
-        wide::prefetch_bytes(self.meta.as_ptr().wrapping_add(first), n);
+    fn filter(&mut self, k: usize, block: u32) -> (u32, bool) {
+        let b = &self.bvh.blocks[block as usize];
+        let mask = self.passes[k].filter.may_hit(b);
+        let mut m = mask;
+        while m != 0 {
+            let slot = 4 * block as usize + m.trailing_zeros() as usize;
+            m &= m - 1;
+            for v in self.bvh.verts[slot] {
+                walk::prefetch_bytes(self.scene.vertices.as_ptr().wrapping_add(v as usize), 1);
+            }
+        }
+        (mask, b.more())
+    }
+
+    #[inline(always)]
+    fn hit(&mut self, k: usize, slot: u32, _: f32) -> f32 {
+        let pass = &self.passes[k];
+        let (ray, best) = (&self.rays[pass.query], &mut self.bests[pass.query]);
+        self.bvh.leaf_hit(self.scene, ray, pass, slot as usize, self.rules, self.hidden, best)
+    }
+}
+
+/// The leaves of the display's walk: f32 Möller–Trumbore, the nearest visible triangle.
+struct Display<'a> {
+    bvh: &'a Bvh,
+    ray: WalkRay,
+    hidden: Option<&'a TriangleMask>,
+    /// The last filtered block's parameters, per lane.
+    ts: [f32; 4],
+    found: Option<(usize, f32)>,
+}
+
+impl Leaves for Display<'_> {
+    #[inline(always)]
+    fn prefetch(&self, block: u32) {
+        self.bvh.prefetch(block);
+    }
+
+    #[inline(always)]
+    fn filter(&mut self, block: u32) -> (u32, bool) {
+        let b = &self.bvh.blocks[block as usize];
+        let tmax = self.found.map_or(self.ray.tmax, |(_, t)| t);
+        self.ts = leaf::intersect_f32(b, &self.ray, tmax);
+        let mask = (0..4).fold(0, |m, l| m | ((self.ts[l] < tmax) as u32) << l);
+        (mask, b.more())
+    }
+
+    #[inline(always)]
+    fn hit(&mut self, slot: u32, tmax: f32) -> f32 {
+        let t = self.ts[slot as usize % 4];
+        match self.bvh.visible(slot as usize, self.hidden) {
+            Some(id) if t < tmax => {
+                self.found = Some((id, t));
+                t
+            }
+            _ => f32::INFINITY,
+        }
+    }
+}
+
+/// The leaves of an every-hit walk: every triangle the f64 system says the ray crosses.
+struct Every<'a> {
+    bvh: &'a Bvh,
+    scene: &'a Scene,
+    ray: &'a Ray,
+    filter: Filter,
+    rules: Rules,
+    hidden: Option<&'a TriangleMask>,
+    out: &'a mut Vec<Hit>,
+}
+
+impl Leaves for Every<'_> {
+    fn prefetch(&self, block: u32) {
+        self.bvh.prefetch(block);
+    }
+
+    fn filter(&mut self, block: u32) -> (u32, bool) {
+        let b = &self.bvh.blocks[block as usize];
+        (self.filter.may_hit(b), b.more())
+    }
+
+    fn hit(&mut self, slot: u32, _: f32) -> f32 {
+        let slot = slot as usize;
+        if let Some((_, v)) = self.bvh.verdict_at(self.scene, self.ray, slot, self.hidden)
+            && v.inside
+            && (self.rules.assignment || v.t_holds)
+        {
+            let x = v.x;
+            let rep = self.bvh.id_at(slot);
+            // The triangle and its duplicates: the same system, the same hit.
+            for id in std::iter::once(rep).chain(self.bvh.dups.of(rep).iter().copied()) {
+                if !self.hidden.is_some_and(|h| h.contains(id as usize)) {
+                    self.out.push(Hit { triangle: id as usize, t: x[2], beta: x[0], gamma: x[1] });
+                }
+            }
+        }
+        f32::INFINITY
+    }
+}
+
+impl Bvh {
+    /// Requests the f32 block and the vertex indices of `block` (a hint).
+    #[inline(always)]
+    fn prefetch(&self, block: u32) {
+        let b = block as usize;
+        walk::prefetch_bytes(self.blocks.as_ptr().wrapping_add(b), 1);
+        walk::prefetch_bytes(self.verts.as_ptr().wrapping_add(4 * b), 4);
     }
 
     /// The closest hit of `ray` under `rules` among the triangles not in `hidden`: exactly
@@ -61,12 +168,13 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
     ) -> Option<Hit> {
         let mut out = [None];
-        self.closest_group(scene, std::slice::from_ref(ray), rules, hidden, &mut out);
+        self.closest_group(scene, std::slice::from_ref(ray), rules, hidden, &mut out, &mut Vec::new());
         out[0]
     }
 
-    /// The closest hits of a few rays (at most [`GROUP`]), into `out`: their walks (one per
-    /// half-line: two per ray under assignment rules) run interleaved on this thread.
+    /// The closest hits of a few rays (at most 32), into `out`: their walks (one per
+    /// half-line: two per ray under assignment rules) run interleaved on this thread, in
+    /// `walks` (storage reused from group to group).
     pub(super) fn closest_group(
         &self,
         scene: &Scene,
@@ -74,56 +182,34 @@ impl Bvh {
         rules: Rules,
         hidden: Option<&TriangleMask>,
         out: &mut [Option<Hit>],
+        walks: &mut Vec<walk::Walk>,
     ) {
         let halves = if rules.assignment { 2 } else { 1 };
-        let mut walks = Vec::with_capacity(halves * rays.len());
+        let mut used = 0;
         let mut passes = Vec::with_capacity(halves * rays.len());
         for (query, ray) in rays.iter().enumerate() {
             for along in [ray.dir, -ray.dir].into_iter().take(halves) {
                 if let Some(TraversalRay { ob, t0, len }) = self.traversal_ray(ray.origin, along, 0.0) {
-                    passes.push(Pass {
-                        filter: Filter::new(&ob),
-                        t0,
-                        len,
-                        backwards: along != ray.dir,
-                        query,
-                    });
-                    walks.push(wide::Walk::new(ob));
+                    let backwards = along != ray.dir;
+                    passes.push(Pass { filter: Filter::new(&ob), t0, len, backwards, query });
+                    if used < walks.len() {
+                        walks[used].reset(&ob);
+                    } else {
+                        walks.push(walk::Walk::new(&ob));
+                    }
+                    used += 1;
                 }
             }
         }
-        let mut bests: Vec<Best> = rays.iter().map(|_| Best::default()).collect();
-        wide::run(
-            &self.nodes,
-            &mut walks,
-            self.wide,
-            |a, b| self.prefetch(a, b),
-            |k, _, slot| self.keep(scene, &passes[k].filter, slot),
-            |k, _, slot| {
-                let pass = &passes[k];
-                self.leaf_hit(scene, &rays[pass.query], pass, slot, rules, hidden, &mut bests[pass.query])
-            },
-        );
-        for (o, best) in out.iter_mut().zip(&bests) {
+        let bests = rays.iter().map(|_| Best::default()).collect();
+        let mut leaves = Closest { bvh: self, scene, rays, rules, hidden, passes, bests };
+        walk::run(&self.nodes, &mut walks[..used], self.wide, &mut leaves);
+        for (o, best) in out.iter_mut().zip(&leaves.bests) {
             *o = best.winner();
         }
     }
 
-    /// A closest-hit walk's first look at the triangle in `slot`: whether it survives the
-    /// conservative filter. If it does, its f64 vertices are requested for the verdict that
-    /// [`Bvh::leaf_hit`] gives it a step later.
-    #[inline(always)]
-    fn keep(&self, scene: &Scene, filter: &Filter, slot: usize) -> bool {
-        if !filter.may_hit(&self.tris[slot]) {
-            return false;
-        }
-        for v in self.meta[slot].v {
-            wide::prefetch_bytes(scene.vertices.as_ptr().wrapping_add(v as usize), 1);
-        }
-        true
-    }
-
-    /// A closest-hit walk's test of a triangle [`Bvh::keep`] kept: offers it to `best` when
+    /// A closest-hit walk's test of a triangle the filter kept: offers it to `best` when
     /// its f64 system says hit (and it is not hidden), and returns the walk's new far limit,
     /// or ∞.
     #[inline(always)]
@@ -180,16 +266,10 @@ impl Bvh {
         // `tmin` keeps the surfaces behind the true origin out (the traversal starts a little
         // before it).
         let TraversalRay { ob, t0, len } = self.traversal_ray(origin, dir, f32::NAN)?;
-        let found = self.walk_one(ob, |r, slot| {
-            if self.visible(slot, hidden).is_none() {
-                return f32::INFINITY;
-            }
-            intersect_f32(&self.tris[slot], r)
-        });
-        found.map(|(slot, t)| {
-            let id = self.visible(slot, hidden).expect("only visible triangles are offered");
-            (id, (t0 + t as f64) * self.frame.scale / len)
-        })
+        let mut display = Display { bvh: self, ray: ob, hidden, ts: [f32::INFINITY; 4], found: None };
+        walk::walk(&self.nodes, &ob, self.wide, &mut display);
+        let found = display.found;
+        found.map(|(id, t)| (id, (t0 + t as f64) * self.frame.scale / len))
     }
 
     /// Every triangle not in `hidden` the ray crosses (t ≥ 0 within rounding; the whole line
@@ -202,28 +282,14 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
     ) -> Vec<Hit> {
         let mut out = Vec::new();
-        if self.tris.is_empty() {
+        if self.blocks.is_empty() {
             return out;
         }
         let mut visit = |along: DVec3| {
             let Some(TraversalRay { ob, .. }) = self.traversal_ray(ray.origin, along, 0.0) else { return };
             let filter = Filter::new(&ob);
-            self.walk_one(ob, |_, slot| {
-                if let Some((_, v)) = self.candidate(scene, ray, &filter, slot, hidden)
-                    && v.inside
-                    && (rules.assignment || v.t_holds)
-                {
-                    let x = v.x;
-                    let rep = self.meta[slot].id;
-                    // The triangle and its duplicates: the same system, the same hit.
-                    for id in std::iter::once(rep).chain(self.dups.of(rep).iter().copied()) {
-                        if !hidden.is_some_and(|h| h.contains(id as usize)) {
-                            out.push(Hit { triangle: id as usize, t: x[2], beta: x[0], gamma: x[1] });
-                        }
-                    }
-                }
-                f32::INFINITY
-            });
+            let mut every = Every { bvh: self, scene, ray, filter, rules, hidden, out: &mut out };
+            walk::walk(&self.nodes, &ob, self.wide, &mut every);
         };
         visit(ray.dir);
         if rules.assignment {
@@ -241,7 +307,7 @@ impl Bvh {
     /// rounding a hair behind the origin. `tmin` is the traversal's near limit, or NaN
     /// for "the true origin". `None` when the ray misses the bounds.
     fn traversal_ray(&self, origin: DVec3, along: DVec3, tmin: f32) -> Option<TraversalRay> {
-        if self.tris.is_empty() {
+        if self.blocks.is_empty() {
             return None;
         }
         let len = along.length();
@@ -251,13 +317,18 @@ impl Bvh {
         }
         let o = self.frame.point(origin);
         let dir = along / len;
-        let (t_in, t_out) = slab(o, dir, self.lo, self.hi)?;
-        if t_out < 0.0 {
-            return None;
-        }
         // Start a little before the entry (or before the origin), so that hits at t ≈ 0 stay
-        // strictly ahead of the walk's near limit.
-        let (t0, start) = start_before(o, dir, t_in, self.lo, self.hi);
+        // strictly ahead of the walk's near limit. An origin within the bounds needs no clip.
+        let (t0, start) = if o.cmpge(self.lo).all() && o.cmple(self.hi).all() {
+            let t0 = -4.0 * PAD as f64;
+            (t0, o + dir * t0)
+        } else {
+            let (t_in, t_out) = slab(o, dir, self.lo, self.hi)?;
+            if t_out < 0.0 {
+                return None;
+            }
+            start_before(o, dir, t_in, self.lo, self.hi)
+        };
         let tmin = if tmin.is_nan() { (-t0).max(0.0) as f32 } else { tmin };
         let ob = WalkRay::new(
             Vec3A::new(start.x as f32, start.y as f32, start.z as f32),
@@ -266,23 +337,6 @@ impl Bvh {
             f32::INFINITY,
         );
         Some(TraversalRay { ob, t0, len })
-    }
-
-    /// A leaf triangle that survives the conservative filter and the mask, with its f64
-    /// verdict (`None` when filtered out, hidden or singular).
-    #[inline(always)]
-    fn candidate(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        filter: &Filter,
-        slot: usize,
-        hidden: Option<&TriangleMask>,
-    ) -> Option<(usize, system::Verdict)> {
-        if !filter.may_hit(&self.tris[slot]) {
-            return None;
-        }
-        self.verdict_at(scene, ray, slot, hidden)
     }
 
     /// The f64 verdict of the triangle in `slot` (`None` when hidden or singular).
@@ -295,14 +349,20 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
     ) -> Option<(usize, system::Verdict)> {
         let id = self.visible(slot, hidden)?;
-        system::verdict(&triangle_at(scene, self.meta[slot].v), ray).map(|v| (id, v))
+        system::verdict(&triangle_at(scene, self.verts[slot]), ray).map(|v| (id, v))
+    }
+
+    /// The triangle in `slot` (a used lane).
+    #[inline(always)]
+    fn id_at(&self, slot: usize) -> u32 {
+        self.blocks[slot / 4].ids[slot % 4] & !leaf::MORE
     }
 
     /// The triangle the ray meets in `slot` among those not hidden: the slot's own, or, when
     /// that one is hidden, its lowest visible duplicate (the same system, so the same hit).
     #[inline(always)]
     fn visible(&self, slot: usize, hidden: Option<&TriangleMask>) -> Option<usize> {
-        let id = self.meta[slot].id;
+        let id = self.blocks[slot / 4].id(slot % 4)?;
         match hidden {
             Some(h) if h.contains(id as usize) => {
                 self.dups.of(id).iter().copied().find(|&m| !h.contains(m as usize)).map(|m| m as usize)
@@ -310,34 +370,6 @@ impl Bvh {
             _ => Some(id as usize),
         }
     }
-}
-
-/// Möller–Trumbore in f32, two-sided, with a hair of slack so that the viewport shows no
-/// cracks between triangles. Returns INFINITY on a miss.
-#[inline(always)]
-fn intersect_f32(t: &Packed, r: &WalkRay) -> f32 {
-    let a = Vec3A::from_array(t.v[0]);
-    let e1 = Vec3A::from_array(t.v[1]) - a;
-    let e2 = Vec3A::from_array(t.v[2]) - a;
-    let p = r.direction.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-20 {
-        return f32::INFINITY;
-    }
-    let inv = 1.0 / det;
-    let s = r.origin - a;
-    let u = s.dot(p) * inv;
-    const SLACK: f32 = 1e-5;
-    if !(-SLACK..=1.0 + SLACK).contains(&u) {
-        return f32::INFINITY;
-    }
-    let q = s.cross(e1);
-    let v = r.direction.dot(q) * inv;
-    if v < -SLACK || u + v > 1.0 + SLACK {
-        return f32::INFINITY;
-    }
-    let t = e2.dot(q) * inv;
-    if t > r.tmin && t < r.tmax { t } else { f32::INFINITY }
 }
 
 /// Ray/box slab test in f64: the parameter interval inside the box, if any.
@@ -379,17 +411,29 @@ fn start_before(o: DVec3, dir: DVec3, t_in: f64, lo: DVec3, hi: DVec3) -> (f64, 
 }
 
 /// The candidate hits near the minimum key, so that ties resolve to the lowest index no
-/// matter in which order they were found.
-#[derive(Default)]
+/// matter in which order they were found. (Its items are left uninitialised until offered:
+/// a walk sets one up per ray.)
 pub(super) struct Best {
     min: f64,
     n: usize,
-    items: [(f64, Option<Hit>); 16],
+    items: [MaybeUninit<(f64, Hit)>; 16],
+}
+
+impl Default for Best {
+    fn default() -> Best {
+        Best { min: 0.0, n: 0, items: [MaybeUninit::uninit(); 16] }
+    }
 }
 
 impl Best {
     fn tol(min: f64) -> f64 {
         min.abs() * TIE
+    }
+
+    /// The items offered and kept.
+    fn kept(&self) -> impl Iterator<Item = (f64, Hit)> + '_ {
+        // SAFETY: items below `n` were written by `offer`.
+        self.items[..self.n].iter().map(|i| unsafe { i.assume_init() })
     }
 
     pub(super) fn offer(&mut self, key: f64, hit: Hit) {
@@ -402,84 +446,28 @@ impl Best {
             let limit = key + Best::tol(key);
             let mut kept = 0;
             for i in 0..self.n {
-                if self.items[i].0 <= limit {
-                    self.items[kept] = self.items[i];
+                // SAFETY: items below `n` were written by `offer`.
+                let item = unsafe { self.items[i].assume_init() };
+                if item.0 <= limit {
+                    self.items[kept].write(item);
                     kept += 1;
                 }
             }
             self.n = kept;
         }
         if self.n < self.items.len() {
-            self.items[self.n] = (key, Some(hit));
+            self.items[self.n].write((key, hit));
             self.n += 1;
-        } else if let Some(worst) = (0..self.n).max_by_key(|i| self.items[*i].1.map(|h| h.triangle))
-            && self.items[worst].1.is_some_and(|h| h.triangle > hit.triangle)
+        } else if let Some((worst, item)) = self.kept().enumerate().max_by_key(|(_, (_, h))| h.triangle)
+            && item.1.triangle > hit.triangle
         {
-            self.items[worst] = (key, Some(hit));
+            self.items[worst].write((key, hit));
         }
     }
 
     pub(super) fn winner(&self) -> Option<Hit> {
         let limit = self.min + Best::tol(self.min);
-        self.items[..self.n]
-            .iter()
-            .filter(|(k, _)| *k <= limit)
-            .filter_map(|(_, h)| *h)
-            .min_by_key(|h| h.triangle)
-    }
-}
-
-/// A conservative f32 ray/triangle filter (Woop–Benthin–Wald's shear formulation): it rejects
-/// a triangle only when the signed edge functions provably exclude the ray even after their
-/// worst-case rounding error, so every true hit (edges and vertices included) passes to the
-/// f64 system.
-struct Filter {
-    org: [f32; 3],
-    k: [usize; 3],
-    sx: f32,
-    sy: f32,
-}
-
-impl Filter {
-    fn new(r: &WalkRay) -> Filter {
-        let d = r.direction;
-        let ad = d.abs();
-        let kz = if ad.x >= ad.y && ad.x >= ad.z {
-            0
-        } else if ad.y >= ad.z {
-            1
-        } else {
-            2
-        };
-        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
-        let dz = d[kz];
-        Filter { org: r.origin.to_array(), k: [kx, ky, kz], sx: d[kx] / dz, sy: d[ky] / dz }
-    }
-
-    #[inline(always)]
-    fn may_hit(&self, t: &Packed) -> bool {
-        let [kx, ky, kz] = self.k;
-        let proj = |v: &[f32; 3]| {
-            let a = [v[0] - self.org[0], v[1] - self.org[1], v[2] - self.org[2]];
-            (a[kx] - self.sx * a[kz], a[ky] - self.sy * a[kz])
-        };
-        let (ax, ay) = proj(&t.v[0]);
-        let (bx, by) = proj(&t.v[1]);
-        let (cx, cy) = proj(&t.v[2]);
-        let u = cx * by - cy * bx;
-        let v = ax * cy - ay * cx;
-        let w = bx * ay - by * ax;
-        let e = FILTER_E;
-        let rel = 4.0 * f32::EPSILON;
-        let eu =
-            e * (cx.abs() + cy.abs() + bx.abs() + by.abs() + e) + rel * ((cx * by).abs() + (cy * bx).abs());
-        let ev =
-            e * (ax.abs() + ay.abs() + cx.abs() + cy.abs() + e) + rel * ((ax * cy).abs() + (ay * cx).abs());
-        let ew =
-            e * (bx.abs() + by.abs() + ax.abs() + ay.abs() + e) + rel * ((bx * ay).abs() + (by * ax).abs());
-        let nonneg = u >= -eu && v >= -ev && w >= -ew;
-        let nonpos = u <= eu && v <= ev && w <= ew;
-        nonneg || nonpos
+        self.kept().filter(|(k, _)| *k <= limit).map(|(_, h)| h).min_by_key(|h| h.triangle)
     }
 }
 

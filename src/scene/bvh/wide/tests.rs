@@ -1,10 +1,14 @@
 use super::*;
 
+use glam::Vec3A;
+
+use crate::scene::bvh::walk::{self, Slabs, WalkRay};
+
 fn node_with(lane: usize, lo: [f32; 3], hi: [f32; 3]) -> Node {
     let mut n = Node::EMPTY;
     for a in 0..3 {
-        n.lo[a][lane] = lo[a];
-        n.hi[a][lane] = hi[a];
+        n.planes[a][lane] = lo[a];
+        n.planes[3 + a][lane] = hi[a];
     }
     n
 }
@@ -22,16 +26,15 @@ fn the_slab_test_enters_boxes_along_and_off_the_axes() {
     ];
     for (o, d, enters) in cases {
         let r = WalkRay::new(o, d, 0.0, f32::INFINITY);
-        let octant = Octant { near_hi: [r.inv.x < 0.0, r.inv.y < 0.0, r.inv.z < 0.0] };
-        let (mask, t) = test_portable(&n, &r, octant);
+        let slabs = Slabs::of(&r);
+        let (mask, keys) = walk::test_portable(&n, &slabs, r.tmax);
         let wanted = if enters { 1 << 3 } else { 0 };
         assert_eq!(mask, wanted, "{o} {d}");
         #[cfg(target_arch = "x86_64")]
-        if available() {
-            // SAFETY: AVX2 was found.
-            let (m8, t8) = unsafe { x86_test(&n, &r, octant) };
-            // Equal values (a zero may differ in sign: `max(−0, +0)` picks either).
-            assert_eq!((m8, t8[3]), (mask, t[3]));
+        if walk::available() {
+            // SAFETY: AVX2 and FMA were found.
+            let (m8, k8) = unsafe { x86_test(&n, &slabs, r.tmax) };
+            assert_eq!((m8, k8), (mask, keys));
         }
     }
 }
@@ -48,9 +51,9 @@ fn check_tree(tree: &Tree, boxes: &[obvhs::aabb::Aabb]) {
         let node = &tree.nodes[at];
         let mut used = 0;
         for lane in 0..8 {
-            let lo = [node.lo[0][lane], node.lo[1][lane], node.lo[2][lane]];
-            let hi = [node.hi[0][lane], node.hi[1][lane], node.hi[2][lane]];
-            if lo[0] > hi[0] {
+            let lo = [node.planes[0][lane], node.planes[1][lane], node.planes[2][lane]];
+            let hi = [node.planes[3][lane], node.planes[4][lane], node.planes[5][lane]];
+            if !node.used(lane) {
                 assert_eq!(node.count[lane], 0);
                 continue;
             }
@@ -58,14 +61,21 @@ fn check_tree(tree: &Tree, boxes: &[obvhs::aabb::Aabb]) {
             if let Some((olo, ohi)) = outer {
                 assert!((0..3).all(|a| olo[a] <= lo[a] && hi[a] <= ohi[a]), "lane outside its node");
             }
-            let count = node.count[lane] as usize;
-            if count == 0 {
+            let blocks = node.count[lane] as usize;
+            if node.child[lane] & LEAF == 0 {
+                assert_eq!(blocks, 0);
                 stack.push((node.child[lane] as usize, Some((lo, hi))));
                 continue;
             }
-            assert!(count <= LEAF_MAX);
-            let first = node.child[lane] as usize;
-            for &p in &tree.order[first..first + count] {
+            assert_eq!(blocks, 1, "a leaf of at most LEAF_MAX = 4 triangles is one block");
+            let first = 4 * (node.child[lane] & !LEAF) as usize;
+            let prims = &tree.order[first..first + 4];
+            let used = prims.iter().take_while(|&&p| p != leaf::EMPTY).count();
+            assert!(
+                used >= 1 && prims[used..].iter().all(|&p| p == leaf::EMPTY),
+                "a block fills from lane 0"
+            );
+            for &p in &prims[..used] {
                 seen[p as usize] += 1;
                 let b = &boxes[p as usize];
                 assert!((0..3).all(|a| lo[a] <= b.min[a] && b.max[a] <= hi[a]), "primitive outside its leaf");
@@ -75,7 +85,8 @@ fn check_tree(tree: &Tree, boxes: &[obvhs::aabb::Aabb]) {
     }
     assert!(seen.iter().all(|&n| n == 1), "every primitive in exactly one leaf");
     assert!(nodes_seen.iter().all(|&s| s), "every node reachable");
-    assert_eq!(tree.order.len(), boxes.len());
+    assert_eq!(tree.order.len() % 4, 0);
+    assert_eq!(tree.order.iter().filter(|&&p| p != leaf::EMPTY).count(), boxes.len());
 }
 
 /// Boxes scattered with `seed` (or `n` copies of about the same box when `same`), and
@@ -136,7 +147,7 @@ proptest::proptest! {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn x86_test(n: &Node, r: &WalkRay, o: Octant) -> (u32, [f32; 8]) {
-    x86::test8(n, r, o)
+#[target_feature(enable = "avx2,fma")]
+fn x86_test(n: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
+    walk::x86::test8(n, s, tmax)
 }

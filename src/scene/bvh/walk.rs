@@ -1,0 +1,528 @@
+//! The closest-hit walk of the eight-wide tree, front to back, several rays interleaved.
+//!
+//! A node test computes the eight children's slab intervals at once, each plane as one fused
+//! multiply-add (`plane · 1/d − o · 1/d`), with the near and far plane of each axis chosen
+//! once per ray by the direction's octant: eight lanes of AVX2 + FMA where the CPU has them
+//! (detected at run time, so the default build still runs on any x86-64), or a portable loop
+//! that performs the same operations in the same order (`f32::mul_add`), so both visit the
+//! same children in the same order and give bit-for-bit the same hits.
+//!
+//! The entered children are ordered by their entry distance, kept as a key whose low three
+//! bits are the lane (so an integer sort orders them, and ties go to the lower lane); the
+//! nearest is visited next and the others wait on a stack of 8-byte entries, dropped when a
+//! hit found since lies in front of them.
+//!
+//! Several walks run interleaved on one thread ([`run`]), a step of each in turn, so that
+//! what a walk will read next (requested when it is chosen) arrives from memory while the
+//! others work; a block takes two steps (the conservative filter of its four triangles, then
+//! the verdicts of those it kept, whose f64 vertices the filter requested).
+//!
+//! The FMA's one rounding of `o · 1/d` is safe: the walk starts within the scene's padded
+//! bounds in the normalised frame (|o| ≲ 1), so the error it adds to an axis' parameter is
+//! about `ε·|o|/|d_axis|`, a position error far below the boxes' padding.
+
+use std::mem::MaybeUninit;
+
+use glam::Vec3A;
+
+use super::wide::{LEAF, Node};
+
+/// A ray as the walk sees it: `origin + s·direction` for `tmin ≤ s ≤ tmax`.
+#[derive(Debug, Clone, Copy)]
+pub struct WalkRay {
+    pub origin: Vec3A,
+    pub direction: Vec3A,
+    pub tmin: f32,
+    pub tmax: f32,
+    /// Per axis 1/direction, with a zero (of either sign) or subnormal component as ±1e30 of
+    /// its sign: finite, so that no slab product is 0·∞.
+    inv: Vec3A,
+}
+
+impl WalkRay {
+    /// `tmin` must be ≥ 0 (a −0 is taken as +0).
+    pub fn new(origin: Vec3A, direction: Vec3A, tmin: f32, tmax: f32) -> WalkRay {
+        debug_assert!(tmin >= 0.0, "the walk starts at or after its origin");
+        let inv = |d: f32| {
+            let i = 1.0 / d;
+            if i.is_finite() && i.abs() <= 1e30 { i } else { 1e30f32.copysign(d) }
+        };
+        let inv = Vec3A::new(inv(direction.x), inv(direction.y), inv(direction.z));
+        WalkRay { origin, direction, tmin: tmin + 0.0, tmax, inv }
+    }
+}
+
+/// What every node test of one ray shares: per axis the rows of its near and far planes, the
+/// inverse direction and the origin times it.
+#[derive(Debug, Clone, Copy)]
+pub struct Slabs {
+    near: [usize; 3],
+    far: [usize; 3],
+    inv: [f32; 3],
+    /// `−origin · inv`, per axis.
+    shift: [f32; 3],
+    tmin: f32,
+}
+
+impl Slabs {
+    pub fn of(r: &WalkRay) -> Slabs {
+        let inv = r.inv.to_array();
+        let o = r.origin.to_array();
+        let near = std::array::from_fn(|a| if inv[a] < 0.0 { 3 + a } else { a });
+        let far = std::array::from_fn(|a| if inv[a] < 0.0 { a } else { 3 + a });
+        Slabs { near, far, inv, shift: std::array::from_fn(|a| -(o[a] * inv[a])), tmin: r.tmin }
+    }
+}
+
+/// Whether this CPU takes the AVX2 + FMA node test.
+pub fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// A child waiting to be visited: its entry distance (as a key, see [`key`]) and what it is.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    key: u32,
+    child: u32,
+}
+
+/// The key of a child entered at `t` (≥ 0) in `lane`: `t`'s bits with the sign cleared and
+/// the low three replaced by the lane. Keys order as the distances do (ties by lane), and
+/// [`key_t`] never exceeds `t`.
+#[inline(always)]
+fn key(t: f32, lane: u32) -> u32 {
+    (t.to_bits() & 0x7FFF_FFF8) | lane
+}
+
+#[inline(always)]
+fn key_t(key: u32) -> f32 {
+    f32::from_bits(key & !7)
+}
+
+/// The walk's stack: a fixed array for every ordinary tree, spilling to the heap for a
+/// degenerate deep one. The array is left uninitialised (a walk is set up per ray).
+struct Stack {
+    inline: [MaybeUninit<Entry>; 128],
+    len: usize,
+    spill: Vec<Entry>,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Stack {
+        Stack { inline: [MaybeUninit::uninit(); 128], len: 0, spill: Vec::new() }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        if self.len < self.inline.len() {
+            self.inline[self.len].write(e);
+            self.len += 1;
+        } else {
+            self.spill.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Entry> {
+        if let Some(e) = self.spill.pop() {
+            return Some(e);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: entries below `len` were written by `push`.
+        Some(unsafe { self.inline[self.len].assume_init() })
+    }
+}
+
+/// What a walk visits after its stack is empty.
+const DONE: u32 = u32::MAX;
+
+/// One ray's closest-hit walk, which [`run`] advances a step at a time: front to back, the
+/// nearest entered child next and the others on the stack with their entry distance.
+pub struct Walk {
+    slabs: Slabs,
+    tmax: f32,
+    /// What the next step visits (a node, [`LEAF`] with a block, or [`DONE`]) and where the
+    /// ray enters it.
+    at: u32,
+    at_t: f32,
+    /// The block whose `pending` lanes the filter kept, to be decided on the next step.
+    block: u32,
+    pending: u32,
+    stack: Stack,
+}
+
+impl Walk {
+    /// Sets the walk up for `r` (its stack emptied, its storage kept).
+    #[inline(always)]
+    pub fn reset(&mut self, r: &WalkRay) {
+        self.slabs = Slabs::of(r);
+        self.tmax = r.tmax;
+        (self.at, self.at_t) = (0, r.tmin);
+        self.pending = 0;
+        self.stack.len = 0;
+        self.stack.spill.clear();
+    }
+
+    #[inline(always)]
+    pub fn new(r: &WalkRay) -> Walk {
+        Walk {
+            slabs: Slabs::of(r),
+            tmax: r.tmax,
+            at: 0,
+            at_t: r.tmin,
+            block: 0,
+            pending: 0,
+            stack: Stack::new(),
+        }
+    }
+
+    /// The walk's far limit: the smallest that its leaf tests returned, or the ray's.
+    pub fn tmax(&self) -> f32 {
+        self.tmax
+    }
+
+    /// The nearest waiting child not culled by a hit found since, or [`DONE`].
+    #[inline(always)]
+    fn next(&mut self) -> (u32, f32) {
+        while let Some(e) = self.stack.pop() {
+            let t = key_t(e.key);
+            if t <= self.tmax {
+                return (e.child, t);
+            }
+        }
+        (DONE, 0.0)
+    }
+
+    /// One step: the verdicts of the lanes the last step's filter kept, or one node test, or
+    /// one block's filter. `false` when the walk is over.
+    #[inline(always)]
+    fn step<T, W>(&mut self, nodes: &[Node], test: &T, work: &mut W) -> bool
+    where
+        T: Fn(&Node, &Slabs, f32) -> (u32, [u32; 8]),
+        W: Leaves,
+    {
+        if self.pending != 0 {
+            let mut m = std::mem::take(&mut self.pending);
+            while m != 0 {
+                let lane = m.trailing_zeros();
+                m &= m - 1;
+                self.tmax = self.tmax.min(work.hit(4 * self.block + lane, self.tmax));
+            }
+            return true;
+        }
+        loop {
+            let at = self.at;
+            if at == DONE {
+                return false;
+            }
+            if self.at_t > self.tmax {
+                (self.at, self.at_t) = self.next();
+                continue;
+            }
+            if at & LEAF != 0 {
+                let block = at & !LEAF;
+                let (mask, more) = work.filter(block);
+                (self.block, self.pending) = (block, mask);
+                (self.at, self.at_t) = if more { (at + 1, self.at_t) } else { self.next() };
+                self.request(nodes, work);
+                return true;
+            }
+            let node = &nodes[at as usize];
+            let (mask, keys) = test(node, &self.slabs, self.tmax);
+            (self.at, self.at_t) = match mask.count_ones() {
+                0 => self.next(),
+                1 => {
+                    let lane = mask.trailing_zeros() as usize;
+                    (node.child[lane], key_t(keys[lane]))
+                }
+                _ => {
+                    let nearest = sort_push(&mut self.stack, node, mask, &keys);
+                    (node.child[(nearest & 7) as usize], key_t(nearest))
+                }
+            };
+            self.request(nodes, work);
+            return true;
+        }
+    }
+
+    /// Requests what the next step reads: a node's cache lines, or a block's.
+    #[inline(always)]
+    fn request<W: Leaves>(&self, nodes: &[Node], work: &W) {
+        if self.at == DONE {
+        } else if self.at & LEAF != 0 {
+            work.prefetch(self.at & !LEAF);
+        } else {
+            prefetch_bytes(nodes.as_ptr().wrapping_add(self.at as usize), 1);
+        }
+    }
+}
+
+/// What a walk does at its leaves.
+pub trait Leaves {
+    /// Asks for the cache lines of `block` (a hint), which a later step filters.
+    fn prefetch(&self, block: u32);
+    /// The lanes of `block` that may be hit (the f64 data the verdict reads requested), and
+    /// whether the next block belongs to the same leaf.
+    fn filter(&mut self, block: u32) -> (u32, bool);
+    /// The verdict of the triangle in `slot` (block `slot / 4`, lane `slot % 4`), given the
+    /// walk's far limit: the new far limit (a hit's parameter, perhaps with a margin), or ∞.
+    fn hit(&mut self, slot: u32, tmax: f32) -> f32;
+}
+
+/// The leaves of walk `k` of a group (see [`run`]).
+pub trait GroupLeaves {
+    fn prefetch(&self, block: u32);
+    fn filter(&mut self, k: usize, block: u32) -> (u32, bool);
+    fn hit(&mut self, k: usize, slot: u32, tmax: f32) -> f32;
+}
+
+/// One walk's view of a group's leaves.
+struct Nth<'a, G> {
+    group: &'a mut G,
+    k: usize,
+}
+
+impl<G: GroupLeaves> Leaves for Nth<'_, G> {
+    #[inline(always)]
+    fn prefetch(&self, block: u32) {
+        self.group.prefetch(block)
+    }
+
+    #[inline(always)]
+    fn filter(&mut self, block: u32) -> (u32, bool) {
+        self.group.filter(self.k, block)
+    }
+
+    #[inline(always)]
+    fn hit(&mut self, slot: u32, tmax: f32) -> f32 {
+        self.group.hit(self.k, slot, tmax)
+    }
+}
+
+/// Runs `walks` (at most 64) to their ends, a step of each in turn, so that each walk's next
+/// node (or block, or the f64 vertices of a candidate) arrives from memory while the others
+/// work. With `avx2` (which the caller has checked with [`available`]) nodes are tested
+/// eight lanes at a time.
+#[inline(always)]
+pub fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], avx2: bool, leaves: &mut G) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is only set where `available()` found AVX2 and FMA.
+        return unsafe { x86::run(nodes, walks, leaves) };
+    }
+    let _ = avx2;
+    run_with(nodes, walks, &test_portable, leaves)
+}
+
+/// Walks one ray alone (see [`run`]): the same visits in the same order, each block's
+/// verdicts right after its filter. Returns the final far limit.
+#[inline(always)]
+pub fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, avx2: bool, leaves: &mut W) -> f32 {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is only set where `available()` found AVX2 and FMA.
+        return unsafe { x86::walk(nodes, r, leaves) };
+    }
+    let _ = avx2;
+    walk_with(nodes, r, &test_portable, leaves)
+}
+
+#[inline(always)]
+fn walk_with<T, W>(nodes: &[Node], r: &WalkRay, test: &T, leaves: &mut W) -> f32
+where
+    T: Fn(&Node, &Slabs, f32) -> (u32, [u32; 8]),
+    W: Leaves,
+{
+    let mut tmax = r.tmax;
+    if nodes.is_empty() {
+        return tmax;
+    }
+    let slabs = Slabs::of(r);
+    let mut stack = Stack::new();
+    let mut at = 0u32;
+    loop {
+        if at & LEAF == 0 {
+            let node = &nodes[at as usize];
+            let (mask, keys) = test(node, &slabs, tmax);
+            if mask != 0 {
+                if mask & (mask - 1) == 0 {
+                    at = node.child[mask.trailing_zeros() as usize];
+                    continue;
+                }
+                let nearest = sort_push(&mut stack, node, mask, &keys);
+                at = node.child[(nearest & 7) as usize];
+                continue;
+            }
+        } else {
+            let mut block = at & !LEAF;
+            loop {
+                let (mut m, more) = leaves.filter(block);
+                while m != 0 {
+                    let lane = m.trailing_zeros();
+                    m &= m - 1;
+                    tmax = tmax.min(leaves.hit(4 * block + lane, tmax));
+                }
+                if !more {
+                    break;
+                }
+                block += 1;
+            }
+        }
+        loop {
+            let Some(e) = stack.pop() else { return tmax };
+            if key_t(e.key) <= tmax {
+                at = e.child;
+                break;
+            }
+        }
+    }
+}
+
+/// Orders the entered children (`mask`, two or more) nearest first, an insertion sort of
+/// their keys, pushes all but the nearest farthest first, and returns the nearest's key.
+#[inline(always)]
+fn sort_push(stack: &mut Stack, node: &Node, mask: u32, keys: &[u32; 8]) -> u32 {
+    let mut sorted = [0u32; 8];
+    let mut n = 0;
+    let mut m = mask;
+    while m != 0 {
+        let k = keys[m.trailing_zeros() as usize];
+        m &= m - 1;
+        let mut i = n;
+        while i > 0 && sorted[i - 1] > k {
+            sorted[i] = sorted[i - 1];
+            i -= 1;
+        }
+        sorted[i] = k;
+        n += 1;
+    }
+    for &k in sorted[1..n].iter().rev() {
+        stack.push(Entry { key: k, child: node.child[(k & 7) as usize] });
+    }
+    sorted[0]
+}
+
+#[inline(always)]
+fn run_with<T, G>(nodes: &[Node], walks: &mut [Walk], test: &T, leaves: &mut G)
+where
+    T: Fn(&Node, &Slabs, f32) -> (u32, [u32; 8]),
+    G: GroupLeaves,
+{
+    if nodes.is_empty() {
+        return;
+    }
+    assert!(walks.len() <= 64, "at most 64 walks run together");
+    // A bit per walk still going.
+    let mut live = if walks.len() == 64 { u64::MAX } else { (1u64 << walks.len()) - 1 };
+    while live != 0 {
+        let mut todo = live;
+        while todo != 0 {
+            let k = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            if !walks[k].step(nodes, test, &mut Nth { group: leaves, k }) {
+                live &= !(1 << k);
+            }
+        }
+    }
+}
+
+/// Asks for the cache lines of `count` values of `T` from `at` (a hint: never faults, even
+/// for an address past the end). With a constant `count` it unrolls into a prefetch every
+/// 64 bytes and one of the last byte.
+#[inline(always)]
+pub fn prefetch_bytes<T>(at: *const T, count: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let bytes = std::mem::size_of::<T>() * count;
+        let p = at.cast::<i8>();
+        let mut off = 0;
+        while off < bytes {
+            // SAFETY: prefetching is a hint and does not access memory architecturally.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(off)) };
+            off += 64;
+        }
+        if bytes > 0 {
+            // SAFETY: as above.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(bytes - 1)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (at, count);
+}
+
+/// The eight children's slab test, one lane at a time (the reference for the AVX2 test):
+/// the mask of children the ray enters within `[tmin, tmax]`, and their keys.
+#[inline(always)]
+pub fn test_portable(node: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
+    let mut mask = 0;
+    let mut keys = [0u32; 8];
+    for lane in 0..8 {
+        let t = |row: usize, a: usize| node.planes[row][lane].mul_add(s.inv[a], s.shift[a]);
+        let near = t(s.near[0], 0).max(t(s.near[1], 1)).max(t(s.near[2], 2).max(s.tmin));
+        let far = t(s.far[0], 0).min(t(s.far[1], 1)).min(t(s.far[2], 2).min(tmax));
+        mask |= ((near <= far) as u32) << lane;
+        keys[lane] = key(near, lane as u32);
+    }
+    (mask, keys)
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(super) mod x86 {
+    use std::arch::x86_64::*;
+
+    use super::{GroupLeaves, Leaves, Node, Slabs, Walk, WalkRay};
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, leaves: &mut W) -> f32 {
+        super::walk_with(nodes, r, &|n: &Node, s: &Slabs, tmax| test8(n, s, tmax), leaves)
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], leaves: &mut G) {
+        super::run_with(nodes, walks, &|n: &Node, s: &Slabs, tmax| test8(n, s, tmax), leaves)
+    }
+
+    /// [`super::test_portable`], eight lanes at once: the same fused products, maxima and
+    /// minima in the same order, so the same mask and keys (no NaN arises: finite origin,
+    /// finite nonzero inverse, and an unused lane's infinite planes give ±∞, never ∞ − ∞;
+    /// where both operands of a maximum are zeros the sign may differ, which the key clears).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) fn test8(node: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
+        // SAFETY: rows are below 6 (`Slabs::of`); each is eight f32 (32 bytes, aligned to 32
+        // within the node).
+        let row = |k: usize| unsafe { _mm256_load_ps(node.planes.get_unchecked(k).as_ptr()) };
+        let t = |k: usize, a: usize| {
+            _mm256_fmadd_ps(row(k), _mm256_set1_ps(s.inv[a]), _mm256_set1_ps(s.shift[a]))
+        };
+        let near = _mm256_max_ps(
+            _mm256_max_ps(t(s.near[0], 0), t(s.near[1], 1)),
+            _mm256_max_ps(t(s.near[2], 2), _mm256_set1_ps(s.tmin)),
+        );
+        let far = _mm256_min_ps(
+            _mm256_min_ps(t(s.far[0], 0), t(s.far[1], 1)),
+            _mm256_min_ps(t(s.far[2], 2), _mm256_set1_ps(tmax)),
+        );
+        let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32;
+        let keys = _mm256_or_si256(
+            _mm256_and_si256(_mm256_castps_si256(near), _mm256_set1_epi32(0x7FFF_FFF8)),
+            _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+        );
+        let mut out = [0u32; 8];
+        // SAFETY: `out` is eight writable u32; the store is unaligned.
+        unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), keys) };
+        (mask, out)
+    }
+}
