@@ -2,6 +2,7 @@
 
 use rayon::prelude::*;
 
+use super::query::Scratch;
 use super::{Bvh, Hit, Rules};
 use crate::geom::Ray;
 use crate::scene::Scene;
@@ -24,8 +25,8 @@ impl Bvh {
         hits.par_chunks_mut(GROUP)
             .zip(rays.par_chunks(GROUP))
             .with_min_len(32)
-            .for_each_init(Vec::new, |walks, (out, group)| {
-                self.closest_group(scene, group, rules, None, out, walks)
+            .for_each_init(Scratch::default, |scratch, (out, group)| {
+                self.closest_group(scene, group, rules, None, out, scratch)
             });
         hits
     }

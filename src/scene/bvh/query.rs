@@ -30,6 +30,14 @@ struct Pass {
     query: usize,
 }
 
+/// What [`Bvh::closest_group`] keeps from one group to the next: the walks (each with its
+/// stack) and the rays' best hits.
+#[derive(Default)]
+pub(super) struct Scratch {
+    walks: Vec<walk::Walk>,
+    bests: Vec<Best>,
+}
+
 /// The leaves of a group of closest-hit walks: the filter, then the f64 verdict, each hit
 /// offered to its ray's [`Best`].
 struct Closest<'a> {
@@ -168,13 +176,13 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
     ) -> Option<Hit> {
         let mut out = [None];
-        self.closest_group(scene, std::slice::from_ref(ray), rules, hidden, &mut out, &mut Vec::new());
+        self.closest_group(scene, std::slice::from_ref(ray), rules, hidden, &mut out, &mut Scratch::default());
         out[0]
     }
 
     /// The closest hits of a few rays (at most 32), into `out`: their walks (one per
     /// half-line: two per ray under assignment rules) run interleaved on this thread, in
-    /// `walks` (storage reused from group to group).
+    /// `scratch` (storage reused from group to group).
     pub(super) fn closest_group(
         &self,
         scene: &Scene,
@@ -182,8 +190,9 @@ impl Bvh {
         rules: Rules,
         hidden: Option<&TriangleMask>,
         out: &mut [Option<Hit>],
-        walks: &mut Vec<walk::Walk>,
+        scratch: &mut Scratch,
     ) {
+        let walks = &mut scratch.walks;
         let halves = if rules.assignment { 2 } else { 1 };
         let mut used = 0;
         let mut passes = Vec::with_capacity(halves * rays.len());
@@ -201,12 +210,15 @@ impl Bvh {
                 }
             }
         }
-        let bests = rays.iter().map(|_| Best::default()).collect();
+        let mut bests = std::mem::take(&mut scratch.bests);
+        bests.iter_mut().take(rays.len()).for_each(|b| b.n = 0);
+        bests.resize_with(bests.len().max(rays.len()), Best::default);
         let mut leaves = Closest { bvh: self, scene, rays, rules, hidden, passes, bests };
         walk::run(&self.nodes, &mut walks[..used], self.wide, &mut leaves);
         for (o, best) in out.iter_mut().zip(&leaves.bests) {
             *o = best.winner();
         }
+        scratch.bests = leaves.bests;
     }
 
     /// A closest-hit walk's test of a triangle the filter kept: offers it to `best` when

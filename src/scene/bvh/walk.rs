@@ -88,6 +88,7 @@ pub fn available() -> bool {
 
 /// A child waiting to be visited: its entry distance (as a key, see [`key`]) and what it is.
 #[derive(Debug, Clone, Copy)]
+#[repr(C)]
 struct Entry {
     key: u32,
     child: u32,
@@ -128,6 +129,23 @@ impl Stack {
         } else {
             self.spill.push(e);
         }
+    }
+
+    /// Where `n` entries can be written above the top, when they fit in the array and
+    /// nothing has spilled.
+    #[inline(always)]
+    fn room(&mut self, n: usize) -> Option<*mut Entry> {
+        (self.spill.is_empty() && self.len + n <= self.inline.len())
+            .then(|| self.inline[self.len..].as_mut_ptr().cast::<Entry>())
+    }
+
+    /// Takes `n` entries written above the top (at [`Stack::room`]) onto the stack.
+    ///
+    /// # Safety
+    /// The `n` entries above the top were written, and `room(n)` said they fit.
+    #[inline(always)]
+    unsafe fn grow(&mut self, n: usize) {
+        self.len += n;
     }
 
     #[inline(always)]
@@ -207,9 +225,9 @@ impl Walk {
     /// One step: the verdicts of the lanes the last step's filter kept, or one node test, or
     /// one block's filter. `false` when the walk is over.
     #[inline(always)]
-    fn step<T, W>(&mut self, nodes: &[Node], test: &T, work: &mut W) -> bool
+    fn step<T, W>(&mut self, nodes: &[Node], enter: &T, work: &mut W) -> bool
     where
-        T: Fn(&Node, &Slabs, f32) -> (u32, [u32; 8]),
+        T: Fn(&Node, &Slabs, f32, &mut Stack) -> Option<(u32, f32)>,
         W: Leaves,
     {
         if self.pending != 0 {
@@ -238,18 +256,9 @@ impl Walk {
                 self.request(nodes, work);
                 return true;
             }
-            let node = &nodes[at as usize];
-            let (mask, keys) = test(node, &self.slabs, self.tmax);
-            (self.at, self.at_t) = match mask.count_ones() {
-                0 => self.next(),
-                1 => {
-                    let lane = mask.trailing_zeros() as usize;
-                    (node.child[lane], key_t(keys[lane]))
-                }
-                _ => {
-                    let nearest = sort_push(&mut self.stack, node, mask, &keys);
-                    (node.child[(nearest & 7) as usize], key_t(nearest))
-                }
+            (self.at, self.at_t) = match enter(&nodes[at as usize], &self.slabs, self.tmax, &mut self.stack) {
+                Some(next) => next,
+                None => self.next(),
             };
             self.request(nodes, work);
             return true;
@@ -263,7 +272,7 @@ impl Walk {
         } else if self.at & LEAF != 0 {
             work.prefetch(self.at & !LEAF);
         } else {
-            prefetch_bytes(nodes.as_ptr().wrapping_add(self.at as usize), 1);
+            prefetch_node(nodes.as_ptr().wrapping_add(self.at as usize));
         }
     }
 }
@@ -322,7 +331,7 @@ pub fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], avx2: bool, leave
         return unsafe { x86::run(nodes, walks, leaves) };
     }
     let _ = avx2;
-    run_with(nodes, walks, &test_portable, leaves)
+    run_with(nodes, walks, &enter_portable, leaves)
 }
 
 /// Walks one ray alone (see [`run`]): the same visits in the same order, each block's
@@ -335,13 +344,13 @@ pub fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, avx2: bool, leaves: &mut W) 
         return unsafe { x86::walk(nodes, r, leaves) };
     }
     let _ = avx2;
-    walk_with(nodes, r, &test_portable, leaves)
+    walk_with(nodes, r, &enter_portable, leaves)
 }
 
 #[inline(always)]
-fn walk_with<T, W>(nodes: &[Node], r: &WalkRay, test: &T, leaves: &mut W) -> f32
+fn walk_with<T, W>(nodes: &[Node], r: &WalkRay, enter: &T, leaves: &mut W) -> f32
 where
-    T: Fn(&Node, &Slabs, f32) -> (u32, [u32; 8]),
+    T: Fn(&Node, &Slabs, f32, &mut Stack) -> Option<(u32, f32)>,
     W: Leaves,
 {
     let mut tmax = r.tmax;
@@ -353,15 +362,8 @@ where
     let mut at = 0u32;
     loop {
         if at & LEAF == 0 {
-            let node = &nodes[at as usize];
-            let (mask, keys) = test(node, &slabs, tmax);
-            if mask != 0 {
-                if mask & (mask - 1) == 0 {
-                    at = node.child[mask.trailing_zeros() as usize];
-                    continue;
-                }
-                let nearest = sort_push(&mut stack, node, mask, &keys);
-                at = node.child[(nearest & 7) as usize];
+            if let Some((child, _)) = enter(&nodes[at as usize], &slabs, tmax, &mut stack) {
+                at = child;
                 continue;
             }
         } else {
@@ -414,9 +416,9 @@ fn sort_push(stack: &mut Stack, node: &Node, mask: u32, keys: &[u32; 8]) -> u32 
 }
 
 #[inline(always)]
-fn run_with<T, G>(nodes: &[Node], walks: &mut [Walk], test: &T, leaves: &mut G)
+fn run_with<T, G>(nodes: &[Node], walks: &mut [Walk], enter: &T, leaves: &mut G)
 where
-    T: Fn(&Node, &Slabs, f32) -> (u32, [u32; 8]),
+    T: Fn(&Node, &Slabs, f32, &mut Stack) -> Option<(u32, f32)>,
     G: GroupLeaves,
 {
     if nodes.is_empty() {
@@ -430,11 +432,28 @@ where
         while todo != 0 {
             let k = todo.trailing_zeros() as usize;
             todo &= todo - 1;
-            if !walks[k].step(nodes, test, &mut Nth { group: leaves, k }) {
+            if !walks[k].step(nodes, enter, &mut Nth { group: leaves, k }) {
                 live &= !(1 << k);
             }
         }
     }
+}
+
+/// Asks for the four cache lines of the node at `at` (a hint, as [`prefetch_bytes`]).
+#[inline(always)]
+fn prefetch_node(at: *const Node) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        const _: () = assert!(std::mem::size_of::<Node>() == 256 && std::mem::align_of::<Node>() == 64);
+        let p = at.cast::<i8>();
+        for line in 0..4 {
+            // SAFETY: prefetching is a hint and does not access memory architecturally.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * line)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = at;
 }
 
 /// Asks for the cache lines of `count` values of `T` from `at` (a hint: never faults, even
@@ -462,6 +481,24 @@ pub fn prefetch_bytes<T>(at: *const T, count: usize) {
     let _ = (at, count);
 }
 
+/// A node's visit: the children the ray enters within `[tmin, tmax]`, nearest first, the
+/// nearest returned (its child and entry distance) and the others pushed farthest first.
+#[inline(always)]
+fn enter_portable(node: &Node, s: &Slabs, tmax: f32, stack: &mut Stack) -> Option<(u32, f32)> {
+    let (mask, keys) = test_portable(node, s, tmax);
+    match mask.count_ones() {
+        0 => None,
+        1 => {
+            let lane = mask.trailing_zeros() as usize;
+            Some((node.child[lane], key_t(keys[lane])))
+        }
+        _ => {
+            let nearest = sort_push(stack, node, mask, &keys);
+            Some((node.child[(nearest & 7) as usize], key_t(nearest)))
+        }
+    }
+}
+
 /// The eight children's slab test, one lane at a time (the reference for the AVX2 test):
 /// the mask of children the ray enters within `[tmin, tmax]`, and their keys.
 #[inline(always)]
@@ -482,16 +519,100 @@ pub fn test_portable(node: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
 pub(super) mod x86 {
     use std::arch::x86_64::*;
 
-    use super::{GroupLeaves, Leaves, Node, Slabs, Walk, WalkRay};
+    use super::{Entry, GroupLeaves, Leaves, Node, Slabs, Stack, Walk, WalkRay, key_t};
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, leaves: &mut W) -> f32 {
-        super::walk_with(nodes, r, &|n: &Node, s: &Slabs, tmax| test8(n, s, tmax), leaves)
+        super::walk_with(nodes, r, &|n: &Node, s: &Slabs, tmax, st: &mut Stack| enter8(n, s, tmax, st), leaves)
     }
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], leaves: &mut G) {
-        super::run_with(nodes, walks, &|n: &Node, s: &Slabs, tmax| test8(n, s, tmax), leaves)
+        super::run_with(nodes, walks, &|n: &Node, s: &Slabs, tmax, st: &mut Stack| enter8(n, s, tmax, st), leaves)
+    }
+
+    /// [`super::enter_portable`] in AVX2: the same test ([`test8`]), and the entered
+    /// children put in the same order by a sorting network of their keys (distinct, so any
+    /// sort gives the insertion sort's order), those after the nearest stored to the stack in
+    /// two vector stores.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn enter8(node: &Node, s: &Slabs, tmax: f32, stack: &mut Stack) -> Option<(u32, f32)> {
+        let (mask, keys) = test8(node, s, tmax);
+        if mask == 0 {
+            return None;
+        }
+        if mask & (mask - 1) == 0 {
+            let lane = mask.trailing_zeros() as usize;
+            return Some((node.child[lane], key_t(keys[lane])));
+        }
+        let n = mask.count_ones() as i32;
+        // SAFETY: `keys` and `node.child` are eight u32 each (unaligned loads).
+        let (keys, child) = unsafe {
+            (_mm256_loadu_si256(keys.as_ptr().cast()), _mm256_loadu_si256(node.child.as_ptr().cast()))
+        };
+        // Lanes not entered sort last.
+        let entered = _mm256_cmpgt_epi32(
+            _mm256_and_si256(_mm256_set1_epi32(mask as i32), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128)),
+            _mm256_setzero_si256(),
+        );
+        let v = _mm256_or_si256(keys, _mm256_andnot_si256(entered, _mm256_set1_epi32(-1)));
+        let sorted = sort8(v);
+        let lanes = _mm256_and_si256(sorted, _mm256_set1_epi32(7));
+        let kids = _mm256_permutevar8x32_epi32(child, lanes);
+        let nearest = (_mm256_cvtsi256_si32(kids) as u32, key_t(_mm256_cvtsi256_si32(sorted) as u32));
+        // The n − 1 after the nearest, farthest first: lane i holds sorted[n − 1 − i].
+        let back = _mm256_and_si256(
+            _mm256_sub_epi32(_mm256_set1_epi32(n - 1), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
+            _mm256_set1_epi32(7),
+        );
+        let (k, c) = (_mm256_permutevar8x32_epi32(sorted, back), _mm256_permutevar8x32_epi32(kids, back));
+        let (lo, hi) = (_mm256_unpacklo_epi32(k, c), _mm256_unpackhi_epi32(k, c));
+        let first = _mm256_permute2x128_si256::<0x20>(lo, hi);
+        let second = _mm256_permute2x128_si256::<0x31>(lo, hi);
+        match stack.room(8) {
+            Some(top) => {
+                // SAFETY: `room` gave eight writable entries (64 bytes) at `top`.
+                unsafe {
+                    _mm256_storeu_si256(top.cast(), first);
+                    _mm256_storeu_si256(top.add(4).cast(), second);
+                }
+                // SAFETY: the first n − 1 of them were written.
+                unsafe { stack.grow(n as usize - 1) };
+            }
+            None => {
+                let mut out = [Entry { key: 0, child: 0 }; 8];
+                // SAFETY: `out` is eight entries (64 bytes).
+                unsafe {
+                    _mm256_storeu_si256(out.as_mut_ptr().cast(), first);
+                    _mm256_storeu_si256(out.as_mut_ptr().add(4).cast(), second);
+                }
+                out[..n as usize - 1].iter().for_each(|&e| stack.push(e));
+            }
+        }
+        Some(nearest)
+    }
+
+    /// Eight unsigned keys in ascending order: a bitonic network of six compare-exchange
+    /// stages.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn sort8(v: __m256i) -> __m256i {
+        let stage = |v: __m256i, p: __m256i, upper: i32| {
+            let (lo, hi) = (_mm256_min_epu32(v, p), _mm256_max_epu32(v, p));
+            // `upper` has a bit per lane that keeps the larger of the pair.
+            let m = _mm256_cmpgt_epi32(
+                _mm256_and_si256(_mm256_set1_epi32(upper), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128)),
+                _mm256_setzero_si256(),
+            );
+            _mm256_blendv_epi8(lo, hi, m)
+        };
+        let v = stage(v, _mm256_shuffle_epi32::<0b10_11_00_01>(v), 0b1010_1010);
+        let v = stage(v, _mm256_shuffle_epi32::<0b00_01_10_11>(v), 0b1100_1100);
+        let v = stage(v, _mm256_shuffle_epi32::<0b10_11_00_01>(v), 0b1010_1010);
+        let v = stage(v, _mm256_permutevar8x32_epi32(v, _mm256_setr_epi32(7, 6, 5, 4, 3, 2, 1, 0)), 0b1111_0000);
+        let v = stage(v, _mm256_shuffle_epi32::<0b01_00_11_10>(v), 0b1100_1100);
+        stage(v, _mm256_shuffle_epi32::<0b10_11_00_01>(v), 0b1010_1010)
     }
 
     /// [`super::test_portable`], eight lanes at once: the same fused products, maxima and
