@@ -174,7 +174,53 @@ fn line_chunks(text: &str, size: usize) -> Vec<&str> {
     out
 }
 
+/// One line: a ray, `None` for a blank or comment line, or why it is not one. An ASCII line
+/// (every rays file we have seen) is split byte by byte; any other goes through the same
+/// rules with `char`s.
 fn parse_line(line: &str) -> std::result::Result<Option<Ray>, String> {
+    if !line.is_ascii() {
+        return parse_line_chars(line);
+    }
+    let b = line.as_bytes();
+    let end = b.iter().position(|&c| c == b'#').unwrap_or(b.len());
+    // ',' and the ASCII characters `char::is_whitespace` accepts (tab to carriage return, space).
+    let sep = |c: u8| c == b',' || c == b' ' || (b'\t'..=b'\r').contains(&c);
+    let mut v = [0.0f64; 6];
+    let mut n = 0;
+    let mut i = 0;
+    loop {
+        while i < end && sep(b[i]) {
+            i += 1;
+        }
+        if i == end {
+            break;
+        }
+        let start = i;
+        while i < end && !sep(b[i]) {
+            i += 1;
+        }
+        let field = &line[start..i];
+        if n == 6 {
+            return Err(format!(
+                "expected 6 numbers (ox oy oz dx dy dz), found more: '{}'",
+                clip(line[..end].trim())
+            ));
+        }
+        v[n] = field.parse::<f64>().map_err(|_| format!("'{}' is not a number", clip(field)))?;
+        n += 1;
+    }
+    match n {
+        0 if line[..end].trim().is_empty() => Ok(None),
+        6 => Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into())
+            .map(Some)
+            .map_err(|e| e.to_string()),
+        _ => Err(format!("expected 6 numbers (ox oy oz dx dy dz), found {n}")),
+    }
+}
+
+/// [`parse_line`] for a line with non-ASCII text: separators are ',' and every Unicode
+/// whitespace character.
+fn parse_line_chars(line: &str) -> std::result::Result<Option<Ray>, String> {
     let body = match line.find('#') {
         Some(k) => &line[..k],
         None => line,
@@ -366,6 +412,8 @@ fn itoa(n: usize) -> String {
 
 #[cfg(test)]
 mod tests {
+    use proptest::prelude::*;
+
     use super::*;
 
     #[test]
@@ -373,6 +421,29 @@ mod tests {
         let rays = parse_rays("# header\n0 0 5 0 0 -1\n\n1,2,3, 4,5,6 # note\n", "r.txt").unwrap();
         assert_eq!(rays.len(), 2);
         assert_eq!(rays[1].origin, glam::DVec3::new(1.0, 2.0, 3.0));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// The byte-level split of an ASCII line gives what the `char` rules give: the same
+        /// ray, or the same message, for lines of numbers, separators (every ASCII control
+        /// character among them), comments and junk.
+        #[test]
+        fn ascii_lines_split_as_the_char_rules_do(
+            parts in proptest::collection::vec(proptest::prop_oneof![
+                Just("1".to_string()),
+                Just("-2.5e-3".to_string()),
+                Just("0".to_string()),
+                Just("x".to_string()),
+                Just("#".to_string()),
+                Just(",".to_string()),
+                (0u8..0x20).prop_map(|c| (c as char).to_string()),
+                Just(" ".to_string()),
+            ], 0..16),
+        ) {
+            let line: String = parts.concat();
+            proptest::prop_assert_eq!(parse_line(&line), parse_line_chars(&line), "{:?}", line);
+        }
     }
 
     #[test]

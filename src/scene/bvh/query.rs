@@ -176,7 +176,14 @@ impl Bvh {
         hidden: Option<&TriangleMask>,
     ) -> Option<Hit> {
         let mut out = [None];
-        self.closest_group(scene, std::slice::from_ref(ray), rules, hidden, &mut out, &mut Scratch::default());
+        self.closest_group(
+            scene,
+            std::slice::from_ref(ray),
+            rules,
+            hidden,
+            &mut out,
+            &mut Scratch::default(),
+        );
         out[0]
     }
 
