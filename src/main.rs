@@ -1,5 +1,9 @@
 //! The `trisect` binary: parse the command line, run it, map errors to exit codes.
 
+/// Large allocations on huge pages (see the type).
+#[global_allocator]
+static ALLOCATOR: trisect::scene::memory::Allocator = trisect::scene::memory::Allocator;
+
 fn main() {
     // The Draco decoding child (see `scene::load::draco`): not a command for people.
     let args: Vec<String> = std::env::args().collect();

@@ -29,6 +29,52 @@ fn advise(ptr: *const u8, bytes: usize) {
 #[cfg(not(target_os = "linux"))]
 fn advise(_: *const u8, _: usize) {}
 
+/// The allocator of trisect's binary: the system's, with every allocation of at least
+/// [`ADVISED`] bytes advised for huge pages (as [`huge_vec`] does) before it is written. A
+/// million-triangle build writes some 400 MB of fresh memory, a page fault per 4 KiB
+/// otherwise: on 2 MiB pages the build takes about a quarter less time and loading a third
+/// less. A library user keeps its own allocator (and can call [`huge_vec`]).
+pub struct Allocator;
+
+/// The size from which [`Allocator`] advises huge pages.
+pub const ADVISED: usize = 4 << 20;
+
+// SAFETY: every call is passed to `System` unchanged; `advise` only hints how the kernel
+// backs memory the allocation owns.
+unsafe impl std::alloc::GlobalAlloc for Allocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        // SAFETY: the caller's contract, passed on.
+        let p = unsafe { std::alloc::System.alloc(layout) };
+        if !p.is_null() && layout.size() >= ADVISED {
+            advise(p, layout.size());
+        }
+        p
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: std::alloc::Layout) -> *mut u8 {
+        // SAFETY: as above.
+        let p = unsafe { std::alloc::System.alloc_zeroed(layout) };
+        if !p.is_null() && layout.size() >= ADVISED {
+            advise(p, layout.size());
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: as above.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
+        // SAFETY: as above.
+        let p = unsafe { std::alloc::System.realloc(ptr, layout, new_size) };
+        if !p.is_null() && new_size >= ADVISED {
+            advise(p, new_size);
+        }
+        p
+    }
+}
+
 /// Has every large allocation (from 1 MiB) mapped on its own, so that freeing it returns
 /// its memory to the system at once. glibc otherwise raises that limit as large blocks are
 /// freed and serves later ones from per-thread heaps, whose freed tops it keeps: after a

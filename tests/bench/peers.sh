@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
-# trisect against the peers (embreex through Python, native Embree 3, the numpy GLB reader)
-# on the 1,310,720-triangle icosphere and the peers' 1M incoherent rays, in one run.
+# trisect against the peers in one run, on two scenes: the 1,310,720-triangle icosphere with the
+# peers' 1M incoherent rays, and FlightHelmet (94,722 triangles) with 1M rays from inside its box
+# in random directions (seeded). Engines: trisect, tinybvh's BVH8_CPU (../shared/peers/tinybvh),
+# native Embree 3 (C), and embreex (Embree through Python).
 #
-#   bash tests/bench/peers.sh [PEERS_DIR]     (default: a writable copy of ../shared/peers)
+#   bash tests/bench/peers.sh [PEERS_DIR]      (default: a writable copy of ../shared/peers)
+#   CALLGRIND=1 bash tests/bench/peers.sh      (also instructions per ray, 100k rays: slow)
 #
-# Needs: python3 with venv, hyperfine, GNU time (/usr/bin/time); libembree-dev for the
-# native Embree row (skipped without it). Writes everything under target/peers-run/ and
-# prints a markdown table of medians. Takes about 10 minutes on two cores.
+# Needs: python3 with venv, a C++20 compiler, hyperfine, GNU time (/usr/bin/time);
+# libembree-dev for the native Embree column (left empty without it). Writes everything under
+# target/peers-run/ and prints the README's table of medians. About 15 minutes on two cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 repo=$PWD
@@ -16,102 +19,131 @@ peers=${1:-$repo/target/peers}
 if [ ! -f "$peers/peer_bench.py" ]; then
   cp -r "$repo/../shared/peers" "$peers"
 fi
+fh_gltf=$repo/../shared/gltf-samples/FlightHelmet/glTF/FlightHelmet.gltf
 cd "$peers"
 [ -x .venv/bin/python ] || { python3 -m venv .venv && .venv/bin/pip install -q -r requirements.txt; }
 PY=$peers/.venv/bin/python
 [ -f data/ico_1m3.glb ] || $PY genmesh.py
 [ -f data/native/ico_1m3/inc.f32 ] || $PY dump_inputs.py data/ico_1m3.glb
-rays=data/ico_1m3.inc.rays
-if [ ! -f "$rays" ]; then
-  $PY - "$rays" <<'EOF'
-import sys, numpy as np
+
+echo "== building trisect, the tinybvh peer and native Embree"
+(cd "$repo" && cargo build --release --quiet)
+(cd tinybvh && cargo build --release --quiet)
+tb=$peers/tinybvh/target/release/peer-tinybvh
+bin=$repo/target/release/trisect
+native=""
+if [ -f /usr/include/embree3/rtcore.h ]; then
+  cc -O3 -march=native -o native/embree_bench native/embree_bench.c -lembree3 -lpthread -lm
+  native=$peers/native/embree_bench
+fi
+
+# FlightHelmet's triangles in trisect's order, and its rays (raw f32 and text).
+mkdir -p data/native/flighthelmet
+[ -f data/native/flighthelmet/tris.f32 ] || $tb dump "$fh_gltf" data/native/flighthelmet >/dev/null
+if [ ! -f data/flighthelmet.inc.rays ]; then
+  $PY - <<'EOF'
+import numpy as np
+t = np.fromfile("data/native/flighthelmet/tris.f32", np.float32).reshape(-1, 3)
+lo, hi = t.min(0), t.max(0)
+rng = np.random.default_rng(20261224)
+n = 1_000_000
+o = lo + (hi - lo) * rng.random((n, 3))
+d = rng.normal(size=(n, 3))
+d /= np.linalg.norm(d, axis=1, keepdims=True)
+r = np.hstack([o, d]).astype(np.float32)
+r.tofile("data/native/flighthelmet/inc.f32")
+np.savetxt("data/flighthelmet.inc.rays", r, fmt="%.9g")
+EOF
+fi
+if [ ! -f data/ico_1m3.inc.rays ]; then
+  $PY - <<'EOF'
+import numpy as np
 r = np.fromfile("data/native/ico_1m3/inc.f32", np.float32).reshape(-1, 6)
-np.savetxt(sys.argv[1], r, fmt="%.9g")
+np.savetxt("data/ico_1m3.inc.rays", r, fmt="%.9g")
 EOF
 fi
 
-echo "== peers (embreex, trimesh, the numpy loader): one core, then all"
-$PY peer_bench.py data/ico_1m3.glb --threads 1 --engines embreex,trimesh_embree --loaders numpy,trimesh --out "$out/peer.st.json" >/dev/null
-$PY peer_bench.py data/ico_1m3.glb --threads all --engines embreex,trimesh_embree --loaders numpy,trimesh --out "$out/peer.mt.json" >/dev/null
-if [ -f /usr/include/embree3/rtcore.h ]; then
-  echo "== native Embree 3"
-  cc -O3 -march=native -o native/embree_bench native/embree_bench.c -lembree3 -lpthread -lm
-  { taskset -c 0 native/embree_bench data/native/ico_1m3 1 3 medium
-    native/embree_bench data/native/ico_1m3 "$(nproc)" 3 medium; } > "$out/native.jsonl"
-fi
+declare -A scene=([ico]=$peers/data/ico_1m3.glb [fh]=$fh_gltf)
+declare -A rays=([ico]=$peers/data/ico_1m3.inc.rays [fh]=$peers/data/flighthelmet.inc.rays)
+declare -A raw=([ico]=$peers/data/native/ico_1m3 [fh]=$peers/data/native/flighthelmet)
+median() { sort -n | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
-echo "== trisect"
-cd "$repo"
-cargo build --release --quiet
-bin=$repo/target/release/trisect
-glb=$peers/data/ico_1m3.glb
-# One core is one core: the rays reader's thread is pinned with the rest.
-for t in 1 "$(nproc)"; do
-  pin=""
-  [ "$t" = 1 ] && pin="taskset -c 0"
-  hyperfine --warmup 1 --runs 5 --export-json "$out/trisect.cast.t$t.json" \
-    "$pin $bin cast $glb --rays $peers/$rays --threads $t --format jsonl > /dev/null" >/dev/null
-  $pin "$bin" cast "$glb" --rays "$peers/$rays" --threads "$t" --format summary > "$out/trisect.summary.t$t.txt" 2>/dev/null
+for s in ico fh; do
+  echo "== $s"
+  # Closest hit: trisect's cast phase (median of 5), one core and both.
+  for t in 1 2; do
+    pin=""; [ "$t" = 1 ] && pin="taskset -c 0"
+    for i in 1 2 3 4 5; do
+      $pin "$bin" cast "${scene[$s]}" --rays "${rays[$s]}" --threads $t --format summary 2>/dev/null |
+        awk '/^cast_ms/ {print $2}'
+    done | median > "$out/trisect.$s.cast.t$t"
+    $pin "$tb" bench "${raw[$s]}" --variants cpp-bvh8 --threads $t --repeats 5 > "$out/tinybvh.$s.t$t.json"
+    [ -n "$native" ] && $pin "$native" "${raw[$s]}" $t 5 medium > "$out/native.$s.t$t.json"
+    PEERS_DIR=$peers $PY "$repo/tests/bench/embreex_raw.py" "${raw[$s]}" --threads $t --repeats 5 > "$out/embreex.$s.t$t.json"
+  done
+  # End to end, both cores: trisect reads the rays text, loads, builds, casts and writes JSONL;
+  # tinybvh's e2e loads the same file, parses the same text, builds and casts (no output).
+  hyperfine -N --warmup 1 --runs 5 --export-json "$out/e2e.$s.json" \
+    -n trisect "$bin cast ${scene[$s]} --rays ${rays[$s]} --threads 2 --format jsonl" \
+    -n tinybvh "$tb e2e ${scene[$s]} ${rays[$s]} --variant cpp-bvh8 --threads 2" >/dev/null
+  /usr/bin/time -v "$bin" cast "${scene[$s]}" --rays "${rays[$s]}" --threads 2 --format jsonl \
+    2> "$out/trisect.$s.time-v" >/dev/null
+  /usr/bin/time -v "$tb" e2e "${scene[$s]}" "${rays[$s]}" --variant cpp-bvh8 --threads 2 \
+    2> "$out/tinybvh.$s.time-v" >/dev/null
+  if [ "${CALLGRIND:-}" = 1 ]; then
+    mkdir -p "$out/cg.$s"
+    head -n 100000 "${rays[$s]}" > "$out/cg.$s/rays.txt"
+    cp "${raw[$s]}/tris.f32" "$out/cg.$s/"
+    head -c $((100000 * 24)) "${raw[$s]}/inc.f32" > "$out/cg.$s/inc.f32"
+    valgrind --tool=callgrind --callgrind-out-file="$out/cg.$s/trisect.out" --toggle-collect='*closest_group*' \
+      "$bin" cast "${scene[$s]}" --rays "$out/cg.$s/rays.txt" --threads 1 --format summary >/dev/null 2>"$out/cg.$s/trisect.log"
+    valgrind --tool=callgrind --callgrind-out-file="$out/cg.$s/tinybvh.out" --toggle-collect='*tbp_bvh8_intersect*' \
+      "$tb" bench "$out/cg.$s" --variants cpp-bvh8 --threads 1 --repeats 1 >/dev/null 2>"$out/cg.$s/tinybvh.log"
+  fi
 done
-# Loading alone (no rays file parsed beside it), as the numpy reader is timed: five runs
-# with a thousand rays, the median load_ms.
-head -n 1000 "$peers/$rays" > "$out/rays.1k"
-for i in 1 2 3 4 5; do
-  "$bin" cast "$glb" --rays "$out/rays.1k" --format summary 2>/dev/null | awk '/^load_ms/ {print $2}'
-done | sort -n | sed -n 3p > "$out/trisect.load_ms.txt"
-# And loading as the peer's reader is timed: repeated in one warm process (divan's median).
-cargo bench --quiet --bench engine -- load_glb > "$out/divan-load.txt" 2>/dev/null
-/usr/bin/time -v "$bin" cast "$glb" --rays "$peers/$rays" --format summary 2> "$out/trisect.time-v.txt" >/dev/null
-hyperfine -N --warmup 1 --runs 10 --export-json "$out/read-bytes.json" "cat $glb" >/dev/null
+# Open to first frame: the viewer headless at 200×60, from the command line.
+hyperfine -N --warmup 1 --runs 10 --export-json "$out/open.json" \
+  "$bin script ${scene[ico]} --size 200x60 --keys <dump> --format text" >/dev/null
 
-python3 - "$out" <<'EOF'
+$PY - "$out" <<'EOF'
 import json, os, re, sys
 d = sys.argv[1]
-st, mt = (json.load(open(f"{d}/peer.{k}.json")) for k in ("st", "mt"))
-def summ(t):
-    s = open(f"{d}/trisect.summary.t{t}.txt").read()
-    g = lambda k: float(re.search(rf"^{k}\s+([\d.]+)", s, re.M).group(1))
-    return {k: g(k) for k in ("read_ms", "load_ms", "build_ms", "cast_ms")}
-n = os.cpu_count()
-a, b = summ(1), summ(n)
-wall = lambda t: json.load(open(f"{d}/trisect.cast.t{t}.json"))["results"][0]["median"]
-rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", open(f"{d}/trisect.time-v.txt").read()).group(1)
-tris = st["triangles"]
-e_load = st["load"]["numpy"]["median_s"] * 1e3
-e_st, e_mt = st["rays"]["embreex"]["incoherent"]["rays_per_s"] / 1e6, mt["rays"]["embreex"]["incoherent"]["rays_per_s"] / 1e6
-e_build = mt["build"]["embreex"]["median_s"] * 1e3
-e2e = lambda r: r["load"]["numpy"]["median_s"] + r["build"]["embreex"]["median_s"] + r["rays"]["embreex"]["incoherent"]["median_s"]
-print(f"| what (1,310,720 triangles, 1M incoherent rays) | trisect | peer | ratio |")
-print("|---|---:|---:|---:|")
-load = float(open(f"{d}/trisect.load_ms.txt").read())
-def divan_ms(name):
-    for line in open(f"{d}/divan-load.txt"):
-        cols = [c.strip() for c in line.split("│")]
-        head = cols[0].replace("├─", "").replace("╰─", "").split()
-        if head and head[0] == name:
-            value, unit = cols[2].split()
-            return float(value) * {"ns": 1e-6, "µs": 1e-3, "ms": 1.0, "s": 1e3}[unit]
-    raise SystemExit(f"no {name} in divan's output")
-warm = divan_ms("load_glb")
-print(f"| load .glb → world triangles, repeated in one process as the peer is timed (ms, divan median) | {warm:.0f} | numpy reader {e_load:.0f} (median of 3 in one process) | {e_load / warm:.1f}× faster |")
-print(f"| load .glb → world triangles, a fresh process each time (ms, median of 5) | {load:.0f} | | {e_load / load:.1f}× faster |")
-rb = json.load(open(f"{d}/read-bytes.json"))["results"][0]["median"] * 1e3
-print(f"| reading the file's bytes once, page cache (ms) | {rb:.1f} | | load is {load / rb:.0f}× a read |")
-print(f"| BVH build, all cores (ms) | {b['build_ms']:.0f} | embreex {e_build:.0f} (setup + commit) | {e_build / b['build_ms']:.2f} |")
-print(f"| closest hit, one core (Mrays/s) | {1e3 / a['cast_ms']:.2f} | embreex {e_st:.2f} | {1e3 / a['cast_ms'] / e_st:.2f} |")
-print(f"| closest hit, {n} cores (Mrays/s) | {1e3 / b['cast_ms']:.2f} | embreex {e_mt:.2f} | {1e3 / b['cast_ms'] / e_mt:.2f} |")
-print(f"| end to end, {n} cores (s): trisect reads rays text + writes JSONL | {wall(n):.2f} | embreex load+build+cast {e2e(mt):.2f} | {e2e(mt) / wall(n):.2f} |")
-print(f"| end to end, one core (s, taskset -c 0) | {wall(1):.2f} | embreex {e2e(st):.2f} | {e2e(st) / wall(1):.2f} |")
-t2e = lambda r: r["load"]["trimesh"]["median_s"] + r["build"]["trimesh_embree"]["median_s"] + r["rays"]["trimesh_embree"]["incoherent"]["median_s"]
-t_mt = mt["rays"]["trimesh_embree"]["incoherent"]["rays_per_s"] / 1e6
-print(f"| closest hit, {n} cores, vs Embree through trimesh (Mrays/s) | {1e3 / b['cast_ms']:.2f} | trimesh {t_mt:.2f} | {1e3 / b['cast_ms'] / t_mt:.2f} |")
-print(f"| end to end, {n} cores, vs trimesh load+build+cast (s) | {wall(n):.2f} | trimesh {t2e(mt):.2f} | {t2e(mt) / wall(n):.2f} |")
-print(f"| peak RSS of a {n}-core cast (MiB, /usr/bin/time -v) | {int(rss) / 1024:.0f} ({int(rss) * 1024 / tris:.0f} B/tri) | | |")
-p = f"{d}/native.jsonl"
-if os.path.exists(p):
-    for line in open(p):
-        r = json.loads(line)
-        t = r["threads"]
-        ours = 1e3 / (a if t == 1 else b)["cast_ms"]
-        print(f"| closest hit vs native Embree 3, {t} thread(s) (Mrays/s) | {ours:.2f} | {r['inc_mrays_per_s']:.2f} (commit {r['commit_median_s'] * 1e3:.0f} ms) | {ours / r['inc_mrays_per_s']:.2f} |")
+tris = {"ico": 1310720, "fh": 94722}
+def rd(p):
+    return open(os.path.join(d, p)).read()
+def js(p):
+    p = os.path.join(d, p)
+    return json.loads(open(p).read().strip().splitlines()[-1]) if os.path.exists(p) and os.path.getsize(p) else None
+def mrays(s, t):
+    return {
+        "trisect": 1e3 / float(rd(f"trisect.{s}.cast.t{t}")),
+        "tinybvh": js(f"tinybvh.{s}.t{t}.json")["inc_mrays_per_s"],
+        "native": (js(f"native.{s}.t{t}.json") or {}).get("inc_mrays_per_s"),
+        "embreex": js(f"embreex.{s}.t{t}.json")["inc_mrays_per_s"],
+    }
+def e2e(s):
+    r = {x["command"]: x["median"] for x in json.loads(rd(f"e2e.{s}.json"))["results"]}
+    e = js(f"embreex.{s}.t2.json")
+    return {"trisect": r["trisect"], "tinybvh": r["tinybvh"], "embreex": e["e2e_s"]}
+def rss(p, s):
+    kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", rd(p)).group(1))
+    return kb * 1024 / tris[s]
+f = lambda v, k=2: "–" if v is None else f"{v:.{k}f}"
+eng = ["trisect", "native", "tinybvh", "embreex"]
+print("| 1M incoherent rays | trisect | native Embree 3 | tinybvh BVH8_CPU | embreex |")
+print("|---|---:|---:|---:|---:|")
+for s, name in (("ico", "icosphere (1,310,720 triangles)"), ("fh", "FlightHelmet (94,722 triangles)")):
+    for t in (1, 2):
+        m = mrays(s, t)
+        print(f"| {name}, closest hit, {t} thread{'s' if t > 1 else ''} (Mrays/s) | " + " | ".join(f(m[e]) for e in eng) + " |")
+    e = e2e(s)
+    print(f"| {name}, `cast --rays` end to end, 2 threads (s) | {e['trisect']:.2f} | – | {e['tinybvh']:.2f} | {e['embreex']:.2f} |")
+    print(f"| {name}, peak memory end to end (B/triangle) | {rss(f'trisect.{s}.time-v', s):.0f} | – | {rss(f'tinybvh.{s}.time-v', s):.0f} | – |")
+o = json.loads(rd("open.json"))["results"][0]["median"]
+print(f"| icosphere, open to first frame at 200×60 from the command line (s) | {o:.2f} | | | |")
+for s in ("ico", "fh"):
+    p = os.path.join(d, f"cg.{s}")
+    if os.path.isdir(p):
+        got = lambda n: int(re.search(r"Collected : (\d+)", open(os.path.join(p, n)).read()).group(1)) / 1e5
+        print(f"| {s}: instructions per ray (callgrind, 100k rays, one thread) | {got('trisect.log'):.0f} | | {got('tinybvh.log'):.0f} | |")
 EOF
