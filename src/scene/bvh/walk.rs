@@ -517,3 +517,57 @@ pub fn test_portable(node: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
 
 #[cfg(target_arch = "x86_64")]
 pub(super) mod x86;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 visit of a node (test, sorting network, vector stores) leaves what the
+    /// portable one leaves: the same nearest child and distance, the same stack, on seeded
+    /// nodes (lanes unused, overlapping, nested) and rays, with the stack nearly full too.
+    #[test]
+    fn the_avx2_visit_orders_children_as_the_portable_one() {
+        if !available() {
+            eprintln!("this CPU has no AVX2 + FMA: only the portable visit runs here");
+            return;
+        }
+        let mut rng = crate::rng::SplitMix64::new(77);
+        let mut next = move || rng.range(-1.0, 1.0) as f32;
+        for case in 0..20_000 {
+            let mut node = Node { planes: [[0.0; 8]; 6], child: [0; 8], count: [0; 8] };
+            for lane in 0..8 {
+                let c = [next(), next(), next()];
+                let h = [next().abs() * 0.6, next().abs() * 0.6, next().abs() * 0.6];
+                let unused = next() > 0.7;
+                for a in 0..3 {
+                    node.planes[a][lane] = if unused { f32::INFINITY } else { c[a] - h[a] };
+                    node.planes[3 + a][lane] = if unused { f32::NEG_INFINITY } else { c[a] + h[a] };
+                }
+                node.child[lane] = (case * 8 + lane) as u32 | if next() > 0.0 { LEAF } else { 0 };
+            }
+            let o = Vec3A::new(next(), next(), next()) * 1.5;
+            let d = Vec3A::new(next(), next(), if case % 5 == 0 { 0.0 } else { next() });
+            let r = WalkRay::new(
+                o,
+                d.normalize_or(Vec3A::X),
+                0.0,
+                if case % 3 == 0 { 0.5 } else { f32::INFINITY },
+            );
+            let s = Slabs::of(&r);
+            let fill = if case % 2 == 0 { 0 } else { 122 };
+            let (mut a, mut b) = (Stack::new(), Stack::new());
+            for k in 0..fill {
+                a.push(Entry { key: k, child: k });
+                b.push(Entry { key: k, child: k });
+            }
+            let near = enter_portable(&node, &s, r.tmax, &mut a);
+            // SAFETY: AVX2 and FMA were found.
+            let near8 = unsafe { x86::enter8(&node, &s, r.tmax, &mut b) };
+            assert_eq!(near, near8, "case {case}");
+            let drain = |st: &mut Stack| {
+                std::iter::from_fn(|| st.pop().map(|e| (e.key, e.child))).collect::<Vec<_>>()
+            };
+            assert_eq!(drain(&mut a), drain(&mut b), "case {case}");
+        }
+    }
+}

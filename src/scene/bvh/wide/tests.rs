@@ -67,15 +67,13 @@ fn check_tree(tree: &Tree, boxes: &[obvhs::aabb::Aabb]) {
                 stack.push((node.child[lane] as usize, Some((lo, hi))));
                 continue;
             }
-            assert_eq!(blocks, 1, "a leaf of at most LEAF_MAX = 4 triangles is one block");
+            assert!(blocks >= 1);
             let first = 4 * (node.child[lane] & !LEAF) as usize;
-            let prims = &tree.order[first..first + 4];
-            let used = prims.iter().take_while(|&&p| p != leaf::EMPTY).count();
-            assert!(
-                used >= 1 && prims[used..].iter().all(|&p| p == leaf::EMPTY),
-                "a block fills from lane 0"
-            );
-            for &p in &prims[..used] {
+            let prims = &tree.order[first..first + 4 * blocks];
+            let filled = prims.iter().take_while(|&&p| p != leaf::EMPTY).count();
+            assert!(filled > 4 * (blocks - 1), "a leaf takes as few blocks as it needs");
+            assert!(prims[filled..].iter().all(|&p| p == leaf::EMPTY), "a leaf's blocks fill from lane 0");
+            for &p in &prims[..filled] {
                 seen[p as usize] += 1;
                 let b = &boxes[p as usize];
                 assert!((0..3).all(|a| lo[a] <= b.min[a] && b.max[a] <= hi[a]), "primitive outside its leaf");
@@ -127,6 +125,18 @@ fn the_collapse_of_a_large_tree_joins_its_subtrees_correctly() {
         assert_eq!(tree.order, again.order);
         assert_eq!(format!("{:?}", tree.nodes), format!("{:?}", again.nodes));
     }
+}
+
+/// A tree with binary leaves of several primitives (obvhs' leaf collapser, not one of our
+/// builders): each becomes a leaf of consecutive blocks, its last one padded.
+#[test]
+fn binary_leaves_of_many_primitives_take_several_blocks() {
+    let (boxes, mut bvh2) = seeded_tree(8, 3000, false);
+    obvhs::bvh2::leaf_collapser::collapse(&mut bvh2, 13, 1000.0);
+    let tree = Tree::collapse(&bvh2, Vec::new(), Vec::new());
+    check_tree(&tree, &boxes);
+    let most = tree.nodes.iter().flat_map(|n| n.count).max().unwrap();
+    assert!(most >= 2, "some leaf takes several blocks (most: {most})");
 }
 
 proptest::proptest! {
