@@ -106,8 +106,10 @@ fn parse_into(text: &str, name: &str, lines_before: usize, rays: &mut Vec<Ray>) 
         .map(|chunk| {
             let mut rays = Vec::with_capacity(chunk.len() / 48);
             let mut lines = 0;
+            // Most files have no comments: one fast search spares every line its own.
+            let comments = chunk.contains('#');
             for (i, line) in chunk.lines().enumerate() {
-                match parse_line(line) {
+                match parse_line(line, comments) {
                     Ok(Some(r)) => rays.push(r),
                     Ok(None) => {}
                     Err(m) => return Err((i, m)),
@@ -174,15 +176,17 @@ fn line_chunks(text: &str, size: usize) -> Vec<&str> {
     out
 }
 
-/// One line: a ray, `None` for a blank or comment line, or why it is not one. An ASCII line
-/// (every rays file we have seen) is split byte by byte; any other goes through the same
-/// rules with `char`s.
-fn parse_line(line: &str) -> std::result::Result<Option<Ray>, String> {
+/// One line: a ray, `None` for a blank or comment line, or why it is not one (`comments`:
+/// whether the line may hold a `#`). An ASCII line (every rays file we have seen) is read
+/// byte by byte, each number by `fast_float2` (correctly rounded, as `str::parse`), which
+/// also says where the number ends; any other line goes through the same rules with `char`s
+/// and `str::parse`.
+fn parse_line(line: &str, comments: bool) -> std::result::Result<Option<Ray>, String> {
     if !line.is_ascii() {
         return parse_line_chars(line);
     }
     let b = line.as_bytes();
-    let end = b.iter().position(|&c| c == b'#').unwrap_or(b.len());
+    let end = if comments { b.iter().position(|&c| c == b'#').unwrap_or(b.len()) } else { b.len() };
     // ',' and the ASCII characters `char::is_whitespace` accepts (tab to carriage return, space).
     let sep = |c: u8| c == b',' || c == b' ' || (b'\t'..=b'\r').contains(&c);
     let mut v = [0.0f64; 6];
@@ -195,25 +199,30 @@ fn parse_line(line: &str) -> std::result::Result<Option<Ray>, String> {
         if i == end {
             break;
         }
-        let start = i;
-        while i < end && !sep(b[i]) {
-            i += 1;
-        }
-        let field = &line[start..i];
         if n == 6 {
             return Err(format!(
                 "expected 6 numbers (ox oy oz dx dy dz), found more: '{}'",
                 clip(line[..end].trim())
             ));
         }
-        v[n] = field.parse::<f64>().map_err(|_| format!("'{}' is not a number", clip(field)))?;
-        n += 1;
+        match fast_float2::parse_partial::<f64, _>(&b[i..end]) {
+            Ok((x, len)) if len > 0 && (i + len == end || sep(b[i + len])) => {
+                v[n] = x;
+                n += 1;
+                i += len;
+            }
+            _ => {
+                let start = i;
+                while i < end && !sep(b[i]) {
+                    i += 1;
+                }
+                return Err(format!("'{}' is not a number", clip(&line[start..i])));
+            }
+        }
     }
     match n {
         0 if line[..end].trim().is_empty() => Ok(None),
-        6 => Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into())
-            .map(Some)
-            .map_err(|e| e.to_string()),
+        6 => Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into()).map(Some).map_err(|e| e.to_string()),
         _ => Err(format!("expected 6 numbers (ox oy oz dx dy dz), found {n}")),
     }
 }
@@ -424,7 +433,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4000))]
         /// The byte-level split of an ASCII line gives what the `char` rules give: the same
         /// ray, or the same message, for lines of numbers, separators (every ASCII control
         /// character among them), comments and junk.
@@ -435,14 +444,27 @@ mod tests {
                 Just("-2.5e-3".to_string()),
                 Just("0".to_string()),
                 Just("x".to_string()),
+                Just("inf".to_string()),
+                Just("inFinity".to_string()),
+                Just("NaN".to_string()),
+                Just("+".to_string()),
+                Just("-".to_string()),
+                Just("e".to_string()),
+                Just("E5".to_string()),
+                Just(".".to_string()),
+                Just("9".to_string()),
+                Just("_".to_string()),
                 Just("#".to_string()),
                 Just(",".to_string()),
                 (0u8..0x20).prop_map(|c| (c as char).to_string()),
                 Just(" ".to_string()),
-            ], 0..16),
+            ], 0..24),
         ) {
             let line: String = parts.concat();
-            proptest::prop_assert_eq!(parse_line(&line), parse_line_chars(&line), "{:?}", line);
+            proptest::prop_assert_eq!(parse_line(&line, true), parse_line_chars(&line), "{:?}", line);
+            if !line.contains('#') {
+                proptest::prop_assert_eq!(parse_line(&line, false), parse_line_chars(&line), "{:?}", line);
+            }
         }
     }
 

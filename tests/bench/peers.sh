@@ -55,6 +55,36 @@ r.tofile("data/native/flighthelmet/inc.f32")
 np.savetxt("data/flighthelmet.inc.rays", r, fmt="%.9g")
 EOF
 fi
+if [ ! -f data/native/flighthelmet/cam.f32 ]; then
+  # 200×100 pinhole rays from in front of the helmet at its centre (native Embree reads them).
+  $PY - <<'EOF'
+import numpy as np
+t = np.fromfile("data/native/flighthelmet/tris.f32", np.float32).reshape(-1, 3)
+lo, hi = t.min(0), t.max(0)
+c = (lo + hi) / 2
+eye = c + np.array([0.0, 0.0, 2.5]) * (hi - lo).max()
+f = (c - eye) / np.linalg.norm(c - eye)
+r = np.cross(f, [0.0, 1.0, 0.0]); r /= np.linalg.norm(r)
+u = np.cross(r, f)
+ys, xs = np.mgrid[0:100, 0:200]
+k = np.tan(np.radians(22.5))
+d = f + ((xs + 0.5) / 100 - 1)[..., None] * k * r + (1 - (ys + 0.5) / 50)[..., None] * k * u
+d = d.reshape(-1, 3) / np.linalg.norm(d.reshape(-1, 3), axis=1, keepdims=True)
+np.hstack([np.broadcast_to(eye, d.shape), d]).astype(np.float32).tofile("data/native/flighthelmet/cam.f32")
+EOF
+fi
+if [ ! -f data/native/flighthelmet/cam.embreex.i32 ]; then
+  # embreex's hits, which native Embree's program compares its own with.
+  PEERS_DIR=$peers $PY - <<'EOF'
+import numpy as np, peer_bench
+d = "data/native/flighthelmet/"
+t = np.fromfile(d + "tris.f32", np.float32).reshape(-1, 3)
+e = peer_bench.EmbreexRaw(t, np.arange(len(t), dtype=np.int32).reshape(-1, 3))
+for name in ("inc", "cam"):
+    r = np.fromfile(d + name + ".f32", np.float32).reshape(-1, 6)
+    e.cast(np.ascontiguousarray(r[:, :3]), np.ascontiguousarray(r[:, 3:]), 1)[0].astype(np.int32).tofile(d + name + ".embreex.i32")
+EOF
+fi
 if [ ! -f data/ico_1m3.inc.rays ]; then
   $PY - <<'EOF'
 import numpy as np
@@ -79,7 +109,8 @@ for s in ico fh; do
     done | median > "$out/trisect.$s.cast.t$t"
     $pin "$tb" bench "${raw[$s]}" --variants cpp-bvh8 --threads $t --repeats 5 > "$out/tinybvh.$s.t$t.json"
     [ -n "$native" ] && $pin "$native" "${raw[$s]}" $t 5 medium > "$out/native.$s.t$t.json"
-    PEERS_DIR=$peers $PY "$repo/tests/bench/embreex_raw.py" "${raw[$s]}" --threads $t --repeats 5 > "$out/embreex.$s.t$t.json"
+    e2e=""; [ "$t" = 2 ] && e2e="--scene ${scene[$s]} --rays-text ${rays[$s]}"
+    PEERS_DIR=$peers $PY "$repo/tests/bench/embreex_raw.py" "${raw[$s]}" --threads $t --repeats 5 $e2e > "$out/embreex.$s.t$t.json"
   done
   # End to end, both cores: trisect reads the rays text, loads, builds, casts and writes JSONL;
   # tinybvh's e2e loads the same file, parses the same text, builds and casts (no output).
@@ -124,7 +155,7 @@ def mrays(s, t):
 def e2e(s):
     r = {x["command"]: x["median"] for x in json.loads(rd(f"e2e.{s}.json"))["results"]}
     e = js(f"embreex.{s}.t2.json")
-    return {"trisect": r["trisect"], "tinybvh": r["tinybvh"], "embreex": e["e2e_s"]}
+    return {"trisect": r["trisect"], "tinybvh": r["tinybvh"], "embreex": e["e2e_s"], "raw": e["raw_e2e_s"]}
 def rss(p, s):
     kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", rd(p)).group(1))
     return kb * 1024 / tris[s]
@@ -137,7 +168,7 @@ for s, name in (("ico", "icosphere (1,310,720 triangles)"), ("fh", "FlightHelmet
         m = mrays(s, t)
         print(f"| {name}, closest hit, {t} thread{'s' if t > 1 else ''} (Mrays/s) | " + " | ".join(f(m[e]) for e in eng) + " |")
     e = e2e(s)
-    print(f"| {name}, `cast --rays` end to end, 2 threads (s) | {e['trisect']:.2f} | – | {e['tinybvh']:.2f} | {e['embreex']:.2f} |")
+    print(f"| {name}, `cast --rays` end to end, 2 threads (s) | {e['trisect']:.2f} | – | {e['tinybvh']:.2f} | {e['embreex']:.2f} (raw arrays: {e['raw']:.2f}) |")
     print(f"| {name}, peak memory end to end (B/triangle) | {rss(f'trisect.{s}.time-v', s):.0f} | – | {rss(f'tinybvh.{s}.time-v', s):.0f} | – |")
 o = json.loads(rd("open.json"))["results"][0]["median"]
 print(f"| icosphere, open to first frame at 200×60 from the command line (s) | {o:.2f} | | | |")
