@@ -222,7 +222,9 @@ fn parse_line(line: &str, comments: bool) -> std::result::Result<Option<Ray>, St
     }
     match n {
         0 if line[..end].trim().is_empty() => Ok(None),
-        6 => Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into()).map(Some).map_err(|e| e.to_string()),
+        6 => Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into())
+            .map(Some)
+            .map_err(|e| e.to_string()),
         _ => Err(format!("expected 6 numbers (ox oy oz dx dy dz), found {n}")),
     }
 }

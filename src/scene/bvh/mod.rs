@@ -88,8 +88,7 @@ pub struct Bvh {
     /// Padded bounds in the normalised frame.
     lo: DVec3,
     hi: DVec3,
-    /// Node tests take eight lanes of AVX2 and FMA (found at run time) rather than a portable
-    /// loop.
+    /// Node tests take eight lanes of AVX2 (found at run time) rather than a portable loop.
     wide: bool,
     /// Triangles found through an identical lower-numbered one.
     dups: Duplicates,

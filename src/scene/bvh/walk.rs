@@ -1,11 +1,13 @@
 //! The closest-hit walk of the eight-wide tree, front to back, several rays interleaved.
 //!
-//! A node test computes the eight children's slab intervals at once, each plane as one fused
-//! multiply-add (`plane · 1/d − o · 1/d`), with the near and far plane of each axis chosen
-//! once per ray by the direction's octant: eight lanes of AVX2 + FMA where the CPU has them
-//! (detected at run time, so the default build still runs on any x86-64), or a portable loop
-//! that performs the same operations in the same order (`f32::mul_add`), so both visit the
-//! same children in the same order and give bit-for-bit the same hits.
+//! A node test computes the eight children's slab intervals at once (`(plane − o) · 1/d`),
+//! with the near and far plane of each axis chosen once per ray by the direction's octant:
+//! eight lanes of AVX2 where the CPU has it (detected at run time, so the default build still
+//! runs on any x86-64), or a portable loop that performs the same operations in the same order
+//! (subtract, then multiply), so both visit the same children in the same order and give
+//! bit-for-bit the same hits. (A fused multiply-add would save an operation per plane, but
+//! the portable twin would then need `f32::mul_add`, a call into the C library that is slow
+//! where the CPU has no FMA, the very CPUs that take the portable path.)
 //!
 //! The entered children are ordered by their entry distance, kept as a key whose low three
 //! bits are the lane (so an integer sort orders them, and ties go to the lower lane); the
@@ -16,10 +18,6 @@
 //! what a walk will read next (requested when it is chosen) arrives from memory while the
 //! others work; a block takes two steps (the conservative filter of its four triangles, then
 //! the verdicts of those it kept, whose f64 vertices the filter requested).
-//!
-//! The FMA's one rounding of `o · 1/d` is safe: the walk starts within the scene's padded
-//! bounds in the normalised frame (|o| ≲ 1), so the error it adds to an axis' parameter is
-//! about `ε·|o|/|d_axis|`, a position error far below the boxes' padding.
 
 use std::mem::MaybeUninit;
 
@@ -59,8 +57,7 @@ pub struct Slabs {
     near: [usize; 3],
     far: [usize; 3],
     inv: [f32; 3],
-    /// `−origin · inv`, per axis.
-    shift: [f32; 3],
+    origin: [f32; 3],
     tmin: f32,
 }
 
@@ -70,15 +67,15 @@ impl Slabs {
         let o = r.origin.to_array();
         let near = std::array::from_fn(|a| if inv[a] < 0.0 { 3 + a } else { a });
         let far = std::array::from_fn(|a| if inv[a] < 0.0 { a } else { 3 + a });
-        Slabs { near, far, inv, shift: std::array::from_fn(|a| -(o[a] * inv[a])), tmin: r.tmin }
+        Slabs { near, far, inv, origin: o, tmin: r.tmin }
     }
 }
 
-/// Whether this CPU takes the AVX2 + FMA node test.
+/// Whether this CPU takes the AVX2 node test.
 pub fn available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+        std::is_x86_feature_detected!("avx2")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -327,7 +324,7 @@ impl<G: GroupLeaves> Leaves for Nth<'_, G> {
 pub fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], avx2: bool, leaves: &mut G) {
     #[cfg(target_arch = "x86_64")]
     if avx2 {
-        // SAFETY: `avx2` is only set where `available()` found AVX2 and FMA.
+        // SAFETY: `avx2` is only set where `available()` found AVX2.
         return unsafe { x86::run(nodes, walks, leaves) };
     }
     let _ = avx2;
@@ -340,7 +337,7 @@ pub fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], avx2: bool, leave
 pub fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, avx2: bool, leaves: &mut W) -> f32 {
     #[cfg(target_arch = "x86_64")]
     if avx2 {
-        // SAFETY: `avx2` is only set where `available()` found AVX2 and FMA.
+        // SAFETY: `avx2` is only set where `available()` found AVX2.
         return unsafe { x86::walk(nodes, r, leaves) };
     }
     let _ = avx2;
@@ -506,7 +503,7 @@ pub fn test_portable(node: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
     let mut mask = 0;
     let mut keys = [0u32; 8];
     for lane in 0..8 {
-        let t = |row: usize, a: usize| node.planes[row][lane].mul_add(s.inv[a], s.shift[a]);
+        let t = |row: usize, a: usize| (node.planes[row][lane] - s.origin[a]) * s.inv[a];
         let near = t(s.near[0], 0).max(t(s.near[1], 1)).max(t(s.near[2], 2).max(s.tmin));
         let far = t(s.far[0], 0).min(t(s.far[1], 1)).min(t(s.far[2], 2).min(tmax));
         mask |= ((near <= far) as u32) << lane;
@@ -528,7 +525,7 @@ mod tests {
     #[test]
     fn the_avx2_visit_orders_children_as_the_portable_one() {
         if !available() {
-            eprintln!("this CPU has no AVX2 + FMA: only the portable visit runs here");
+            eprintln!("this CPU has no AVX2: only the portable visit runs here");
             return;
         }
         let mut rng = crate::rng::SplitMix64::new(77);
@@ -561,7 +558,7 @@ mod tests {
                 b.push(Entry { key: k, child: k });
             }
             let near = enter_portable(&node, &s, r.tmax, &mut a);
-            // SAFETY: AVX2 and FMA were found.
+            // SAFETY: AVX2 was found.
             let near8 = unsafe { x86::enter8(&node, &s, r.tmax, &mut b) };
             assert_eq!(near, near8, "case {case}");
             let drain = |st: &mut Stack| {

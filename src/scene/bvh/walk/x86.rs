@@ -1,13 +1,13 @@
-//! The AVX2 + FMA walk: [`super::run`] and [`super::walk`] compiled with those features, so
+//! The AVX2 walk: [`super::run`] and [`super::walk`] compiled with those features, so
 //! that the node visits inline as vector code.
 
 use std::arch::x86_64::*;
 
 use super::{Entry, GroupLeaves, Leaves, Node, Slabs, Stack, Walk, WalkRay, key_t};
 
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2")]
 pub(super) fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, leaves: &mut W) -> f32 {
-    // SAFETY: this function runs with AVX2 and FMA.
+    // SAFETY: this function runs with AVX2.
     super::walk_with(
         nodes,
         r,
@@ -16,9 +16,9 @@ pub(super) fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, leaves: &mut W) -> f3
     )
 }
 
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2")]
 pub(super) fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], leaves: &mut G) {
-    // SAFETY: this function runs with AVX2 and FMA.
+    // SAFETY: this function runs with AVX2.
     super::run_with(
         nodes,
         walks,
@@ -35,10 +35,10 @@ pub(super) fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], leaves: &m
 /// Not a `#[target_feature]` function, so that it inlines into [`run`] (which is):
 ///
 /// # Safety
-/// Only for code compiled with AVX2 and FMA, on a CPU that has them.
+/// Only for code compiled with AVX2, on a CPU that has them.
 #[inline(always)]
 pub(super) unsafe fn enter8(node: &Node, s: &Slabs, tmax: f32, stack: &mut Stack) -> Option<(u32, f32)> {
-    // SAFETY: the caller runs with AVX2 and FMA (the intrinsics and `test8`); the loads
+    // SAFETY: the caller runs with AVX2 (the intrinsics and `test8`); the loads
     // and stores stay within the arrays named at each.
     unsafe {
         let (mask, keys) = test8(node, s, tmax);
@@ -120,18 +120,19 @@ unsafe fn sort8(v: __m256i) -> __m256i {
     }
 }
 
-/// [`super::test_portable`], eight lanes at once: the same fused products, maxima and
+/// [`super::test_portable`], eight lanes at once: the same differences, products, maxima and
 /// minima in the same order, so the same mask and keys (no NaN arises: finite origin,
 /// finite nonzero inverse, and an unused lane's infinite planes give ±∞, never ∞ − ∞;
 /// where both operands of a maximum are zeros the sign may differ, which the key clears).
 #[inline]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2")]
 pub(crate) fn test8(node: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
     // SAFETY: rows are below 6 (`Slabs::of`); each is eight f32 (32 bytes, aligned to 32
     // within the node).
     let row = |k: usize| unsafe { _mm256_load_ps(node.planes.get_unchecked(k).as_ptr()) };
-    let t =
-        |k: usize, a: usize| _mm256_fmadd_ps(row(k), _mm256_set1_ps(s.inv[a]), _mm256_set1_ps(s.shift[a]));
+    let t = |k: usize, a: usize| {
+        _mm256_mul_ps(_mm256_sub_ps(row(k), _mm256_set1_ps(s.origin[a])), _mm256_set1_ps(s.inv[a]))
+    };
     let near = _mm256_max_ps(
         _mm256_max_ps(t(s.near[0], 0), t(s.near[1], 1)),
         _mm256_max_ps(t(s.near[2], 2), _mm256_set1_ps(s.tmin)),

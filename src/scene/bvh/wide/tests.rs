@@ -32,7 +32,7 @@ fn the_slab_test_enters_boxes_along_and_off_the_axes() {
         assert_eq!(mask, wanted, "{o} {d}");
         #[cfg(target_arch = "x86_64")]
         if walk::available() {
-            // SAFETY: AVX2 and FMA were found.
+            // SAFETY: AVX2 was found.
             let (m8, k8) = unsafe { x86_test(&n, &slabs, r.tmax) };
             assert_eq!((m8, k8), (mask, keys));
         }
@@ -157,7 +157,7 @@ proptest::proptest! {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2")]
 fn x86_test(n: &Node, s: &Slabs, tmax: f32) -> (u32, [u32; 8]) {
     walk::x86::test8(n, s, tmax)
 }
