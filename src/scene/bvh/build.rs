@@ -92,21 +92,24 @@ impl Bvh {
         let (entries, dups, degenerate) = entries(scene, &frame, &aabb_of);
         progress.check()?;
         progress.fraction(0.25);
-        let leaves: Vec<Aabb> =
-            entries.par_iter().with_min_len(4096).map(|&id| aabb_of(&scene.triangles[id as usize])).collect();
         let mut stats = BuildStats { degenerate, duplicates: dups.members.len(), ..Default::default() };
-        let tree = if leaves.is_empty() {
+        // The leaves' boxes, made where they are needed (PLOC's first clusters) rather than
+        // held as a list beside them.
+        let leaf = |k: usize| aabb_of(&scene.triangles[entries[k] as usize]);
+        let tree = if entries.is_empty() {
             wide::Tree::default()
         } else {
-            let slots = (0..leaves.len() as u32).collect();
+            let slots = (0..entries.len() as u32).collect();
             let bvh2 = match quality {
                 BuildQuality::Fastest => {
-                    let (bvh2, ploc) = ploc::build(&leaves, slots, progress)?;
+                    let (bvh2, ploc) = ploc::build_with(entries.len(), leaf, slots, progress)?;
                     stats.ploc = ploc;
                     bvh2
                 }
                 other => {
                     let params = other.params();
+                    let leaves: Vec<Aabb> =
+                        (0..entries.len()).into_par_iter().with_min_len(4096).map(leaf).collect();
                     let mut bvh2 = PlocBuilder::with_capacity(leaves.len()).build(
                         params.ploc_search_distance,
                         &leaves,
@@ -118,7 +121,6 @@ impl Bvh {
                     bvh2
                 }
             };
-            drop(leaves);
             progress.check()?;
             progress.fraction(0.75);
             let n = bvh2.primitive_indices.len();

@@ -15,7 +15,7 @@
 
 mod batch;
 mod build;
-mod leaf;
+pub mod leaf;
 pub mod oracle;
 pub mod ploc;
 mod query;

@@ -68,7 +68,17 @@ impl MortonFrame {
 /// Builds the binary tree over `leaves`, boxes already in Morton order; `prims[k]` is what
 /// leaf k holds (its `first_index` is k).
 pub fn build(leaves: &[Aabb], prims: Vec<u32>, progress: &Progress) -> Result<(Bvh2, PlocStats), Cancelled> {
-    let n = leaves.len();
+    build_with(leaves.len(), |k| leaves[k], prims, progress)
+}
+
+/// [`build`] over `n` leaves whose boxes `leaf(k)` gives (already in Morton order), so that
+/// the caller need not hold them all.
+pub fn build_with(
+    n: usize,
+    leaf: impl Fn(usize) -> Aabb + Sync,
+    prims: Vec<u32>,
+    progress: &Progress,
+) -> Result<(Bvh2, PlocStats), Cancelled> {
     let mut stats = PlocStats::default();
     let mut bvh = Bvh2 { primitive_indices: prims, ..Default::default() };
     if n == 0 {
@@ -82,13 +92,11 @@ pub fn build(leaves: &[Aabb], prims: Vec<u32>, progress: &Progress) -> Result<(B
     unsafe { nodes.set_len(total_nodes) };
     let mut insert = total_nodes;
     let mut current: Vec<Bvh2Node> = memory::huge_vec(n);
-    leaves
-        .par_iter()
-        .enumerate()
+    (0..n)
+        .into_par_iter()
         .with_min_len(4096)
-        .map(|(k, b)| Bvh2Node::new(*b, 1, k as u32))
+        .map(|k| Bvh2Node::new(leaf(k), 1, k as u32))
         .collect_into_vec(&mut current);
-    let mut next: Vec<Bvh2Node> = memory::huge_vec(n);
     let mut right: Vec<bool> = Vec::with_capacity(n);
     while current.len() > 1 {
         progress.check()?;
@@ -111,23 +119,26 @@ pub fn build(leaves: &[Aabb], prims: Vec<u32>, progress: &Progress) -> Result<(B
         };
         let forced = merges * FORCE_BELOW < count;
         stats.forced += forced as usize;
-        next.clear();
-        let mut i = 0;
+        // The next pass's clusters written over this one's, in place: the j-th is written
+        // after the clusters it comes from are read, and j never passes i.
+        let (mut i, mut j) = (0, 0);
         while i < count {
             let pair = i + 1 < count && (forced || (right[i] && !right[i + 1]));
             if !pair {
-                next.push(current[i]);
+                current[j] = current[i];
                 i += 1;
+                j += 1;
                 continue;
             }
             let (a, b) = (current[i], current[i + 1]);
             insert -= 2;
             nodes[insert].write(a);
             nodes[insert + 1].write(b);
-            next.push(Bvh2Node::new(a.aabb().union(b.aabb()), 0, insert as u32));
+            current[j] = Bvh2Node::new(a.aabb().union(b.aabb()), 0, insert as u32);
             i += 2;
+            j += 1;
         }
-        std::mem::swap(&mut current, &mut next);
+        current.truncate(j);
     }
     assert_eq!(insert, 1, "every slot but the root's is written once");
     nodes[0].write(current[0]);
