@@ -2,9 +2,9 @@
 //!
 //! [`ploc`] builds a binary tree, which [`wide`] collapses into eight-wide nodes and
 //! [`walk`] walks; the triangles are stored in the tree's slot order, four to a block
-//! ([`leaf`]), which nothing outside this module sees. The BVH works in f32 in a normalised frame (the scene's
-//! bounds mapped to about [−1, 1]³ by a power-of-two scale, so any scene from 1e−20 to 1e20
-//! metres fits f32 well). Its tests are conservative — padded boxes and a triangle filter
+//! ([`leaf`]), which nothing outside this module sees. The BVH works in f32 in a normalised
+//! frame (the scene's bounds mapped to about [−1, 1]³ by a power-of-two scale, so any scene
+//! from 1e−20 to 1e20 metres fits f32 well). Its tests are conservative — padded boxes and a triangle filter
 //! that only rejects what its own rounding-error bound proves to be a miss — and every
 //! candidate is decided by the f64 system, so the result is exactly the brute-force one:
 //!

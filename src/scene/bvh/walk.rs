@@ -51,7 +51,7 @@ impl WalkRay {
 }
 
 /// What every node test of one ray shares: per axis the rows of its near and far planes, the
-/// inverse direction and the origin times it.
+/// inverse direction and the origin.
 #[derive(Debug, Clone, Copy)]
 pub struct Slabs {
     near: [usize; 3],
@@ -202,11 +202,6 @@ impl Walk {
         }
     }
 
-    /// The walk's far limit: the smallest that its leaf tests returned, or the ray's.
-    pub fn tmax(&self) -> f32 {
-        self.tmax
-    }
-
     /// The nearest waiting child not culled by a hit found since, or [`DONE`].
     #[inline(always)]
     fn next(&mut self) -> (u32, f32) {
@@ -331,61 +326,28 @@ pub fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], avx2: bool, leave
     run_with(nodes, walks, &enter_portable, leaves)
 }
 
-/// Walks one ray alone (see [`run`]): the same visits in the same order, each block's
-/// verdicts right after its filter. Returns the final far limit.
+/// Walks one ray (a group of one, see [`run`]). Returns the final far limit.
 #[inline(always)]
 pub fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, avx2: bool, leaves: &mut W) -> f32 {
-    #[cfg(target_arch = "x86_64")]
-    if avx2 {
-        // SAFETY: `avx2` is only set where `available()` found AVX2.
-        return unsafe { x86::walk(nodes, r, leaves) };
-    }
-    let _ = avx2;
-    walk_with(nodes, r, &enter_portable, leaves)
-}
-
-#[inline(always)]
-fn walk_with<T, W>(nodes: &[Node], r: &WalkRay, enter: &T, leaves: &mut W) -> f32
-where
-    T: Fn(&Node, &Slabs, f32, &mut Stack) -> Option<(u32, f32)>,
-    W: Leaves,
-{
-    let mut tmax = r.tmax;
-    if nodes.is_empty() {
-        return tmax;
-    }
-    let slabs = Slabs::of(r);
-    let mut stack = Stack::new();
-    let mut at = 0u32;
-    loop {
-        if at & LEAF == 0 {
-            if let Some((child, _)) = enter(&nodes[at as usize], &slabs, tmax, &mut stack) {
-                at = child;
-                continue;
-            }
-        } else {
-            let mut block = at & !LEAF;
-            loop {
-                let (mut m, more) = leaves.filter(block);
-                while m != 0 {
-                    let lane = m.trailing_zeros();
-                    m &= m - 1;
-                    tmax = tmax.min(leaves.hit(4 * block + lane, tmax));
-                }
-                if !more {
-                    break;
-                }
-                block += 1;
-            }
+    /// The leaves of a group of one.
+    struct One<'a, W>(&'a mut W);
+    impl<W: Leaves> GroupLeaves for One<'_, W> {
+        #[inline(always)]
+        fn prefetch(&self, block: u32) {
+            self.0.prefetch(block)
         }
-        loop {
-            let Some(e) = stack.pop() else { return tmax };
-            if key_t(e.key) <= tmax {
-                at = e.child;
-                break;
-            }
+        #[inline(always)]
+        fn filter(&mut self, _: usize, block: u32) -> (u32, bool) {
+            self.0.filter(block)
+        }
+        #[inline(always)]
+        fn hit(&mut self, _: usize, slot: u32, tmax: f32) -> f32 {
+            self.0.hit(slot, tmax)
         }
     }
+    let mut walks = [Walk::new(r)];
+    run(nodes, &mut walks, avx2, &mut One(leaves));
+    walks[0].tmax
 }
 
 /// Orders the entered children (`mask`, two or more) nearest first, an insertion sort of

@@ -1,20 +1,9 @@
-//! The AVX2 walk: [`super::run`] and [`super::walk`] compiled with those features, so
+//! The AVX2 walk: [`super::run`] compiled with that feature, so
 //! that the node visits inline as vector code.
 
 use std::arch::x86_64::*;
 
-use super::{Entry, GroupLeaves, Leaves, Node, Slabs, Stack, Walk, WalkRay, key_t};
-
-#[target_feature(enable = "avx2")]
-pub(super) fn walk<W: Leaves>(nodes: &[Node], r: &WalkRay, leaves: &mut W) -> f32 {
-    // SAFETY: this function runs with AVX2.
-    super::walk_with(
-        nodes,
-        r,
-        &|n: &Node, s: &Slabs, tmax, st: &mut Stack| unsafe { enter8(n, s, tmax, st) },
-        leaves,
-    )
-}
+use super::{Entry, GroupLeaves, Node, Slabs, Stack, Walk, key_t};
 
 #[target_feature(enable = "avx2")]
 pub(super) fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], leaves: &mut G) {
@@ -35,7 +24,7 @@ pub(super) fn run<G: GroupLeaves>(nodes: &[Node], walks: &mut [Walk], leaves: &m
 /// Not a `#[target_feature]` function, so that it inlines into [`run`] (which is):
 ///
 /// # Safety
-/// Only for code compiled with AVX2, on a CPU that has them.
+/// Only for code compiled with AVX2, on a CPU that has it.
 #[inline(always)]
 pub(super) unsafe fn enter8(node: &Node, s: &Slabs, tmax: f32, stack: &mut Stack) -> Option<(u32, f32)> {
     // SAFETY: the caller runs with AVX2 (the intrinsics and `test8`); the loads
