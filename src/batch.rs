@@ -200,10 +200,7 @@ fn parse_line(line: &str, comments: bool) -> std::result::Result<Option<Ray>, St
             break;
         }
         if n == 6 {
-            return Err(format!(
-                "expected 6 numbers (ox oy oz dx dy dz), found more: '{}'",
-                clip(line[..end].trim())
-            ));
+            return Err(more_than_six(line[..end].trim()));
         }
         match fast_float2::parse_partial::<f64, _>(&b[i..end]) {
             Ok((x, len)) if len > 0 && (i + len == end || sep(b[i + len])) => {
@@ -220,13 +217,10 @@ fn parse_line(line: &str, comments: bool) -> std::result::Result<Option<Ray>, St
             }
         }
     }
-    match n {
-        0 if line[..end].trim().is_empty() => Ok(None),
-        6 => Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into())
-            .map(Some)
-            .map_err(|e| e.to_string()),
-        _ => Err(format!("expected 6 numbers (ox oy oz dx dy dz), found {n}")),
+    if n == 0 && line[..end].trim().is_empty() {
+        return Ok(None);
     }
+    ray_of(&v, n)
 }
 
 /// [`parse_line`] for a line with non-ASCII text: separators are ',' and every Unicode
@@ -244,15 +238,25 @@ fn parse_line_chars(line: &str) -> std::result::Result<Option<Ray>, String> {
     let mut n = 0;
     for field in body.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()) {
         if n == 6 {
-            return Err(format!("expected 6 numbers (ox oy oz dx dy dz), found more: '{}'", clip(body)));
+            return Err(more_than_six(body));
         }
         v[n] = field.parse::<f64>().map_err(|_| format!("'{}' is not a number", clip(field)))?;
         n += 1;
     }
+    ray_of(&v, n)
+}
+
+/// The ray of a line's `n` numbers `v`, or why not.
+fn ray_of(v: &[f64; 6], n: usize) -> std::result::Result<Option<Ray>, String> {
     if n != 6 {
         return Err(format!("expected 6 numbers (ox oy oz dx dy dz), found {n}"));
     }
     Ray::new([v[0], v[1], v[2]].into(), [v[3], v[4], v[5]].into()).map(Some).map_err(|e| e.to_string())
+}
+
+/// The message for a line (`body`, its comment cut off and trimmed) with a seventh number.
+fn more_than_six(body: &str) -> String {
+    format!("expected 6 numbers (ox oy oz dx dy dz), found more: '{}'", clip(body))
 }
 
 fn clip(s: &str) -> String {

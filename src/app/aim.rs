@@ -241,15 +241,20 @@ const MAX_CUTOUTS: usize = 64;
 fn past_cutouts(app: &App) -> Option<crate::scene::Hit> {
     let scene = app.world.scene();
     let q = &app.query;
-    let mut mask = app.nav.mask.clone().unwrap_or_else(|| crate::scene::TriangleMask::new(scene.len()));
+    // The hidden triangles and the cut-outs passed so far: copied only once one is passed.
+    let mut passed: Option<crate::scene::TriangleMask> = None;
     for _ in 0..MAX_CUTOUTS {
-        let h = app.world.closest_hit(&q.ray, q.rules, Some(&mask))?;
+        let h = app.world.closest_hit(&q.ray, q.rules, passed.as_ref().or(app.nav.mask.as_ref()))?;
         let prim = scene.instance_index(h.triangle);
         let bary = [1.0 - h.beta - h.gamma, h.beta, h.gamma];
         if !scene.appearance.surface(prim, scene.triangles[h.triangle], bary, 0.0).cut {
             return Some(h);
         }
-        mask.insert_range(h.triangle..h.triangle + 1);
+        passed
+            .get_or_insert_with(|| {
+                app.nav.mask.clone().unwrap_or_else(|| crate::scene::TriangleMask::new(scene.len()))
+            })
+            .insert_range(h.triangle..h.triangle + 1);
     }
     None
 }

@@ -31,33 +31,34 @@ fn advise(_: *const u8, _: usize) {}
 
 /// The allocator of trisect's binary: the system's, with every allocation of at least
 /// [`ADVISED`] bytes advised for huge pages (as [`huge_vec`] does) before it is written. A
-/// million-triangle build writes some 400 MB of fresh memory, a page fault per 4 KiB
-/// otherwise: on 2 MiB pages the build takes about a quarter less time and loading a third
-/// less. A library user keeps its own allocator (and can call [`huge_vec`]).
+/// million-triangle load and build write some 400 MB of fresh memory, a page fault per 4 KiB
+/// otherwise: on 2 MiB pages loading takes about a third less time, and opening the scene
+/// to its first frame about a tenth less. A library user keeps its own allocator (and can
+/// call [`huge_vec`]).
 pub struct Allocator;
 
 /// The size from which [`Allocator`] advises huge pages.
 pub const ADVISED: usize = 4 << 20;
+
+/// `p` (an allocation of `size` bytes, or null), advised for huge pages when large.
+fn advised(p: *mut u8, size: usize) -> *mut u8 {
+    if !p.is_null() && size >= ADVISED {
+        advise(p, size);
+    }
+    p
+}
 
 // SAFETY: every call is passed to `System` unchanged; `advise` only hints how the kernel
 // backs memory the allocation owns.
 unsafe impl std::alloc::GlobalAlloc for Allocator {
     unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
         // SAFETY: the caller's contract, passed on.
-        let p = unsafe { std::alloc::System.alloc(layout) };
-        if !p.is_null() && layout.size() >= ADVISED {
-            advise(p, layout.size());
-        }
-        p
+        advised(unsafe { std::alloc::System.alloc(layout) }, layout.size())
     }
 
     unsafe fn alloc_zeroed(&self, layout: std::alloc::Layout) -> *mut u8 {
         // SAFETY: as above.
-        let p = unsafe { std::alloc::System.alloc_zeroed(layout) };
-        if !p.is_null() && layout.size() >= ADVISED {
-            advise(p, layout.size());
-        }
-        p
+        advised(unsafe { std::alloc::System.alloc_zeroed(layout) }, layout.size())
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
@@ -67,11 +68,7 @@ unsafe impl std::alloc::GlobalAlloc for Allocator {
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
         // SAFETY: as above.
-        let p = unsafe { std::alloc::System.realloc(ptr, layout, new_size) };
-        if !p.is_null() && new_size >= ADVISED {
-            advise(p, new_size);
-        }
-        p
+        advised(unsafe { std::alloc::System.realloc(ptr, layout, new_size) }, new_size)
     }
 }
 

@@ -9,7 +9,7 @@ use gltf::json::accessor::{ComponentType, Type};
 use gltf::json::validation::Checked;
 use gltf::json::{self, Root};
 
-pub use views::{ViewData, Views, meshopt_extension, view_buffers};
+pub use views::{ViewData, Views, meshopt_extension, plain_view_bytes, view_buffers};
 
 /// The layout of one accessor, checked.
 #[derive(Debug, Clone, Copy)]

@@ -119,6 +119,30 @@ fn slice_range(
     Ok(offset as usize..end as usize)
 }
 
+/// The bytes a view's own buffer holds for it (its byte offset and length; no stride, no
+/// compression), for `path` in messages.
+fn plain_bytes<'a>(
+    buffers: &'a [Option<BufferData<'a>>],
+    view: &json::buffer::View,
+    path: &str,
+) -> Result<&'a [u8], String> {
+    let bytes = buffer_bytes(buffers, view.buffer.value(), path)?;
+    let offset = view.byte_offset.map(|o| o.0).unwrap_or(0);
+    Ok(&bytes[slice_range(bytes.len(), offset, view.byte_length.0, path, "view")?])
+}
+
+/// The plain bytes of view `index` (a Draco stream's), read as [`Views::resolve`] reads an
+/// uncompressed view.
+pub fn plain_view_bytes<'a>(
+    root: &Root,
+    buffers: &'a [Option<BufferData<'a>>],
+    index: usize,
+) -> Result<&'a [u8], String> {
+    let path = format!("bufferViews[{index}]");
+    let view = root.buffer_views.get(index).ok_or_else(|| format!("{path} does not exist"))?;
+    plain_bytes(buffers, view, &path)
+}
+
 fn resolve_view<'a>(
     root: &Root,
     buffers: &'a [Option<BufferData<'a>>],
@@ -130,16 +154,14 @@ fn resolve_view<'a>(
         return decode_meshopt(buffers, &path, ext);
     }
     let _ = root;
-    let bytes = buffer_bytes(buffers, view.buffer.value(), &path)?;
-    let offset = view.byte_offset.map(|o| o.0).unwrap_or(0);
-    let range = slice_range(bytes.len(), offset, view.byte_length.0, &path, "view")?;
+    let bytes = plain_bytes(buffers, view, &path)?;
     let stride = view.byte_stride.map(|s| s.0);
     if let Some(s) = stride
         && !(4..=252).contains(&s)
     {
         return Err(format!("{path}: byteStride {s} is outside 4..=252"));
     }
-    Ok(ViewData::Slice { bytes: &bytes[range], stride })
+    Ok(ViewData::Slice { bytes, stride })
 }
 
 fn decode_meshopt<'a>(

@@ -194,21 +194,24 @@ pub(super) fn decode_in_child(
         .spawn()
         .map_err(|e| format!("cannot start the Draco decoder ({}): {e}", helper.display()))?;
     let mut stdin = child.stdin.take().expect("piped");
-    let input = stream.to_vec();
-    let writer = std::thread::spawn(move || {
-        let _ = stdin.write_all(&input);
-    });
     let (points, faces, comps) = expected;
     let want = 12 + comps.iter().map(|c| 4 + 4 * c * points).sum::<usize>() + 12 * faces;
     let mut out = Vec::new();
     let mut stdout = child.stdout.take().expect("piped");
-    let read = (&mut stdout).take(want as u64 + 1).read_to_end(&mut out);
     let mut err = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        let _ = (&mut e).take(400).read_to_string(&mut err);
-    }
-    let status = child.wait().map_err(|e| format!("the Draco decoder: {e}"))?;
-    let _ = writer.join();
+    // The stream goes in from a thread (dropping stdin when written, so the child sees its
+    // end) while this one reads what comes out.
+    let (read, status) = std::thread::scope(|scope| {
+        scope.spawn(move || {
+            let _ = stdin.write_all(stream);
+        });
+        let read = (&mut stdout).take(want as u64 + 1).read_to_end(&mut out);
+        if let Some(mut e) = child.stderr.take() {
+            let _ = (&mut e).take(400).read_to_string(&mut err);
+        }
+        (read, child.wait())
+    });
+    let status = status.map_err(|e| format!("the Draco decoder: {e}"))?;
     read.map_err(|e| format!("the Draco decoder: {e}"))?;
     if !status.success() {
         let why = crate::safe::kept(err.lines().next().unwrap_or("").trim().to_string());

@@ -312,10 +312,11 @@ fn prepare<'a>(
         };
         let mut patched = vec![false; root.accessors.len()];
         let mut streams = Vec::new();
+        // Copied out: the decoded data is added to `root` and `buffers`.
         for &(m, p, v) in &draco_prims {
-            streams.push(view_slice(&root, &buffers, v).map_err(|e| {
-                format!("meshes[{m}].primitives[{p}].extensions.{DRACO}: bufferView {v}: {e}")
-            })?);
+            let stream = super::accessor::plain_view_bytes(&root, &buffers, v)
+                .map_err(|e| format!("meshes[{m}].primitives[{p}].extensions.{DRACO}: {e}"))?;
+            streams.push(stream.to_vec());
         }
         for (&(m, p, _), stream) in draco_prims.iter().zip(streams) {
             go_on(progress)?;
@@ -347,20 +348,6 @@ fn prepare<'a>(
         }
     }
     Ok(Prepared { root, warnings, walk, meshes, plans, nodes, work, data, buffers, needed_views, look })
-}
-
-/// The bytes of a plain buffer view (a Draco stream), copied.
-fn view_slice(root: &Root, buffers: &[Option<BufferData>], v: usize) -> std::result::Result<Vec<u8>, String> {
-    let view = &root.buffer_views[v];
-    let b = view.buffer.value();
-    let data = buffers.get(b).and_then(|b| b.as_ref()).ok_or("its buffer is not loaded")?;
-    let bytes = data.bytes().map_err(|e| e.to_string())?;
-    let start = view.byte_offset.map_or(0, |o| o.0) as usize;
-    let len = view.byte_length.0 as usize;
-    bytes
-        .get(start..start.saturating_add(len))
-        .map(<[u8]>::to_vec)
-        .ok_or_else(|| "lies outside its buffer".into())
 }
 
 /// What loading a file would take, counted as the load counts it before allocating: the
